@@ -30,6 +30,16 @@ def rot_z(a: float) -> Mat3:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
+def quat_zxy(yaw: float, roll: float, pitch: float) -> tuple[float, float, float, float]:
+    """The unit quaternion (w, x, y, z) of rot_z(yaw) @ rot_x(roll) @ rot_y(pitch), radians."""
+    cz, sz = math.cos(yaw / 2), math.sin(yaw / 2)
+    cx, sx = math.cos(roll / 2), math.sin(roll / 2)
+    cy, sy = math.cos(pitch / 2), math.sin(pitch / 2)
+    # (cz + sz k)(cx + sx i) = cz cx + cz sx i + sz sx j + sz cx k; then times (cy + sy j).
+    w, x, y, z = cz * cx, cz * sx, sz * sx, sz * cx
+    return (w * cy - y * sy, x * cy - z * sy, y * cy + w * sy, z * cy + x * sy)
+
+
 @dataclass(frozen=True)
 class Transform3:
     """A rigid transform: p_parent = rotation @ p_child + translation.

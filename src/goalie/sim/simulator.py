@@ -14,9 +14,9 @@ from numpy.typing import NDArray
 
 from goalie.geometry.camera import CameraIntrinsics, CameraModel
 from goalie.geometry.field import FieldGeometry
-from goalie.geometry.frames import FieldXY, Pose2D, RobotXY, wrap_angle
+from goalie.geometry.frames import FieldXY, Pose2D, wrap_angle
 from goalie.geometry.kinematics import BODY_FROM_OPTICAL, KEEPER_JOINTS, NaoDimensions
-from goalie.geometry.transforms import Transform3, rot_x, rot_y, rot_z
+from goalie.geometry.transforms import Transform3, quat_zxy, rot_z
 from goalie.representations.motion import BodyCommand
 from goalie.representations.sensor import GroundTruth
 from goalie.sim.errors import RenderUnavailable
@@ -37,6 +37,10 @@ except (RuntimeError, ImportError, OSError) as _e:
 # MuJoCo camera frame (x right, y up, z backwards) -> OpenCV optical frame (x right, y down, z fwd)
 _MJCAM_FROM_OPTICAL = np.diag([1.0, -1.0, -1.0])
 
+MAX_TORSO_SPEED_M_S = 5.0
+"""Bound on the keeper torso's speed (the dive's is about 2 m/s at its fastest), for the
+contact-free fast path of `Simulator.step`."""
+
 
 @dataclass
 class StepEvents:
@@ -45,12 +49,6 @@ class StepEvents:
     keeper_touched_ball: bool = False
     goal_own: bool = False
     goal_opp: bool = False
-
-
-def _quat_from_matrix(r: NDArray[np.float64]) -> NDArray[np.float64]:
-    q = np.zeros(4)
-    mujoco.mju_mat2Quat(q, np.ascontiguousarray(r).reshape(9))
-    return q
 
 
 class Simulator:
@@ -77,8 +75,8 @@ class Simulator:
         self._renderer: mujoco.Renderer | None = None
         self._keeper_geoms: frozenset[int] = frozenset()
         self._keeper_geom_mask = np.zeros(m.ngeom, dtype=bool)
-        self._last_rot_key: tuple[float, float, float] | None = None
-        self._last_quat = np.zeros(4)
+        self._placed_torso: tuple[object, ...] = ()
+        self._placed_joints: tuple[tuple[str, float], ...] = ()
         self._joint_index: dict[tuple[str, ...], tuple[NDArray[np.intp], NDArray[np.intp]]] = {}
         if with_keeper:
             torso = m.body("torso").id
@@ -141,7 +139,6 @@ class Simulator:
     def reset(self, ball: FieldXY, keeper: Pose2D | None, command: BodyCommand | None) -> None:
         """Ball at rest at `ball`; keeper base at `keeper` in the posture of `command`."""
         mujoco.mj_resetData(self.model, self.data)
-        self._last_rot_key = None
         r = self.field.ball_radius
         self.data.qpos[self._ball_qadr : self._ball_qadr + 7] = [ball.x, ball.y, r, 1, 0, 0, 0]
         if self.with_keeper and keeper is not None and command is not None:
@@ -209,46 +206,50 @@ class Simulator:
 
     # --- keeper -----------------------------------------------------------------------------
     def _place_body(self, cmd: BodyCommand, teleport: bool) -> None:
+        d = self.data
         b = self.base_pose
-        ox, oy, oz = cmd.torso_offset_m
-        pos = b.to_field(RobotXY(ox, oy))
-        # The torso orientation only changes with the heading or the posture: reuse its quaternion.
-        key = (b.theta, cmd.torso_roll_rad, cmd.torso_pitch_rad)
-        if key != self._last_rot_key:
-            rot = rot_z(b.theta) @ rot_x(cmd.torso_roll_rad) @ rot_y(cmd.torso_pitch_rad)
-            self._last_quat = _quat_from_matrix(rot)
-            self._last_rot_key = key
-        q = self._last_quat
-        self.data.mocap_pos[self._mocap] = [pos.x, pos.y, oz]
-        self.data.mocap_quat[self._mocap] = q
-        names, angles = zip(*cmd.joints, strict=True) if cmd.joints else ((), ())
-        idx = self._joint_index.get(names)
-        if idx is None:
-            idx = (
-                np.array([self._act[n] for n in names], dtype=np.intp),
-                np.array([self._joint_qadr[n] for n in names], dtype=np.intp),
-            )
-            self._joint_index[names] = idx
-        self.data.ctrl[idx[0]] = angles
-        if teleport:
-            self.data.qpos[idx[1]] = angles
-            a = self._root_qadr
-            self.data.qpos[a : a + 3] = [pos.x, pos.y, oz]
-            self.data.qpos[a + 3 : a + 7] = q
-            self.data.qvel[self._root_vadr : self._root_vadr + 6] = 0.0
+        # Only what changed is written: standing, the torso target stays; the head moves alone.
+        torso = (b, cmd.torso_offset_m, cmd.torso_roll_rad, cmd.torso_pitch_rad)
+        if teleport or torso != self._placed_torso:
+            self._placed_torso = torso
+            ox, oy, oz = cmd.torso_offset_m
+            c, s = math.cos(b.theta), math.sin(b.theta)
+            pos = (b.x + c * ox - s * oy, b.y + s * ox + c * oy, oz)
+            q = quat_zxy(b.theta, cmd.torso_roll_rad, cmd.torso_pitch_rad)
+            d.mocap_pos[self._mocap] = pos
+            d.mocap_quat[self._mocap] = q
+            if teleport:
+                a = self._root_qadr
+                d.qpos[a : a + 3] = pos
+                d.qpos[a + 3 : a + 7] = q
+                d.qvel[self._root_vadr : self._root_vadr + 6] = 0.0
+        if teleport or cmd.joints != self._placed_joints:
+            self._placed_joints = cmd.joints
+            names, angles = zip(*cmd.joints, strict=True) if cmd.joints else ((), ())
+            idx = self._joint_index.get(names)
+            if idx is None:
+                idx = (
+                    np.array([self._act[n] for n in names], dtype=np.intp),
+                    np.array([self._joint_qadr[n] for n in names], dtype=np.intp),
+                )
+                self._joint_index[names] = idx
+            d.ctrl[idx[0]] = angles
+            if teleport:
+                d.qpos[idx[1]] = angles
 
     def apply(self, cmd: BodyCommand, rng: np.random.Generator | None = None) -> None:
         """Move the body: the base by `cmd.base_delta` (with walk slip when `rng` is given), the
         torso and joints to the command's posture."""
         d = cmd.base_delta
-        if rng is not None and self.params.walk_slip > 0 and (d.x or d.y or d.theta):
-            s = self.params.walk_slip
-            d = Pose2D(
-                d.x * (1 + s * rng.standard_normal()),
-                d.y * (1 + s * rng.standard_normal()),
-                d.theta * (1 + s * rng.standard_normal()),
-            )
-        self.base_pose = self.base_pose.compose(d)
+        if d.x or d.y or d.theta:
+            if rng is not None and self.params.walk_slip > 0:
+                s = self.params.walk_slip
+                d = Pose2D(
+                    d.x * (1 + s * rng.standard_normal()),
+                    d.y * (1 + s * rng.standard_normal()),
+                    d.theta * (1 + s * rng.standard_normal()),
+                )
+            self.base_pose = self.base_pose.compose(d)
         self.last_command = cmd
         self._place_body(cmd, teleport=False)
 
@@ -257,19 +258,30 @@ class Simulator:
         """Advance n physics steps; report keeper-ball contact and goals."""
         ev = StepEvents()
         m, d = self.model, self.data
+        if not self._keeper_geoms:
+            mujoco.mj_step(m, d, n)
+            return ev
+        # No keeper geom can touch the ball while it is farther from the torso than the body's
+        # reach plus what both can travel in these n steps: then the n steps run in one call,
+        # without looking at contacts.
+        bx, by, bz = d.xpos[self._ball_body].tolist()
+        tx, ty, tz = d.xpos[self._torso_body].tolist()
+        v = self._ball_vadr
+        vx, vy, vz = d.qvel[v : v + 3].tolist()
+        travel = (
+            n
+            * m.opt.timestep
+            * (2.0 * math.sqrt(vx * vx + vy * vy + vz * vz) + MAX_TORSO_SPEED_M_S)
+        )
+        r = self._contact_radius_m + travel
+        if (bx - tx) ** 2 + (by - ty) ** 2 + (bz - tz) ** 2 > r * r:
+            mujoco.mj_step(m, d, n)
+            return ev
         bg = self._ball_geom
         mask = self._keeper_geom_mask
-        with_keeper = bool(self._keeper_geoms)
-        step = mujoco.mj_step
         for _ in range(n):
-            step(m, d)
-            if with_keeper and not ev.keeper_touched_ball and d.ncon:
-                # No keeper geom can touch a ball this far from the torso: skip the contacts.
-                bx, by, bz = d.xpos[self._ball_body].tolist()
-                tx, ty, tz = d.xpos[self._torso_body].tolist()
-                r = self._contact_radius_m
-                if (bx - tx) ** 2 + (by - ty) ** 2 + (bz - tz) ** 2 > r * r:
-                    continue
+            mujoco.mj_step(m, d)
+            if not ev.keeper_touched_ball and d.ncon:
                 g = d.contact.geom
                 g1, g2 = g[:, 0], g[:, 1]
                 if np.any(((g1 == bg) & mask[g2]) | ((g2 == bg) & mask[g1])):
