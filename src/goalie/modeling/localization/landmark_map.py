@@ -79,6 +79,11 @@ class LandmarkMap:
         """(M,) y of `xy`, contiguous."""
         return np.ascontiguousarray(self.xy[:, 1])
 
+    @cached_property
+    def nearest_flat(self) -> NDArray[np.int16]:
+        """`nearest` flattened (contiguous), for the compiled sensor model."""
+        return np.ascontiguousarray(self.nearest.reshape(-1))
+
     def nearest_landmark(self, group: NDArray[np.int64], fx: F64, fy: F64) -> NDArray[np.int64]:
         """Index of the landmark of `group` nearest to field points (fx, fy); points beyond the
         grid use its border cells. Shapes broadcast: group (J,), fx and fy (P, J)."""

@@ -53,14 +53,13 @@ from goalie.geometry.frames import Pose2D
 from goalie.modeling.localization.landmark_map import LandmarkMap
 from goalie.modeling.localization.models import (
     MotionModelParams,
-    association_chi2,
     best_mode,
     effective_sample_size,
-    log_likelihood_terms,
     low_variance_resample,
     motion_sigmas,
     poses_from_observations,
     sample_motion,
+    sensor_log_likelihood,
     wrap,
 )
 from goalie.modeling.localization.observations import (
@@ -305,15 +304,15 @@ class MonteCarloLocalization(Module[LocalizationInputs, RobotPoseEstimate, Local
 
     def _sensor_log_lik(self, poses: F64, obs: Observations) -> F64:
         p = self.params
-        terms = log_likelihood_terms(
-            association_chi2(poses, obs, self.map),
+        return sensor_log_likelihood(
+            poses,
+            obs,
+            self.map,
             p.outlier_prob,
             p.orientation_outlier_prob,
             p.gate_chi2,
             p.post_side_mismatch_factor,
         )
-        # (P, J) in C order: the sum over J in numpy's order for contiguous rows.
-        return np.asarray(np.ascontiguousarray(terms).sum(axis=1), dtype=np.float64)
 
     def _handle_game(self, game: GameState | None) -> bool:
         """Apply game-state transitions; return False while no sensor update may be made."""

@@ -38,6 +38,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from goalie.modeling.localization import kernels
 from goalie.modeling.localization.landmark_map import (
     GROUP_NAMES,
     ORIENTATION_PERIOD_RAD,
@@ -108,17 +109,19 @@ def sample_motion(
 ) -> F64:
     """Move every particle by the odometry delta (dx, dy, dtheta in its own previous frame) plus
     independent Gaussian noise with standard deviations `sigmas`; returns a new array."""
-    n = particles.shape[0]
-    # Column by column (a (n, 3) broadcast runs numpy's inner loop over 3 elements).
-    z = rng.standard_normal((n, 3))
-    dx = delta[0] + z[:, 0] * sigmas[0]
-    dy = delta[1] + z[:, 1] * sigmas[1]
-    th = particles[:, 2]
-    c, s = np.cos(th), np.sin(th)
+    z = rng.standard_normal((particles.shape[0], 3))
     out = np.empty_like(particles)
-    out[:, 0] = particles[:, 0] + c * dx - s * dy
-    out[:, 1] = particles[:, 1] + s * dx + c * dy
-    out[:, 2] = wrap(th + delta[2] + z[:, 2] * sigmas[2])
+    kernels.sample_motion_kernel(
+        np.ascontiguousarray(particles, dtype=np.float64),
+        float(delta[0]),
+        float(delta[1]),
+        float(delta[2]),
+        float(sigmas[0]),
+        float(sigmas[1]),
+        float(sigmas[2]),
+        z,
+        out,
+    )
     return out
 
 
@@ -219,6 +222,56 @@ def log_likelihood_terms(
     return np.asarray(np.log(outlier_prob + (1.0 - outlier_prob) * lik), dtype=np.float64)
 
 
+def sensor_log_likelihood(
+    particles: F64,
+    obs: Observations,
+    lmap: LandmarkMap,
+    outlier_prob: float,
+    orientation_outlier_prob: float,
+    gate_chi2: float,
+    side_mismatch_factor: float = 1.0,
+) -> F64:
+    """Per particle, the sum over percepts of `log_likelihood_terms(association_chi2(...))`
+    (shape (P,)), computed in one compiled pass (`kernels.sensor_log_likelihood_kernel`)."""
+    out = np.zeros(particles.shape[0])
+    if len(obs) == 0:
+        return out
+    nx, ny = lmap.grid_shape
+    kernels.sensor_log_likelihood_kernel(
+        np.ascontiguousarray(particles, dtype=np.float64),
+        obs.group,
+        np.ascontiguousarray(obs.xy[:, 0]),
+        np.ascontiguousarray(obs.xy[:, 1]),
+        obs.dist,
+        obs.ux,
+        obs.uy,
+        obs.inv_var_rel,
+        obs.inv_var_bearing,
+        obs.orientation,
+        obs.inv_var_orientation,
+        obs.orientation_k,
+        obs.side,
+        lmap.x,
+        lmap.y,
+        lmap.orientation_filled,
+        lmap.side,
+        lmap.nearest_flat,
+        float(lmap.grid_origin[0]),
+        float(lmap.grid_origin[1]),
+        1.0 / lmap.grid_cell_m,
+        int(nx),
+        int(ny),
+        MIN_MAP_DISTANCE_M,
+        float(outlier_prob),
+        float(orientation_outlier_prob),
+        float(gate_chi2),
+        float(side_mismatch_factor),
+        SIDE_NONE,
+        out,
+    )
+    return out
+
+
 # --- resampling (§4.2.6) ----------------------------------------------------------------------
 def low_variance_resample(weights: F64, n: int, rng: np.random.Generator) -> I64:
     """Low-variance (systematic) resampling: `n` indices drawn with probability proportional to
@@ -291,14 +344,13 @@ class ModeEstimate:
 
 def weighted_pose_stats(particles: F64, weights: F64) -> tuple[tuple[float, float, float], F64]:
     """Weighted mean (circular in theta) and covariance of poses."""
-    w = weights / max(float(weights.sum()), 1e-300)
-    mx = float(w @ particles[:, 0])
-    my = float(w @ particles[:, 1])
-    mt = math.atan2(float(w @ np.sin(particles[:, 2])), float(w @ np.cos(particles[:, 2])))
-    d = particles - np.array([mx, my, mt])
-    d[:, 2] = wrap(d[:, 2])
-    cov = (d * w[:, None]).T @ d
-    return (mx, my, mt), np.asarray(cov, dtype=np.float64)
+    cov = np.empty((3, 3))
+    mean = kernels.weighted_pose_stats_kernel(
+        np.ascontiguousarray(particles, dtype=np.float64),
+        np.ascontiguousarray(weights, dtype=np.float64),
+        cov,
+    )
+    return (float(mean[0]), float(mean[1]), float(mean[2])), cov
 
 
 def best_mode(
