@@ -35,12 +35,12 @@ from typing import Literal
 import numpy as np
 
 from goalie.geometry.frames import FieldXY, Pose2D, RobotXY
+from goalie.modeling import ball_filter_kernels as bk
 from goalie.modeling import kalman
 from goalie.modeling.kalman import Array
 from goalie.representations.modeling import BallModel, RobotPoseEstimate
 from goalie.representations.perception import Percepts
 
-H = np.hstack([np.eye(2), np.zeros((2, 2))])
 ROLLING, RESTING = 0, 1
 
 
@@ -114,23 +114,6 @@ class BallFilterInputs:
     """Time the model is wanted for (this cycle), seconds."""
 
 
-@dataclass
-class _Hyp:
-    x: Array
-    p: Array
-
-
-_RESTING_F_DIAG = np.array([1.0, 1.0, 0.0, 0.0])
-
-
-def _kick_gg(dt: float) -> Array:
-    """G G^T for the kick impulse G = [dt I; I] (a velocity change at the interval's start)."""
-    a = dt * dt
-    return np.array(
-        [[a, 0.0, dt, 0.0], [0.0, a, 0.0, dt], [dt, 0.0, 1.0, 0.0], [0.0, dt, 0.0, 1.0]]
-    )
-
-
 def _rot(theta: float) -> Array:
     c, s = math.cos(theta), math.sin(theta)
     return np.array([[c, -s], [s, c]])
@@ -152,7 +135,10 @@ class BallFilter:
         self.reset()
 
     def reset(self) -> None:
-        self.hyps: list[_Hyp] | None = None
+        self.x: Array | None = None
+        """(2, 4) state of the rolling and the resting hypothesis; None without a track."""
+        self.p = np.zeros((2, 4, 4))
+        """(2, 4, 4) their covariances."""
         self.mu = np.array([0.5, 0.5])
         self.t_state = -math.inf
         self.last_seen = -math.inf
@@ -241,53 +227,34 @@ class BallFilter:
         return np.array([f.x, f.y]), np.array([[rxx, rxy], [rxy, ryy]])
 
     # --- IMM ---------------------------------------------------------------------------------
-    def _transition(self, dt: float) -> Array:
+    def _predicted(self, dt: float) -> tuple[Array, Array, Array]:
+        """Mixed and predicted hypotheses (x (2, 4), P (2, 4, 4)) and the predicted model
+        probabilities after dt (`ball_filter_kernels.imm_predict`)."""
+        assert self.x is not None
         p = self.params
-        k = max(dt, 0.0) / p.reference_cycle_s
-        assert self.hyps is not None
-        # A rolling ball comes to rest by friction only once it is slow; a fast one only when
-        # something stops it (keeper, post): much less likely per cycle.
-        vx, vy = self.hyps[ROLLING].x[2:4].tolist()
-        slow = math.hypot(vx, vy) < p.stop_speed_m_s
-        b0 = p.p_roll_to_rest if slow else p.p_roll_to_rest_fast
-        a = 1.0 - (1.0 - p.p_rest_to_roll) ** k
-        b = 1.0 - (1.0 - b0) ** k
-        # pi[i, j]: from model i to model j (0 rolling, 1 resting).
-        return np.array([[1.0 - b, b], [a, 1.0 - a]])
-
-    def _predicted(self, dt: float) -> tuple[list[_Hyp], Array]:
-        """Mixed and predicted hypotheses and the predicted model probabilities after dt."""
-        assert self.hyps is not None
-        p = self.params
-        pi = self._transition(dt)
-        c = pi.T @ self.mu
-        c = np.maximum(c, 1e-12)
-        out: list[_Hyp] = []
-        for j in (ROLLING, RESTING):
-            w = pi[:, j] * self.mu / c[j]
-            x0 = sum(w[i] * self.hyps[i].x for i in (0, 1))
-            assert isinstance(x0, np.ndarray)
-            p0 = np.zeros((4, 4))
-            for i in (0, 1):
-                d = self.hyps[i].x - x0
-                p0 += w[i] * (self.hyps[i].p + np.outer(d, d))
-            if j == ROLLING:
-                xp, f = kalman.rolling_model(x0, dt, p.decel_m_s2)
-                q = kalman.white_accel_q(dt, p.rolling_accel_noise_m2_s3)
-                # The kick: a velocity impulse at the start of the interval, for the share of
-                # this hypothesis that comes from the resting one.
-                q = q + (w[RESTING] * p.kick_sigma_m_s**2) * _kick_gg(dt)
-                xp, pp = kalman.predict(x0, p0, f, q, xp)
-            else:
-                # F = diag(1, 1, 0, 0): F P F^T keeps the position block only.
-                q = np.diag([p.resting_pos_noise_m2_s * dt] * 2 + [p.resting_vel_sigma_m_s**2] * 2)
-                pp = np.zeros((4, 4))
-                pp[0:2, 0:2] = p0[0:2, 0:2]
-                pp += q
-                xp = x0 * _RESTING_F_DIAG
-                pp = 0.5 * (pp + pp.T)
-            out.append(_Hyp(xp, pp))
-        return out, c
+        xo = np.empty((2, 4))
+        po = np.empty((2, 4, 4))
+        c = np.empty(2)
+        bk.imm_predict(
+            self.x,
+            self.p,
+            self.mu,
+            float(dt),
+            p.decel_m_s2,
+            p.rolling_accel_noise_m2_s3,
+            p.kick_sigma_m_s**2,
+            p.resting_pos_noise_m2_s,
+            p.resting_vel_sigma_m_s**2,
+            p.p_rest_to_roll,
+            p.p_roll_to_rest,
+            p.p_roll_to_rest_fast,
+            p.stop_speed_m_s,
+            p.reference_cycle_s,
+            xo,
+            po,
+            c,
+        )
+        return xo, po, c
 
     def _start(self, t: float, z: Array, r: Array) -> None:
         p = self.params
@@ -299,27 +266,27 @@ class BallFilter:
         rest[0:2, 0:2] = r
         rest[2:4, 2:4] = np.eye(2) * p.resting_vel_sigma_m_s**2
         x = np.array([z[0], z[1], 0.0, 0.0])
-        self.hyps = [_Hyp(x.copy(), roll), _Hyp(x.copy(), rest)]
+        self.x = np.stack([x, x])
+        self.p = np.stack([roll, rest])
         self.mu = np.array([0.5, 0.5])
         self.t_state = t
         self.last_seen = t
         self._odo_state = self._odometry_at(t)
         self._outliers = []
 
-    def _odometry_noise(self, t: float, dist_m: float) -> Array:
+    def _odometry_noise(self, t: float, dist_m: float) -> float:
+        """Variance (m^2) added to both position coordinates for the keeper's own motion since
+        the last update."""
         p = self.params
         o = self._odometry_at(t)
         d = self._odo_state.delta_to(o)
-        s2 = (p.odometry_trans_noise * math.hypot(d.x, d.y)) ** 2 + (
+        return (p.odometry_trans_noise * math.hypot(d.x, d.y)) ** 2 + (
             p.odometry_rot_noise * abs(d.theta) * dist_m
         ) ** 2
-        q = np.zeros((4, 4))
-        q[0, 0] = q[1, 1] = s2
-        return q
 
     def _measure(self, t: float, candidates: list[tuple[Array, Array]]) -> None:
         p = self.params
-        if self.hyps is None or t - self.last_seen > p.forget_age_s:
+        if self.x is None or t - self.last_seen > p.forget_age_s:
             z, r = candidates[0] if len(candidates) == 1 else self._best_confidence(candidates)
             self._start(t, z, r)
             return
@@ -327,16 +294,15 @@ class BallFilter:
             self._reject("out_of_order")
             return
         dt = t - self.t_state
-        hyps, c = self._predicted(dt)
+        xs, ps, c = self._predicted(dt)
         o = self._odometry_at(t)
-        hx, hy = hyps[0].x[0:2].tolist()
-        dist = math.hypot(hx - o.x, hy - o.y)
+        dist = math.hypot(float(xs[0, 0]) - o.x, float(xs[0, 1]) - o.y)
         qo = self._odometry_noise(t, dist)
-        for h in hyps:
-            h.p = h.p + qo
+        ps[:, 0, 0] += qo
+        ps[:, 1, 1] += qo
         best: tuple[float, int] | None = None
         for k, (z, r) in enumerate(candidates):
-            d2 = min(kalman.mahalanobis2(*kalman.innovation(h.x, h.p, z, H, r)) for h in hyps)
+            d2 = bk.gate_d2(xs, ps, float(z[0]), float(z[1]), r)
             if best is None or d2 < best[0]:
                 best = (d2, k)
         assert best is not None
@@ -348,15 +314,12 @@ class BallFilter:
             self._outlier(t, *candidates[best[1]])
         else:
             z, r = candidates[best[1]]
-            lik = np.zeros(2)
-            for j, h in enumerate(hyps):
-                nu, s = kalman.innovation(h.x, h.p, z, H, r)
-                lik[j] = kalman.log_likelihood(nu, s)
-                h.x, h.p = kalman.update(h.x, h.p, z, H, r)
+            lik = np.empty(2)
+            bk.position_update(xs, ps, float(z[0]), float(z[1]), r, lik)
             w = np.log(c) + lik
             w = np.exp(w - w.max())
             self.mu = w / w.sum()
-            self.hyps = hyps
+            self.x, self.p = xs, ps
             self.t_state = t
             self.last_seen = t
             self._odo_state = o
@@ -377,30 +340,29 @@ class BallFilter:
             (t0, z0, _), (t1, z1, r1) = self._outliers[0], self._outliers[-1]
             self._start(t1, z1, r1)
             if t1 - t0 > 1e-3:
-                assert self.hyps is not None
-                self.hyps[ROLLING].x[2:4] = (z1 - z0) / (t1 - t0)
+                assert self.x is not None
+                self.x[ROLLING, 2:4] = (z1 - z0) / (t1 - t0)
 
     # --- output ------------------------------------------------------------------------------
     def state_at(self, time_s: float) -> tuple[Array, Array, Array] | None:
         """(x, P) in the odometry frame at `time_s` (the most probable hypothesis, or the
         mixture, by `params.output`) and the model probabilities; None without a track."""
-        if self.hyps is None:
+        if self.x is None:
             return None
         dt = max(0.0, time_s - self.t_state)
         if dt > 0:
-            hyps, c = self._predicted(dt)
+            xs, ps, c = self._predicted(dt)
             mu = c / c.sum()
         else:
-            hyps, mu = self.hyps, self.mu
+            xs, ps, mu = self.x, self.p, self.mu
         if self.params.output == "best":
             j = int(np.argmax(mu))
-            return hyps[j].x.copy(), hyps[j].p.copy(), mu
-        x = sum(mu[j] * hyps[j].x for j in (0, 1))
-        assert isinstance(x, np.ndarray)
+            return xs[j].copy(), ps[j].copy(), mu
+        x = mu[0] * xs[0] + mu[1] * xs[1]
         pm = np.zeros((4, 4))
         for j in (0, 1):
-            d = hyps[j].x - x
-            pm += mu[j] * (hyps[j].p + np.outer(d, d))
+            d = xs[j] - x
+            pm += mu[j] * (ps[j] + np.outer(d, d))
         return x, pm, mu
 
     def model(self, pose: RobotPoseEstimate, time_s: float) -> BallModel:
