@@ -92,6 +92,8 @@ class MotionEngine:
         self.fallen = False
         self._body_pose: BodyPose | None = None
         self._body_joints: list[tuple[str, float]] = []
+        self._joints: tuple[tuple[str, float], ...] = ()
+        self._joints_key: tuple[BodyPose, float, float] | None = None
         self._kf: MotionData | None = None
         self._kf_start = self.stand_pose
         self._kf_poses: list[BodyPose] = []
@@ -113,16 +115,20 @@ class MotionEngine:
         return self._command(Pose2D(0.0, 0.0, 0.0), self.stand_pose, None)
 
     def _command(self, delta: Pose2D, pose: BodyPose, head: dict[str, float] | None) -> BodyCommand:
-        joints = [("head_yaw", self.head_yaw), ("head_pitch", self.head_pitch)]
-        if head:
-            joints = [(n, head.get(n, v)) for n, v in joints]
-        # The body joints of the last pose, reused while it stays (standing, walking).
-        if self._body_pose is not pose:
-            self._body_pose = pose
-            self._body_joints = [(n, v) for n, v in pose.joints if n not in _HEAD_JOINTS]
-        joints += self._body_joints
+        key = (pose, self.head_yaw, self.head_pitch)
+        if head or key != self._joints_key:
+            joints = [("head_yaw", self.head_yaw), ("head_pitch", self.head_pitch)]
+            if head:
+                joints = [(n, head.get(n, v)) for n, v in joints]
+            # The body joints of the last pose, reused while it stays (standing, walking).
+            if self._body_pose is not pose:
+                self._body_pose = pose
+                self._body_joints = [(n, v) for n, v in pose.joints if n not in _HEAD_JOINTS]
+            joints += self._body_joints
+            self._joints = tuple(joints)
+            self._joints_key = None if head else key
         return BodyCommand(
-            delta, pose.torso_offset_m, pose.torso_roll_rad, pose.torso_pitch_rad, tuple(joints)
+            delta, pose.torso_offset_m, pose.torso_roll_rad, pose.torso_pitch_rad, self._joints
         )
 
     def _start(self, m: MotionData) -> Pose2D:

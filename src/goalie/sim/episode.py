@@ -71,7 +71,9 @@ class SimPort:
         self.odometry = Pose2D(0.0, 0.0, 0.0)
 
     def apply(self, cmd: BodyCommand) -> None:
-        self.odometry = self.odometry.compose(cmd.base_delta)
+        d = cmd.base_delta
+        if d.x or d.y or d.theta:
+            self.odometry = self.odometry.compose(d)
         self.sim.apply(cmd, self.rng)
 
     def fallen(self) -> bool:
@@ -176,7 +178,7 @@ def run_episode(
                 ref.kicked = True
             if agent is not None:
                 port.apply(agent.motion_tick(motion_dt))
-                name = agent.motion.status().active
+                name = agent.motion.active
                 if name != last_motion:
                     res.motions.append((sim.time, name))
                     last_motion = name
