@@ -295,3 +295,33 @@ def test_from_settings(settings: object) -> None:
     mcl = MonteCarloLocalization.from_settings(settings, start=Pose2D(-4.0, 0.5, 0.1))  # type: ignore[arg-type]
     assert mcl.particles.shape == (mcl.params.num_particles, 3)
     assert _err(mcl.estimate.pose, Pose2D(-4.0, 0.5, 0.1))[0] < 0.05
+
+
+def test_kld_sampling_shrinks_a_compact_cloud_and_regrows_when_lost(
+    make_mcl: MakeMcl, field: FieldGeometry
+) -> None:
+    p = make_mcl(6).params
+    before = Pose2D(-4.25, 0.0, 0.0)
+    mcl = make_mcl(6, start=before)
+    mcl.reset_region("own_half")
+    assert len(mcl.particles) == p.num_particles
+    _run(mcl, field, lambda t: before, 3.0)
+    # localized: a few centimetres wide, a few histogram cells, near the fewest particles
+    assert len(mcl.particles) < 0.5 * p.num_particles
+    assert len(mcl.particles) >= p.min_particles
+    assert len(mcl.weights) == len(mcl.particles)
+    # kidnapped: the filter injects with every particle, then converges again
+    after = Pose2D(-3.05, 1.6, 0.0)
+    counts: list[int] = []
+    step = mcl.step
+
+    def counting_step(inputs: LocalizationInputs) -> object:
+        out = step(inputs)
+        counts.append(len(mcl.particles))
+        return out
+
+    mcl.step = counting_step  # type: ignore[method-assign,assignment]
+    _run(mcl, field, lambda t: after, 5.0, t0=3.0, odo_at=lambda t: before)
+    assert max(counts) == p.num_particles
+    assert _err(mcl.estimate.pose, after)[0] < 0.1
+    assert len(mcl.particles) < 0.5 * p.num_particles

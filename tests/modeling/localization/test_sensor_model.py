@@ -21,8 +21,10 @@ from goalie.modeling.localization.models import (
     Association,
     association_chi2,
     gaussian_likelihood,
+    kld_sample_count,
     log_likelihood_terms,
     mirror_poses,
+    occupied_bins,
 )
 from goalie.modeling.localization.observations import observations_from_percepts
 from goalie.representations.perception import LandmarkPercept, diag_cov
@@ -268,3 +270,23 @@ def test_shift_percepts_compensates_latency(field: FieldGeometry) -> None:
     np.testing.assert_allclose(np.linalg.eigvalsh(c0), np.linalg.eigvalsh(c1), atol=1e-12)
     assert c1[0, 1] == pytest.approx(c1[1, 0])
     assert not np.allclose(c0, c1)
+
+
+def test_kld_sample_count_follows_fox_2003() -> None:
+    # k bins, eps 0.05, 99 %: the chi-square quantile chi2_{k-1, 0.99} / (2 eps); exact
+    # quantiles 9.21 (k=3), 21.67 (k=10), 50.89 (k=31) against Wilson-Hilferty
+    assert kld_sample_count(1, 0.05, 2.326) == 1.0
+    assert kld_sample_count(3, 0.05, 2.326) == pytest.approx(9.21 / 0.1, rel=0.02)
+    assert kld_sample_count(10, 0.05, 2.326) == pytest.approx(21.67 / 0.1, rel=0.01)
+    assert kld_sample_count(31, 0.05, 2.326) == pytest.approx(50.89 / 0.1, rel=0.01)
+    # a looser bound needs fewer particles
+    assert kld_sample_count(10, 0.1, 2.326) < kld_sample_count(10, 0.05, 2.326)
+
+
+def test_occupied_bins_counts_distinct_cells() -> None:
+    p = np.array([[0.01, 0.01, 0.0], [0.02, 0.03, 0.01], [0.25, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    assert occupied_bins(p, 0.2, 0.26) == 3
+    # negative coordinates and headings near -pi get cells of their own
+    q = np.array([[-0.01, -0.01, -math.pi + 0.01], [0.01, 0.01, math.pi - 0.01]])
+    assert occupied_bins(q, 0.2, 0.26) == 2
+    assert occupied_bins(np.zeros((50, 3)), 0.2, 0.26) == 1

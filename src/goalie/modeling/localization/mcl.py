@@ -55,8 +55,10 @@ from goalie.modeling.localization.models import (
     MotionModelParams,
     best_mode,
     effective_sample_size,
+    kld_sample_count,
     low_variance_resample,
     motion_sigmas,
+    occupied_bins,
     poses_from_observations,
     sample_motion,
     sensor_log_likelihood,
@@ -81,6 +83,17 @@ class LocalizationParams:
     """Parameters of `MonteCarloLocalization` (config/localization.toml). SI units."""
 
     num_particles: int
+    """Particles after a reset, and the most the filter ever keeps."""
+    min_particles: int
+    """The fewest the filter keeps (KLD-sampling: a compact cloud needs few)."""
+    kld_epsilon: float
+    """KLD-sampling: the bound on the divergence of the particle approximation."""
+    kld_z: float
+    """KLD-sampling: normal quantile of the probability that the bound holds (2.33: 99 %)."""
+    kld_bin_m: float
+    """KLD-sampling histogram cell, metres (x and y)."""
+    kld_bin_rad: float
+    """KLD-sampling histogram cell, radians."""
     percepts: PerceptModelParams
     motion: MotionModelParams
     outlier_prob: float
@@ -429,7 +442,7 @@ class MonteCarloLocalization(Module[LocalizationInputs, RobotPoseEstimate, Local
             inject = min(p.max_inject_fraction, max(0.0, 1.0 - ratio / p.reset_ratio_threshold))
             n_inject = round(inject * p.num_particles)
             neff = effective_sample_size(self.weights)
-            if n_inject > 0 or neff < p.resample_neff_fraction * p.num_particles:
+            if n_inject > 0 or neff < p.resample_neff_fraction * len(self.weights):
                 self._resample_and_inject(n_inject, obs)
         else:
             self.time_since_percepts_s += dt
@@ -439,7 +452,8 @@ class MonteCarloLocalization(Module[LocalizationInputs, RobotPoseEstimate, Local
     def _resample_and_inject(self, n_inject: int, obs: Observations) -> None:
         p = self.params
         rng = self.rng
-        n = p.num_particles
+        # A filter that injects doubts itself: it gets every particle.
+        n = p.num_particles if n_inject > 0 else self._sample_count()
         idx = low_variance_resample(self.weights, n, rng)
         particles = self.particles[idx]
         if n_inject > 0 and len(obs) >= p.min_percepts_for_reset:
@@ -461,6 +475,18 @@ class MonteCarloLocalization(Module[LocalizationInputs, RobotPoseEstimate, Local
                 self.injected = n_inject
         self.particles = particles
         self.weights = np.full(n, 1.0 / n)
+
+    def _sample_count(self) -> int:
+        """How many particles the next generation needs (KLD-sampling): the bins the current
+        posterior covers, found on a systematic sample of the largest size, set the count
+        between `min_particles` and `num_particles`."""
+        p = self.params
+        if p.min_particles >= p.num_particles:
+            return p.num_particles
+        probe = self.particles[low_variance_resample(self.weights, p.num_particles, self.rng)]
+        k = occupied_bins(probe, p.kld_bin_m, p.kld_bin_rad)
+        n = math.ceil(kld_sample_count(k, p.kld_epsilon, p.kld_z))
+        return min(max(n, p.min_particles), p.num_particles)
 
     def _estimate(self) -> RobotPoseEstimate:
         p = self.params

@@ -287,6 +287,33 @@ def low_variance_resample(weights: F64, n: int, rng: np.random.Generator) -> I64
     return np.asarray(np.searchsorted(cum, pointers, side="right"), dtype=np.int64)
 
 
+def kld_sample_count(bins: int, epsilon: float, z: float) -> float:
+    """Particles needed so that, with probability given by the normal quantile `z`, the
+    Kullback-Leibler divergence between the particle approximation and the true posterior
+    stays below `epsilon`, when the posterior covers `bins` histogram bins (Fox, "Adapting
+    the sample size in particle filters through KLD-sampling", IJRR 2003, eq. 12, with the
+    Wilson-Hilferty approximation of the chi-square quantile):
+
+        n = (k - 1) / (2 eps) * (1 - 2 / (9 (k - 1)) + sqrt(2 / (9 (k - 1))) z)^3.
+
+    One bin needs no spread: 1."""
+    k = bins - 1
+    if k <= 0:
+        return 1.0
+    a = 2.0 / (9.0 * k)
+    return k / (2.0 * epsilon) * (1.0 - a + math.sqrt(a) * z) ** 3
+
+
+def occupied_bins(particles: F64, bin_m: float, bin_rad: float) -> int:
+    """Number of distinct (x, y, theta) histogram cells the particles fall in."""
+    ix = np.floor(particles[:, 0] * (1.0 / bin_m)).astype(np.int64)
+    iy = np.floor(particles[:, 1] * (1.0 / bin_m)).astype(np.int64)
+    it = np.floor((particles[:, 2] + math.pi) * (1.0 / bin_rad)).astype(np.int64)
+    # Field cells stay within +-2^20 on every axis: one int64 key per cell.
+    key = ((ix + (1 << 20)) << 42) | ((iy + (1 << 20)) << 21) | (it & ((1 << 21) - 1))
+    return int(np.unique(key).shape[0])
+
+
 def effective_sample_size(weights: F64) -> float:
     """1 / sum(w^2) of normalised weights."""
     return float(1.0 / np.sum(np.square(weights)))
