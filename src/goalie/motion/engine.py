@@ -60,6 +60,7 @@ def _approach(cur: float, target: float, step: float) -> float:
 
 
 _HEAD_JOINTS = ("head_yaw", "head_pitch")
+_ZERO = Pose2D(0.0, 0.0, 0.0)
 KEYFRAME_KINDS = ("dive_left", "dive_right", "plant", "squat", "get_up", "kick")
 
 
@@ -94,6 +95,7 @@ class MotionEngine:
         self._body_joints: list[tuple[str, float]] = []
         self._joints: tuple[tuple[str, float], ...] = ()
         self._joints_key: tuple[BodyPose, float, float] | None = None
+        self._still: BodyCommand | None = None
         self._kf: MotionData | None = None
         self._kf_start = self.stand_pose
         self._kf_poses: list[BodyPose] = []
@@ -116,6 +118,9 @@ class MotionEngine:
 
     def _command(self, delta: Pose2D, pose: BodyPose, head: dict[str, float] | None) -> BodyCommand:
         key = (pose, self.head_yaw, self.head_pitch)
+        if not head and delta is _ZERO and key == self._joints_key and self._still is not None:
+            # Nothing moves: the same command as before (the port can skip it).
+            return self._still
         if head or key != self._joints_key:
             joints = [("head_yaw", self.head_yaw), ("head_pitch", self.head_pitch)]
             if head:
@@ -127,9 +132,11 @@ class MotionEngine:
             joints += self._body_joints
             self._joints = tuple(joints)
             self._joints_key = None if head else key
-        return BodyCommand(
+        cmd = BodyCommand(
             delta, pose.torso_offset_m, pose.torso_roll_rad, pose.torso_pitch_rad, self._joints
         )
+        self._still = cmd if delta is _ZERO and self._joints_key is not None else None
+        return cmd
 
     def _start(self, m: MotionData) -> Pose2D:
         """Start keyframe motion `m`; returns the base motion of a rebase (else zero)."""
@@ -185,7 +192,7 @@ class MotionEngine:
         if kind != self._started_kind:
             self._started_kind = ""
         self._head(dt)
-        delta = Pose2D(0.0, 0.0, 0.0)
+        delta = _ZERO
         if self._kf is None and kind in KEYFRAME_KINDS and kind != self._started_kind:
             m = self.motions.get(kind)
             allowed = (kind == "get_up") == self.fallen
@@ -220,24 +227,24 @@ class MotionEngine:
             return self._command(delta, self.pose, None)
         p = self.params
         w = self._walk_target()
-        if not all(math.isfinite(c) for c in (w.vx, w.vy, w.vtheta)):
+        if not (math.isfinite(w.vx) and math.isfinite(w.vy) and math.isfinite(w.vtheta)):
             w = WalkRequest()  # bad input: stop
         tx = _clip(w.vx, -p.max_vx_m_s / 2, p.max_vx_m_s)
         ty = _clip(w.vy, -p.max_vy_m_s, p.max_vy_m_s)
         tt = _clip(w.vtheta, -p.max_vtheta_rad_s, p.max_vtheta_rad_s)
         a = p.accel_m_s2 * dt
-        self.v = [
-            _approach(self.v[0], tx, a),
-            _approach(self.v[1], ty, a),
-            _approach(self.v[2], tt, a * 4),
-        ]
-        moving = any(abs(c) > 1e-6 for c in self.v)
+        vx = _approach(self.v[0], tx, a)
+        vy = _approach(self.v[1], ty, a)
+        vt = _approach(self.v[2], tt, a * 4)
+        self.v = [vx, vy, vt]
+        moving = abs(vx) > 1e-6 or abs(vy) > 1e-6 or abs(vt) > 1e-6
         name = "walk" if moving else "stand"
         if name != self.active:
             self.active, self.phase_s = name, 0.0
         self.phase_s += dt
-        delta = Pose2D(self.v[0] * dt, self.v[1] * dt, self.v[2] * dt)
-        self.odometry = self.odometry.compose(delta)
+        if vx or vy or vt:
+            delta = Pose2D(vx * dt, vy * dt, vt * dt)
+            self.odometry = self.odometry.compose(delta)
         self.pose = self.stand_pose
         return self._command(delta, self.pose, None)
 

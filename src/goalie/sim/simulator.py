@@ -139,6 +139,7 @@ class Simulator:
     def reset(self, ball: FieldXY, keeper: Pose2D | None, command: BodyCommand | None) -> None:
         """Ball at rest at `ball`; keeper base at `keeper` in the posture of `command`."""
         mujoco.mj_resetData(self.model, self.data)
+        self.last_command = None
         r = self.field.ball_radius
         self.data.qpos[self._ball_qadr : self._ball_qadr + 7] = [ball.x, ball.y, r, 1, 0, 0, 0]
         if self.with_keeper and keeper is not None and command is not None:
@@ -241,7 +242,10 @@ class Simulator:
         """Move the body: the base by `cmd.base_delta` (with walk slip when `rng` is given), the
         torso and joints to the command's posture."""
         d = cmd.base_delta
-        if d.x or d.y or d.theta:
+        moving = d.x or d.y or d.theta
+        if not moving and cmd is self.last_command:
+            return  # the same still command again (the motion engine reuses it)
+        if moving:
             if rng is not None and self.params.walk_slip > 0:
                 s = self.params.walk_slip
                 d = Pose2D(
