@@ -213,9 +213,7 @@ def position_update(x: F64, p: F64, z0: float, z1: float, r: F64, loglik: F64) -
         # (I - K H) P (I - K H)^T + K R K^T
         for row in range(4):
             for col in range(4):
-                ikh[row, col] = (1.0 if row == col else 0.0) - (
-                    k[row, col] if col < 2 else 0.0
-                )
+                ikh[row, col] = (1.0 if row == col else 0.0) - (k[row, col] if col < 2 else 0.0)
         for row in range(4):
             for col in range(4):
                 acc = 0.0

@@ -151,3 +151,27 @@ def test_compiled_and_plain_python_kernels_agree(
     kernels.sample_motion_kernel(parts, 0.1, 0.0, -3.0, 0.1, 0.1, 0.1, z, o1)
     kernels.sample_motion_kernel.py_func(parts, 0.1, 0.0, -3.0, 0.1, 0.1, 0.1, z, o2)
     np.testing.assert_allclose(o1, o2, atol=1e-12)
+
+
+def test_weight_update_kernel_equals_the_numpy_update() -> None:
+    rng = np.random.default_rng(8)
+    n, j = 300, 7
+    parts = np.column_stack(
+        [rng.uniform(-6, 3, n), rng.uniform(-4, 4, n), rng.uniform(-math.pi, math.pi, n)]
+    )
+    w = rng.uniform(0.1, 1.0, n)
+    w /= w.sum()
+    ll = rng.normal(-20.0, 5.0, n)
+    out = np.empty(n)
+    mean_ll, w_avg, neff = kernels.weight_update_kernel(
+        w, ll, parts, j, 5.2, 3.7, 0.5, math.log(0.2), out
+    )
+    allowed = (np.abs(parts[:, 0]) <= 5.2) & (np.abs(parts[:, 1]) <= 3.7) & (parts[:, 0] <= 0.5)
+    logw = np.log(w) + ll + np.where(allowed, 0.0, math.log(0.2))
+    ref = np.exp(logw - logw.max())
+    ref /= ref.sum()
+    np.testing.assert_allclose(out, ref, rtol=1e-9, atol=1e-15)
+    assert mean_ll == pytest.approx(float(w @ ll), rel=1e-12)
+    assert w_avg == pytest.approx(float(w @ np.exp(ll / j)), rel=1e-12)
+    assert neff == pytest.approx(1.0 / float(np.sum(ref**2)), rel=1e-9)
+    assert not allowed.all() and allowed.any()

@@ -166,3 +166,43 @@ def weighted_pose_stats_kernel(
     cov[2, 0] = cov[0, 2]
     cov[2, 1] = cov[1, 2]
     return mx, my, mt
+
+
+@njit
+def weight_update_kernel(
+    weights: F64,
+    ll: F64,
+    particles: F64,
+    n_obs: int,
+    half_x: float,
+    half_y: float,
+    max_x: float,
+    log_outside: float,
+    out: F64,
+) -> tuple[float, float, float]:
+    """The sensor update of the weights: w' ~ w exp(ll) times exp(`log_outside`) for a particle
+    off the carpet (|x| > half_x or |y| > half_y) or beyond `max_x`, normalised, into `out`.
+    Returns the weighted mean log-likelihood, the weighted mean per-percept likelihood
+    (exp(ll / n_obs), for w_slow and w_fast) and the effective sample size of `out`."""
+    n = weights.shape[0]
+    mean_ll = 0.0
+    w_avg = 0.0
+    top = -math.inf
+    for i in range(n):
+        w = weights[i]
+        mean_ll += w * ll[i]
+        w_avg += w * math.exp(ll[i] / n_obs)
+        x = particles[i, 0]
+        ok = abs(x) <= half_x and abs(particles[i, 1]) <= half_y and x <= max_x
+        lw = math.log(max(w, 1e-300)) + ll[i] + (0.0 if ok else log_outside)
+        out[i] = lw
+        top = max(top, lw)
+    total = 0.0
+    for i in range(n):
+        out[i] = math.exp(out[i] - top)
+        total += out[i]
+    sq = 0.0
+    for i in range(n):
+        out[i] /= total
+        sq += out[i] * out[i]
+    return mean_ll, w_avg, 1.0 / sq

@@ -50,11 +50,11 @@ from numpy.typing import NDArray
 from goalie.config import Settings
 from goalie.geometry.field import FieldDimensions, FieldGeometry
 from goalie.geometry.frames import Pose2D
+from goalie.modeling.localization import kernels
 from goalie.modeling.localization.landmark_map import LandmarkMap
 from goalie.modeling.localization.models import (
     MotionModelParams,
     best_mode,
-    effective_sample_size,
     kld_sample_count,
     low_variance_resample,
     motion_sigmas,
@@ -380,8 +380,8 @@ class MonteCarloLocalization(Module[LocalizationInputs, RobotPoseEstimate, Local
         for t, odo in self._odometry_history:
             if t <= t_exp + 1e-6:
                 then = odo
-        if then is None:
-            return lms
+        if then is None or then == self.last_odometry:
+            return lms  # not moved since the exposure
         return shift_percepts(lms, then.delta_to(self.last_odometry))
 
     # --- the cycle --------------------------------------------------------------------------------
@@ -429,19 +429,27 @@ class MonteCarloLocalization(Module[LocalizationInputs, RobotPoseEstimate, Local
         if len(obs):
             self.time_since_percepts_s = 0.0
             ll = self._sensor_log_lik(self.particles, obs)
-            self._last_mean_ll = float(np.sum(self.weights * ll))
-            per_percept = np.exp(ll / len(obs))
-            w_avg = float(np.sum(self.weights * per_percept))
+            # w ~ w * likelihood * role prior (see _allowed), and the likelihood averages
+            cx, cy = self.field.carpet_half_extents
+            w = np.empty_like(self.weights)
+            mean_ll, w_avg, neff = kernels.weight_update_kernel(
+                self.weights,
+                ll,
+                self.particles,
+                len(obs),
+                float(cx),
+                float(cy),
+                p.own_half_margin_m if self.goalkeeper else math.inf,
+                math.log(p.outside_half_weight),
+                w,
+            )
+            self.weights = w
+            self._last_mean_ll = mean_ll
             self.w_slow += p.alpha_slow * (w_avg - self.w_slow)
             self.w_fast += p.alpha_fast * (w_avg - self.w_fast)
-            prior = np.where(self._allowed(self.particles), 0.0, math.log(p.outside_half_weight))
-            logw = np.log(np.maximum(self.weights, 1e-300)) + ll + prior
-            w = np.exp(logw - logw.max())
-            self.weights = w / w.sum()
             ratio = self.w_fast / self.w_slow if self.w_slow > 0 else 1.0
             inject = min(p.max_inject_fraction, max(0.0, 1.0 - ratio / p.reset_ratio_threshold))
             n_inject = round(inject * p.num_particles)
-            neff = effective_sample_size(self.weights)
             if n_inject > 0 or neff < p.resample_neff_fraction * len(self.weights):
                 self._resample_and_inject(n_inject, obs)
         else:
