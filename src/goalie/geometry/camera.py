@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -58,8 +59,9 @@ class CameraModel:
     intrinsics: CameraIntrinsics
     robot_from_camera: Transform3
 
-    @property
+    @cached_property
     def camera_from_robot(self) -> Transform3:
+        """The inverse pose (computed once per model: every projection needs it)."""
         return self.robot_from_camera.inverse()
 
     @property
