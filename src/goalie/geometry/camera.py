@@ -81,11 +81,12 @@ class CameraModel:
         pc = self.camera_from_robot.apply(p)
         z = pc[:, 2]
         front = z > 1e-9
-        with np.errstate(divide="ignore", invalid="ignore"):
-            u = self.intrinsics.fx * pc[:, 0] / z + self.intrinsics.cx
-            v = self.intrinsics.fy * pc[:, 1] / z + self.intrinsics.cy
-        uv = np.stack([u, v], axis=1)
-        uv[~front] = np.nan
+        # NaN depth behind the camera: those pixels come out NaN without a division by zero.
+        inv_z = 1.0 / np.where(front, z, np.nan)
+        k = self.intrinsics
+        uv = np.empty((len(pc), 2))
+        uv[:, 0] = pc[:, 0] * inv_z * k.fx + k.cx
+        uv[:, 1] = pc[:, 1] * inv_z * k.fy + k.cy
         return uv, front
 
     def unproject(self, pixels: Array) -> Array:
