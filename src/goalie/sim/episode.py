@@ -144,7 +144,9 @@ def run_episode(
     dt = p.physics_dt_s
     kick_step = round(shot.rest_s / dt)
     end_step = kick_step + round(p.time_after_kick_s / dt)
-    motion_dt = p.motion_steps * dt
+    motion_steps = p.motion_steps
+    ticks_per_cycle = p.cycle_steps // motion_steps
+    motion_dt = motion_steps * dt
     res = EpisodeResult(shot, "timeout", False, kick_step * dt, math.nan)
     step = 0
     last_motion = ""
@@ -172,8 +174,8 @@ def run_episode(
         res.ball_track.append((sim.time, float(bp[0]), float(bp[1])))
         kb = sim.base_pose
         res.keeper_track.append((sim.time, kb.x, kb.y))
-        for _ in range(p.cycle_steps // p.motion_steps):
-            if step <= kick_step < step + p.motion_steps:
+        for _ in range(ticks_per_cycle):
+            if step <= kick_step < step + motion_steps:
                 sim.kick(*shot.velocity)
                 ref.kicked = True
             if agent is not None:
@@ -182,10 +184,10 @@ def run_episode(
                 if name != last_motion:
                     res.motions.append((sim.time, name))
                     last_motion = name
-            ev = sim.step(p.motion_steps)
-            step += p.motion_steps
+            touched = sim.step(motion_steps).keeper_touched_ball
+            step += motion_steps
             pos, vel = sim.ball_state()
-            ref.update(sim.time, pos, vel, ev.keeper_touched_ball)
+            ref.update(sim.time, pos, vel, touched)
             if ref.outcome is not None:
                 break
     ref.timeout(sim.time)

@@ -42,13 +42,15 @@ MAX_TORSO_SPEED_M_S = 5.0
 contact-free fast path of `Simulator.step`."""
 
 
-@dataclass
+@dataclass(frozen=True)
 class StepEvents:
     """What happened during `Simulator.step`."""
 
     keeper_touched_ball: bool = False
-    goal_own: bool = False
-    goal_opp: bool = False
+
+
+_NOTHING = StepEvents()
+_TOUCHED = StepEvents(keeper_touched_ball=True)
 
 
 class Simulator:
@@ -68,6 +70,7 @@ class Simulator:
         self.model = mujoco.MjModel.from_xml_string(build_mjcf(field, robot, params, with_keeper))
         self.data = mujoco.MjData(self.model)
         m = self.model
+        self._dt = float(m.opt.timestep)
         self._ball_body = m.body("ball").id
         self._ball_geom = m.geom("ball_geom").id
         self._ball_qadr = int(m.joint("ball_free").qposadr[0])
@@ -259,38 +262,34 @@ class Simulator:
 
     # --- stepping -----------------------------------------------------------------------------
     def step(self, n: int) -> StepEvents:
-        """Advance n physics steps; report keeper-ball contact and goals."""
-        ev = StepEvents()
+        """Advance n physics steps; report keeper-ball contact."""
         m, d = self.model, self.data
         if not self._keeper_geoms:
             mujoco.mj_step(m, d, n)
-            return ev
+            return _NOTHING
         # No keeper geom can touch the ball while it is farther from the torso than the body's
         # reach plus what both can travel in these n steps: then the n steps run in one call,
         # without looking at contacts.
-        bx, by, bz = d.xpos[self._ball_body].tolist()
-        tx, ty, tz = d.xpos[self._torso_body].tolist()
+        xpos = d.xpos
+        bx, by, bz = xpos[self._ball_body].tolist()
+        tx, ty, tz = xpos[self._torso_body].tolist()
         v = self._ball_vadr
         vx, vy, vz = d.qvel[v : v + 3].tolist()
-        travel = (
-            n
-            * m.opt.timestep
-            * (2.0 * math.sqrt(vx * vx + vy * vy + vz * vz) + MAX_TORSO_SPEED_M_S)
-        )
-        r = self._contact_radius_m + travel
+        speed = math.sqrt(vx * vx + vy * vy + vz * vz)
+        r = self._contact_radius_m + n * self._dt * (2.0 * speed + MAX_TORSO_SPEED_M_S)
         if (bx - tx) ** 2 + (by - ty) ** 2 + (bz - tz) ** 2 > r * r:
             mujoco.mj_step(m, d, n)
-            return ev
+            return _NOTHING
         bg = self._ball_geom
         mask = self._keeper_geom_mask
+        touched = False
         for _ in range(n):
             mujoco.mj_step(m, d)
-            if not ev.keeper_touched_ball and d.ncon:
+            if not touched and d.ncon:
                 g = d.contact.geom
                 g1, g2 = g[:, 0], g[:, 1]
-                if np.any(((g1 == bg) & mask[g2]) | ((g2 == bg) & mask[g1])):
-                    ev.keeper_touched_ball = True
-        return ev
+                touched = bool(np.any(((g1 == bg) & mask[g2]) | ((g2 == bg) & mask[g1])))
+        return _TOUCHED if touched else _NOTHING
 
     # --- camera ---------------------------------------------------------------------------------
     def field_from_camera(self, lower: bool = False) -> Transform3:
