@@ -112,3 +112,44 @@ def test_filter_prediction_converges_to_the_analytic_crossing(settings, field, p
 def test_invalid_ball_gives_no_shot(predictor):
     s = predictor.step(ball_model(2.0, 0.0, -1.5, 0.0, POSE, valid=False), EST)
     assert not s.crosses_line and s.goal_probability == 0.0
+
+
+@pytest.mark.parametrize(
+    "state",
+    [
+        (-1.0, 0.3, -1.5, 0.2),
+        (-2.0, -1.0, -1.6, 0.4),
+        (0.5, 0.0, -2.5, -0.6),
+        (-3.9, 0.1, -0.6, 0.05),
+    ],
+)
+def test_closed_form_jacobian_matches_central_differences(state: tuple[float, ...]) -> None:
+    from goalie.modeling.shot_prediction import _crossing_with_jacobian
+
+    line, decel = -4.5, 0.3
+    out = _crossing_with_jacobian(*state, line, decel)
+    assert out is not None
+    values, rows = out
+    assert all(math.isfinite(v) for v in values)
+    for k in range(4):
+        h = 1e-6
+        sp, sm = list(state), list(state)
+        sp[k] += h
+        sm[k] -= h
+        a = _crossing_with_jacobian(*sp, line, decel)
+        b = _crossing_with_jacobian(*sm, line, decel)
+        assert a is not None and b is not None
+        for i in range(3):
+            numeric = (a[0][i] - b[0][i]) / (2 * h)
+            assert rows[i][k] == pytest.approx(numeric, rel=1e-4, abs=1e-6)
+
+
+def test_a_ball_that_stops_short_has_no_crossing_time_spread() -> None:
+    from goalie.modeling.shot_prediction import _crossing_with_jacobian
+
+    out = _crossing_with_jacobian(-1.0, 0.0, -0.5, 0.0, -4.5, 0.3)  # stops after 0.42 m
+    assert out is not None
+    (yc, t, margin), rows = out
+    assert yc == pytest.approx(0.0) and t == math.inf and margin < 0
+    assert all(math.isnan(v) for v in rows[1])
+    assert _crossing_with_jacobian(-1.0, 0.0, 0.5, 0.0, -4.5, 0.3) is None  # moving away

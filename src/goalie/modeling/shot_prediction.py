@@ -9,7 +9,6 @@ the ball's own path into the goal)."""
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -56,49 +55,60 @@ def _phi(z: float) -> float:
     return 0.5 * (1.0 + math.erf(z / math.sqrt(2.0)))
 
 
-def _crossing_terms(
-    s: Array | Sequence[float], line_x: float, decel: float
-) -> tuple[float, float, float]:
-    """(y at the line, time to reach it, stop distance minus track distance) for state s."""
-    x, y, vx, vy = (float(v) for v in s)
+def _crossing_with_jacobian(
+    x: float, y: float, vx: float, vy: float, line_x: float, decel: float
+) -> tuple[tuple[float, float, float], tuple[tuple[float, float, float, float], ...]] | None:
+    """(y at the line, time to reach it, stop distance minus track distance) for the state
+    (x, y, vx, vy), and their derivatives with respect to it (3 rows of 4, closed form; the
+    time's row is NaN when the ball stops first). None if the ball does not move towards the
+    line."""
     dx = line_x - x
     if abs(vx) < 1e-9 or dx * vx <= 0:
-        return math.nan, math.inf, -math.inf
+        return None
     speed = math.hypot(vx, vy)
-    dist = dx / vx * speed
-    yc = y + vy / vx * dx
-    return yc, time_to_travel(dist, speed, decel), stop_distance(speed, decel) - dist
+    r = dx / vx
+    dist = r * speed  # along the track
+    yc = y + vy * r
+    margin = stop_distance(speed, decel) - dist
+    t = time_to_travel(dist, speed, decel)
+    # d dist / d(x, vx, vy); d speed / d v = v / speed
+    dd_x = -speed / vx
+    dd_vx = r * (vx / speed) - r * speed / vx
+    dd_vy = r * (vy / speed)
+    j_y = (-vy / vx, 1.0, -vy * r / vx, r)
+    j_m = (-dd_x, 0.0, vx / decel - dd_vx, vy / decel - dd_vy)
+    if math.isfinite(t) and dist > 0:
+        if decel <= 1e-12:
+            t_d, t_v = 1.0 / speed, -dist / (speed * speed)
+        else:
+            sq = math.sqrt(max(speed * speed - 2.0 * decel * dist, 0.0))
+            t_d = 1.0 / sq if sq > 0 else math.inf
+            t_v = (1.0 - speed / sq) / decel if sq > 0 else -math.inf
+        j_t = (t_d * dd_x, 0.0, t_d * dd_vx + t_v * vx / speed, t_d * dd_vy + t_v * vy / speed)
+    else:
+        j_t = (math.nan,) * 4
+    return (yc, t, margin), (j_y, j_t, j_m)
 
 
 def line_crossing_uncertain(
     state: Array, cov: Array, line_x: float, decel_m_s2: float, min_speed_m_s: float = 0.0
 ) -> LineCrossing:
     """Crossing of x = `line_x` by a ball with state (x, y, vx, vy) and covariance `cov`
-    (first-order propagation through central differences)."""
-    speed = float(np.hypot(state[2], state[3]))
+    (first-order propagation through the closed-form Jacobian)."""
+    x, y, vx, vy = (float(v) for v in state)
+    speed = math.hypot(vx, vy)
     if speed < min_speed_m_s:
         return LineCrossing(math.nan, math.inf, math.inf, math.inf, 0.0)
-    yc, t, margin = _crossing_terms(state, line_x, decel_m_s2)
-    if not math.isfinite(yc):
+    terms = _crossing_with_jacobian(x, y, vx, vy, line_x, decel_m_s2)
+    if terms is None:
         return LineCrossing(math.nan, math.inf, math.inf, math.inf, 0.0)
-    st = [float(v) for v in state]
-    rows: list[list[float]] = [[0.0] * 4 for _ in range(3)]
-    for k in range(4):
-        h = 1e-4 * max(1.0, abs(st[k]))
-        sp, sm = list(st), list(st)
-        sp[k] += h
-        sm[k] -= h
-        a, b = _crossing_terms(sp, line_x, decel_m_s2), _crossing_terms(sm, line_x, decel_m_s2)
-        for i in range(3):
-            if math.isfinite(a[i]) and math.isfinite(b[i]):
-                rows[i][k] = (a[i] - b[i]) / (2 * h)
-            else:
-                rows[i][k] = math.nan
+    (yc, t, margin), rows = terms
     j = np.array(rows)
-    c = j @ cov @ j.T
-    y_std = math.sqrt(max(float(c[0, 0]), 0.0)) if math.isfinite(c[0, 0]) else math.inf
-    m_std = math.sqrt(max(float(c[2, 2]), 0.0)) if math.isfinite(c[2, 2]) else math.inf
-    t_std = math.sqrt(max(float(c[1, 1]), 0.0)) if math.isfinite(c[1, 1]) else math.inf
+    with np.errstate(invalid="ignore"):
+        var = ((j @ cov) * j).sum(axis=1)  # the diagonal of J cov J^T
+    y_std, t_std, m_std = (
+        math.sqrt(max(float(v), 0.0)) if math.isfinite(v) else math.inf for v in var
+    )
     if m_std > 1e-9 and math.isfinite(m_std):
         p_reach = _phi(margin / m_std)
     else:
