@@ -3,6 +3,7 @@ determined by its task (settings, policy, tier, shot), so every backend gives th
 
 from __future__ import annotations
 
+import gc
 import multiprocessing as mp
 import os
 from collections.abc import Callable, Iterator, Sequence
@@ -66,6 +67,9 @@ def _session(task: EpisodeTask) -> Any:
             _SESSIONS[key] = (world, Simulator(world.field, world.robot, world.sim_params, False))
         else:
             _SESSIONS[key] = KeeperSession(world)
+        # Everything built so far lives as long as the process: the cyclic garbage collector
+        # need not scan it again and again during the episodes.
+        gc.freeze()
     return _SESSIONS[key]
 
 
@@ -92,8 +96,12 @@ def _run_indexed(item: tuple[int, EpisodeTask]) -> tuple[int, EpisodeRecord]:
 
 def _init_worker() -> None:
     os.environ.setdefault("MUJOCO_GL", "osmesa")
-    # One BLAS thread per worker: the workers already fill the cores.
-    os.environ["OMP_NUM_THREADS"] = "1"
+
+
+_ONE_THREAD = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+"""One BLAS thread per worker: the workers already fill the cores, and idle BLAS threads spin.
+Set in the environment the workers start with (BLAS reads it when numpy is imported, before
+any initializer runs)."""
 
 
 def iter_results(
@@ -108,7 +116,17 @@ def iter_results(
             yield i, run_task(t)
         return
     ctx = mp.get_context("spawn")
-    with ctx.Pool(workers, initializer=_init_worker) as pool:
+    saved = {k: os.environ.get(k) for k in _ONE_THREAD}
+    os.environ.update(_ONE_THREAD)
+    try:
+        pool = ctx.Pool(workers, initializer=_init_worker)
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+    with pool:
         yield from pool.imap_unordered(_run_indexed, list(enumerate(tasks)), chunksize=1)
 
 
@@ -120,9 +138,14 @@ def _iter_ray(tasks: Sequence[EpisodeTask], address: str) -> Iterator[tuple[int,
     started = False
     if not ray.is_initialized():
         if address == "local":
-            ray.init(num_cpus=os.cpu_count() or 2, include_dashboard=False, log_to_driver=False)
+            ray.init(
+                num_cpus=os.cpu_count() or 2,
+                include_dashboard=False,
+                log_to_driver=False,
+                runtime_env={"env_vars": _ONE_THREAD},
+            )
         else:
-            ray.init(address=address, log_to_driver=False)
+            ray.init(address=address, log_to_driver=False, runtime_env={"env_vars": _ONE_THREAD})
         started = True
     try:
         remote = ray.remote(num_cpus=1)(_run_indexed)
