@@ -124,28 +124,26 @@ class OraclePerception:
             balls.append(BallPercept(fp, diag_cov(0.3, 0.3), 0.4))
 
         lx, ly, uv = rx[1:], ry[1:], uv_all[1:]
-        vis = seen[1:] & (np.hypot(lx, ly) <= p.max_distance_m)
+        idx = np.flatnonzero(seen[1:] & (np.hypot(lx, ly) <= p.max_distance_m))
+        # One draw of each kind for all visible landmarks: miss, x and y noise, orientation.
+        kept = rng.random(len(idx)) >= p.miss_rate
+        noise = rng.standard_normal((len(idx), 3)).tolist()
         landmarks: list[LandmarkPercept] = []
         lx_l, ly_l, uv_l = lx.tolist(), ly.tolist(), uv.tolist()
-        for i in np.flatnonzero(vis).tolist():
-            if rng.random() < p.miss_rate:
+        for k, i in enumerate(idx.tolist()):
+            if not kept[k]:
                 continue
             kind, ori, side = self._lm_kinds[i]
-            d = math.hypot(lx_l[i], ly_l[i])
-            sg = self._sigma(p.landmark_sigma_m, p.landmark_sigma_per_m, d)
+            x, y = lx_l[i], ly_l[i]
+            sg = p.landmark_sigma_m + p.landmark_sigma_per_m * math.hypot(x, y)
+            nx, ny, no = noise[k]
             o = None
             if ori is not None:
-                o = wrap_angle(ori - pose.theta + p.orientation_sigma_rad * rng.standard_normal())
+                o = wrap_angle(ori - pose.theta + p.orientation_sigma_rad * no)
+            cov = ((sg * sg, 0.0), (0.0, sg * sg))
             landmarks.append(
                 LandmarkPercept(
-                    kind,
-                    RobotXY(
-                        lx_l[i] + sg * rng.standard_normal(), ly_l[i] + sg * rng.standard_normal()
-                    ),
-                    diag_cov(sg, sg),
-                    o,
-                    side,
-                    (uv_l[i][0], uv_l[i][1]),
+                    kind, RobotXY(x + sg * nx, y + sg * ny), cov, o, side, (uv_l[i][0], uv_l[i][1])
                 )
             )
         if rng.random() < p.false_positive_rate:

@@ -302,9 +302,15 @@ class Simulator:
         """A head camera (the upper, or the `lower` one that sees the feet) in the keeper's robot
         frame, as the robot's kinematics would give."""
         b = self.base_pose
-        field_from_robot = Transform3(rot_z(b.theta), np.array([b.x, b.y, 0.0]))
+        c_id = self._lower_cam if lower else self._cam
+        d = self.data
+        # robot_from_camera = robot_from_field @ field_from_camera, written out
+        robot_from_field = rot_z(-b.theta)
+        rot = robot_from_field @ (d.cam_xmat[c_id].reshape(3, 3) @ _MJCAM_FROM_OPTICAL)
+        px, py, pz = d.cam_xpos[c_id].tolist()
+        pos = robot_from_field @ np.array([px - b.x, py - b.y, pz])
         k = self.lower_intrinsics if lower else self.intrinsics
-        return CameraModel(k, field_from_robot.inverse() @ self.field_from_camera(lower))
+        return CameraModel(k, Transform3(rot, pos))
 
     def render(self) -> NDArray[np.uint8]:
         """The head camera image, RGB uint8 (H, W, 3)."""
