@@ -118,24 +118,28 @@ def line_crossing_uncertain(
     return LineCrossing(yc, y_std, t, t_std, p_reach)
 
 
-def field_state(ball: BallModel, pose: RobotPoseEstimate) -> tuple[Array, Array]:
+def field_state(
+    ball: BallModel, pose: RobotPoseEstimate, ball_cov: Array | None = None
+) -> tuple[Array, Array]:
     """The ball's (x, y, vx, vy) in the field frame and its covariance, including the pose
-    estimate's position and heading uncertainty."""
+    estimate's position and heading uncertainty. `ball_cov`: `ball.covariance` as an array,
+    if the caller has it already."""
     th = pose.pose.theta
     c, s = math.cos(th), math.sin(th)
-    r = np.array([[c, -s], [s, c]])
-    rot = np.zeros((4, 4))
-    rot[0:2, 0:2] = r
-    rot[2:4, 2:4] = r
-    p = rot @ np.array(ball.covariance, dtype=np.float64) @ rot.T
-    pc = np.array(pose.covariance, dtype=np.float64)
-    if np.all(np.isfinite(pc)):
-        p[0:2, 0:2] += pc[0:2, 0:2]
-        dr = np.array([[-s, -c], [c, -s]])  # d R / d theta
-        jt = np.concatenate(
-            [dr @ np.array([ball.position.x, ball.position.y]), dr @ np.array(ball.velocity)]
-        )
-        p += pc[2, 2] * np.outer(jt, jt)
+    rot = np.array([[c, -s, 0.0, 0.0], [s, c, 0.0, 0.0], [0.0, 0.0, c, -s], [0.0, 0.0, s, c]])
+    bc = np.array(ball.covariance, dtype=np.float64) if ball_cov is None else ball_cov
+    p = rot @ bc @ rot.T
+    (pxx, pxy, _), (pyx, pyy, _), (_, _, ptt) = pose.covariance
+    if all(math.isfinite(v) for v in (pxx, pxy, pyx, pyy, ptt)):
+        p[0, 0] += pxx
+        p[0, 1] += pxy
+        p[1, 0] += pyx
+        p[1, 1] += pyy
+        # d R / d theta applied to the robot-frame position and velocity
+        bx, by = ball.position.x, ball.position.y
+        vx, vy = ball.velocity
+        jt = np.array([-s * bx - c * by, c * bx - s * by, -s * vx - c * vy, c * vx - s * vy])
+        p += ptt * np.outer(jt, jt)
     x = np.array([ball.field_position.x, ball.field_position.y, *ball.field_velocity])
     return x, p
 
@@ -157,13 +161,14 @@ class ShotPredictor:
 
     def step(self, ball: BallModel, pose: RobotPoseEstimate) -> ShotPrediction:
         p = self.params
-        raw = np.array(
-            [ball.position.x, ball.position.y, *ball.velocity, *np.ravel(ball.covariance)],
-            dtype=np.float64,
-        )
-        if not ball.valid or not np.all(np.abs(raw) < _LIMIT):
+        bc = np.array(ball.covariance, dtype=np.float64)
+        vx, vy = ball.velocity
+        rel = (ball.position.x, ball.position.y, vx, vy)
+        if not (
+            ball.valid and all(abs(v) < _LIMIT for v in rel) and bool(np.all(np.abs(bc) < _LIMIT))
+        ):
             return ShotPrediction(False, False, math.nan, math.inf, math.inf, 0.0)
-        x, cov = field_state(ball, pose)
+        x, cov = field_state(ball, pose, bc)
         if not (
             np.all(np.isfinite(x))
             and np.all(np.isfinite(cov))
@@ -174,10 +179,7 @@ class ShotPredictor:
         gl = line_crossing_uncertain(
             x, cov, self.field.own_goal_line_x, p.decel_m_s2, p.min_speed_m_s
         )
-        rx = np.array([ball.position.x, ball.position.y, *ball.velocity])
-        kl = line_crossing_uncertain(
-            rx, np.array(ball.covariance, dtype=np.float64), 0.0, p.decel_m_s2, p.min_speed_m_s
-        )
+        kl = line_crossing_uncertain(np.array(rel), bc, 0.0, p.decel_m_s2, p.min_speed_m_s)
         crosses = math.isfinite(gl.time_s)
         half = self.field.dims.goal_inner_width_m / 2.0
         if math.isfinite(gl.y_m):
