@@ -6,9 +6,10 @@
 Positives: the true ball in rendered frames (random keeper views, black-and-white and orange
 balls), with jitter of centre and radius. Negatives: patches of the field at random spots sized
 as a ball would be there (lines, corners, post bases, the net, the boundary), and the
-detector's own candidates that are not the ball. With --real DIR (Pascal VOC layout) every
-other labelled real image adds positives and hard negatives; the images in between stay unseen
-for `goalie bench vision --dataset`. A two-layer perceptron (16 ReLU units) is fitted with Adam
+detector's own candidates that are not the ball. With --real DIR (Pascal VOC layout) the
+labelled real images of half A (`split_half`) add positives and hard negatives (this classifier
+serves the keeper's path, `detect_balls` with a pose; the pose-free search on real images uses
+`ball_verifier`, trained by `scripts/train_ball_verifier.py`). A two-layer perceptron (16 ReLU units) is fitted with Adam
 on the logistic loss, all in numpy."""
 
 from __future__ import annotations
@@ -110,22 +111,18 @@ def rendered_samples(n_frames: int, seed: int) -> tuple[list[np.ndarray], list[i
 def real_samples(d: Path, seed: int) -> tuple[list[np.ndarray], list[int]]:
     import cv2
 
-    from goalie.bench.vision_dataset import iou, read_voc
+    from goalie.bench.vision_dataset import iou, read_voc, split_half
     from goalie.config import Settings
-    from goalie.perception.ball import detect_balls_without_pose
-    from goalie.perception.ball_classifier import BallClassifier
+    from goalie.perception.ball_proposals import ball_proposals
     from goalie.perception.cvtypes import u8
     from goalie.perception.field_boundary import extract_field
     from goalie.perception.params import VisionParams
 
     p = Settings().load(VisionParams, "vision")
-    accept_all = BallClassifier(None)
-    # Candidates with a permissive rule: every candidate becomes a sample.
-    accept_all.predict = lambda x: 1.0  # type: ignore[method-assign]
     rng = np.random.default_rng(seed)
     xs: list[np.ndarray] = []
     ys: list[int] = []
-    items = read_voc(d)[::2]
+    items = [it for it in read_voc(d) if split_half(it.path) == "A"]
     for it in items:
         bgr = cv2.imread(str(it.path))
         if bgr is None:
@@ -145,18 +142,12 @@ def real_samples(d: Path, seed: int) -> tuple[list[np.ndarray], list[int]]:
         fe = extract_field(rgb, p.field, half)
         if fe is None:
             continue
-        hsv = u8(cv2.cvtColor(half, cv2.COLOR_RGB2HSV))
-        fh = u8(cv2.resize(fe.mask_small, (w // 2, h // 2), interpolation=cv2.INTER_NEAREST))
-        for c in detect_balls_without_pose(rgb, hsv, fh, fe.rows, p.ball, p.field, accept_all):
-            box = (
-                c.centre_px[0] - c.radius_px,
-                c.centre_px[1] - c.radius_px,
-                c.centre_px[0] + c.radius_px,
-                c.centre_px[1] + c.radius_px,
-            )
+        # Hard negatives: the pose-free search's proposals away from the labelled ball.
+        for _c, u, v, r in ball_proposals(rgb, fe.rows, p.ball_search):
+            box = (u - r, v - r, u + r, v + r)
             if any(iou(box, b) > 0.2 for b in it.balls):
                 continue
-            f = patch_features(rgb, c.centre_px[0], c.centre_px[1], c.radius_px)
+            f = patch_features(rgb, u, v, r)
             if f is not None:
                 xs.append(f)
                 ys.append(0)

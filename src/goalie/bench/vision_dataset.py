@@ -1,21 +1,26 @@
 """`goalie bench vision --dataset DIR --format voc|yolo|coco`: the ball detector (and, where
 segmentation masks exist, the field boundary) on labelled real images.
 
-A detection is a hit when its box (centre +- radius) overlaps a labelled ball box with
-IoU >= 0.5. The camera pose of these images is unknown, so the ball detector runs without the
-projected-size check (`detect_balls_without_pose`); the field boundary is compared per column
-with the top edge of the mask's field class.
+Only the best detection per image counts; it is a hit when its box (centre +- radius) overlaps
+a labelled ball box with IoU >= 0.5. The camera pose of these images is unknown, so the ball is
+searched over scales and checked by the patch verifier (`detect_balls_without_pose`); the field
+boundary is compared per column with the top edge of the mask's field class.
 
 Layouts read: voc: images with a Pascal VOC XML of the same stem beside them (no XML: no
 ball); yolo: `images/*.png|jpg` with `labels/*.txt` (class cx cy w h, normalised; class 0 =
 ball) and optional `yoeo_segmentations/*.png` (2 = field); coco: `annotations/*.json` with
-`images/` holding the files (category `ball`)."""
+`images/` holding the files (category `ball`).
+
+`ball_unseen` scores the images the ball verifier was not trained on (its weights list the
+images they were fitted on; `split_half` is how the training script picks them)."""
 
 from __future__ import annotations
 
 import json
 import math
+import re
 import xml.etree.ElementTree as ET
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -26,7 +31,7 @@ import numpy as np
 from goalie.bench.vision_eval import BOUNDARY_HIT_PX, FeatureScore
 from goalie.config import Settings
 from goalie.perception.ball import detect_balls_without_pose
-from goalie.perception.ball_classifier import BallClassifier
+from goalie.perception.ball_verifier import BallVerifier
 from goalie.perception.cvtypes import u8
 from goalie.perception.field_boundary import extract_field
 from goalie.perception.params import VisionParams
@@ -128,12 +133,29 @@ def read_coco(d: Path) -> list[LabelledImage]:
 
 READERS = {"voc": read_voc, "yolo": read_yolo, "coco": read_coco}
 
+SPLIT_BLOCK = 200
+"""Frames per block of the train/held-out split."""
+
+
+def split_half(path: Path) -> str:
+    """ "A" or "B": which half of a labelled set an image belongs to, for training on one and
+    reporting on the other. Frames of a sequence are near-duplicates of their neighbours, so
+    the split is by blocks of SPLIT_BLOCK consecutive frame numbers (the first number in the
+    file name; even blocks A, odd B), not by alternate images; names without a number split
+    by a checksum of the name."""
+    m = re.search(r"\d+", path.stem)
+    if m is None:
+        return "A" if zlib.crc32(path.stem.encode()) % 2 == 0 else "B"
+    return "A" if (int(m.group()) // SPLIT_BLOCK) % 2 == 0 else "B"
+
 
 def evaluate_dataset(settings: Settings, d: Path, fmt: str, console: Any = None) -> dict[str, Any]:
     params = settings.load(VisionParams, "vision")
-    classifier = BallClassifier.load()
+    verifier = BallVerifier.load()
     items = READERS[fmt](d)
     ball = FeatureScore()
+    ball_unseen = FeatureScore()
+    n_unseen = 0
     fb = FeatureScore()
     for it in items:
         bgr = cv2.imread(str(it.path), cv2.IMREAD_COLOR)
@@ -143,15 +165,12 @@ def evaluate_dataset(settings: Settings, d: Path, fmt: str, console: Any = None)
         h, w = rgb.shape[:2]
         half = u8(cv2.resize(rgb, (w // 2, h // 2), interpolation=cv2.INTER_AREA))
         fe = extract_field(rgb, params.field, half)
-        dets = []
-        if fe is not None:
-            half_hsv = u8(cv2.cvtColor(half, cv2.COLOR_RGB2HSV))
-            field_half = u8(
-                cv2.resize(fe.mask_small, (w // 2, h // 2), interpolation=cv2.INTER_NEAREST)
-            )
-            dets = detect_balls_without_pose(
-                rgb, half_hsv, field_half, fe.rows, params.ball, params.field, classifier
-            )[:1]
+        dets = detect_balls_without_pose(
+            rgb, fe.rows if fe is not None else None, params.ball_search, verifier
+        )[:1]
+        unseen = it.path.stem not in verifier.trained_on
+        scores = [ball, ball_unseen] if unseen else [ball]
+        n_unseen += unseen
         matched: set[int] = set()
         for c in dets:
             box = (
@@ -163,14 +182,16 @@ def evaluate_dataset(settings: Settings, d: Path, fmt: str, console: Any = None)
             best = max(range(len(it.balls)), key=lambda j: iou(box, it.balls[j]), default=None)
             if best is not None and best not in matched and iou(box, it.balls[best]) >= 0.5:
                 matched.add(best)
-                ball.tp += 1
                 b = it.balls[best]
-                ball.errors_px.append(
-                    math.dist(c.centre_px, ((b[0] + b[2]) / 2, (b[1] + b[3]) / 2))
-                )
+                err = math.dist(c.centre_px, ((b[0] + b[2]) / 2, (b[1] + b[3]) / 2))
+                for sc in scores:
+                    sc.tp += 1
+                    sc.errors_px.append(err)
             else:
-                ball.fp += 1
-        ball.fn += len(it.balls) - len(matched)
+                for sc in scores:
+                    sc.fp += 1
+        for sc in scores:
+            sc.fn += len(it.balls) - len(matched)
         if it.field_mask is not None:
             m = cv2.imread(str(it.field_mask), cv2.IMREAD_GRAYSCALE)
             if m is None:
@@ -197,6 +218,8 @@ def evaluate_dataset(settings: Settings, d: Path, fmt: str, console: Any = None)
         "format": fmt,
         "images": len(items),
         "ball": ball.to_json(),
+        "ball_unseen": ball_unseen.to_json(),
+        "unseen_images": n_unseen,
         "field_boundary": fb.to_json(),
         "corners": None,
         "posts": None,

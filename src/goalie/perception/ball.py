@@ -3,7 +3,9 @@
 Candidates are dark blobs (black patches of the SPL ball) or orange blobs inside the field.
 For each, the camera model gives the radius a ball would have at that spot; the blob is refined
 at full resolution (the silhouette of the non-green pixels around it), its size compared with
-the projected size, and a small patch classifier (`ball_classifier`) verifies it."""
+the projected size, and a small patch classifier (`ball_classifier`) verifies it.
+Without a camera pose (labelled real images) `detect_balls_without_pose` searches over scales
+instead (`ball_proposals`) and lets the patch verifier (`ball_verifier`) decide."""
 
 from __future__ import annotations
 
@@ -16,8 +18,11 @@ from numpy.typing import NDArray
 
 from goalie.geometry.camera import CameraModel
 from goalie.perception.ball_classifier import BallClassifier, patch_features
+from goalie.perception.ball_proposals import ball_proposals
+from goalie.perception.ball_verifier import BallVerifier
+from goalie.perception.ball_verifier import features as verifier_features
 from goalie.perception.cvtypes import U8, f64, u8
-from goalie.perception.params import BallParams, FieldParams
+from goalie.perception.params import BallParams, BallSearchParams, FieldParams
 
 
 @dataclass(frozen=True)
@@ -212,50 +217,44 @@ def detect_balls(
 
 def detect_balls_without_pose(
     image: U8,
-    half_hsv: U8,
-    field_half: U8,
-    boundary_rows: NDArray[np.float64],
-    p: BallParams,
-    fp: FieldParams,
-    classifier: BallClassifier,
+    boundary_rows: NDArray[np.float64] | None,
+    p: BallSearchParams,
+    verifier: BallVerifier,
 ) -> list[BallCandidate]:
-    """Balls in an image whose camera pose is unknown (labelled real images): no projected
-    size to compare with, so the silhouette around each dark blob is searched at a few scales
-    and the classifier alone decides. Positions are NaN."""
-    mask = candidate_mask(image, half_hsv, field_half, p)
-    n, _labels, stats, cents = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    """Black-and-white balls in an RGB image whose camera pose is unknown (labelled real
+    images), best first: centre-surround proposals over scales (`ball_proposals`) below the
+    field boundary, each verified by the patch verifier at a few radii around its own; no
+    projected size to compare with, so the verifier alone decides. Positions are NaN. An image
+    it cannot read gives no balls."""
+    if image.ndim != 3 or image.shape[2] != 3 or image.dtype != np.uint8:
+        return []
+    props = ball_proposals(image, boundary_rows, p)
+    if len(props) == 0:
+        return []
+    feats: list[NDArray[np.float64]] = []
+    spots: list[tuple[int, float, float, float]] = []
+    for i, (_c, u, v, r) in enumerate(props):
+        for k in p.radius_factors:
+            f = verifier_features(image, float(u), float(v), float(r * k))
+            if f is not None and bool(np.all(np.isfinite(f))):
+                feats.append(f)
+                spots.append((i, float(u), float(v), float(r * k)))
+    if not feats:
+        return []
+    conf = verifier.scores(np.array(feats))
+    best: dict[int, tuple[float, float, float, float]] = {}
+    for (i, u, v, r), c in zip(spots, conf, strict=True):
+        if i not in best or c > best[i][0]:
+            best[i] = (float(c), u, v, r)
     out: list[BallCandidate] = []
-    if n <= 1:
-        return out
-    order = np.argsort(-stats[1:, cv2.CC_STAT_AREA])[: 6 * p.max_candidates] + 1
-    h = image.shape[0]
-    for idx in order:
-        if stats[idx, cv2.CC_STAT_AREA] < 3:
-            continue
-        u = (float(cents[idx, 0]) + 0.5) * 2.0 - 0.5
-        v = (float(cents[idx, 1]) + 0.5) * 2.0 - 0.5
-        col = int(np.clip(round(u), 0, len(boundary_rows) - 1))
-        if v < boundary_rows[col]:
-            continue
-        if any(math.hypot(u - c.centre_px[0], v - c.centre_px[1]) < c.radius_px for c in out):
-            continue
-        blob_r = max(stats[idx, cv2.CC_STAT_WIDTH], stats[idx, cv2.CC_STAT_HEIGHT]) * 1.0
-        for k in (1.5, 2.5, 4.0):
-            r = k * blob_r
-            if r > 0.25 * h:
-                break
-            ref = refine(image, u, v, r, p, fp, contour_only=True)
-            if ref is None or ref[2] < 3.0 or ref[2] < 0.4 * r:
-                continue
-            cu, cv_, cr = ref
-            feats = patch_features(image, cu, cv_, cr, p.style == "orange")
-            if feats is None:
-                break
-            conf = classifier.predict(feats)
-            if conf >= p.min_confidence:
-                out.append(BallCandidate((cu, cv_), cr, cr, conf, (math.nan, math.nan)))
+    for c, u, v, r in sorted(best.values(), key=lambda t: -t[0]):
+        if c < p.min_confidence:
             break
-        if len(out) >= p.max_candidates:
+        if any(
+            math.hypot(u - o.centre_px[0], v - o.centre_px[1]) < max(r, o.radius_px) for o in out
+        ):
+            continue
+        out.append(BallCandidate((u, v), r, r, c, (math.nan, math.nan)))
+        if len(out) >= p.max_balls:
             break
-    out.sort(key=lambda c: -c.confidence)
     return out

@@ -131,9 +131,30 @@ class BallParams:
 
 
 @dataclass(frozen=True)
+class BallSearchParams:
+    """The black-and-white ball where the camera pose is unknown (labelled real images):
+    centre-surround proposals over scales (`ball_proposals`), checked by the patch verifier
+    (`ball_verifier`)."""
+
+    radii_px: tuple[float, ...]
+    """Ball radii searched, full-resolution pixels."""
+    min_contrast: float
+    """Minimum core-minus-surround contrast of min(R, G, B), 0..255."""
+    proposals_per_radius: int
+    nms_fraction: float
+    """Proposals of one radius closer than this fraction of it are one."""
+    radius_factors: tuple[float, ...]
+    """Each proposal is verified at its radius times these; the best scoring is kept."""
+    min_confidence: float
+    """Verifier output needed to report a ball."""
+    max_balls: int
+
+
+@dataclass(frozen=True)
 class VisionParams:
     field: FieldParams
     ipm: IpmParams
     corners: CornerParams
     posts: PostParams
     ball: BallParams
+    ball_search: BallSearchParams

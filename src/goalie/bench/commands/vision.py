@@ -31,7 +31,7 @@ def _print_table(title: str, results: dict[str, Any]) -> None:
     table.add_column("feature")
     for c in cols:
         table.add_column(c, justify="right")
-    for key in ("ball", "corners", "corners_inner", "posts", "field_boundary"):
+    for key in ("ball", "ball_unseen", "corners", "corners_inner", "posts", "field_boundary"):
         r = results.get(key)
         if not isinstance(r, dict):
             continue

@@ -1,0 +1,89 @@
+"""Ball proposals without a camera pose: a centre-surround search over scales.
+
+A black-and-white ball is brighter than the grass around it in min(R, G, B) (white is bright in
+every channel, green is dark in red and blue), whatever the camera's colour cast and whatever
+the dark patches look like. At each radius of a geometric series the mean of a square of side
+~1.5 r (the ball's core) minus the mean of the square ring out to ~3.2 r (the grass around it)
+is computed with box filters, on the half-size image for small radii and the quarter-size one
+for large radii; local maxima of that contrast, below the field boundary, are proposals:
+the strongest few per radius after non-maximum suppression at that radius. The patch verifier
+(`ball_verifier`) decides which proposal is a ball."""
+
+from __future__ import annotations
+
+import math
+
+import cv2
+import numpy as np
+from numpy.typing import NDArray
+
+from goalie.perception.cvtypes import U8
+from goalie.perception.params import BallSearchParams
+
+F64 = NDArray[np.float64]
+
+
+def _min_channel(rgb: U8, size: tuple[int, int]) -> NDArray[np.float32]:
+    small = cv2.resize(rgb, size, interpolation=cv2.INTER_AREA)
+    return np.asarray(small.min(axis=2), np.float32)
+
+
+def centre_surround(img: NDArray[np.float32], r: float) -> NDArray[np.float32]:
+    """Mean of the square of side ~1.5 r around each pixel minus the mean of the ring around
+    it out to side ~3.2 r (pixels of `img`)."""
+    k1 = max(1, round(1.5 * r)) | 1
+    k2 = max(k1 + 2, round(3.2 * r) | 1)
+    a1 = cv2.boxFilter(img, -1, (k1, k1), borderType=cv2.BORDER_REPLICATE)
+    a2 = cv2.boxFilter(img, -1, (k2, k2), borderType=cv2.BORDER_REPLICATE)
+    ring = (a2 * float(k2 * k2) - a1 * float(k1 * k1)) / float(k2 * k2 - k1 * k1)
+    return np.asarray(a1 - ring, np.float32)
+
+
+def ball_proposals(image: U8, boundary_rows: F64 | None, p: BallSearchParams) -> F64:
+    """Proposals (N, 4): contrast, centre u, v and radius (full-resolution pixels), strongest
+    first, at most `p.proposals_per_radius` per radius (the contrast is not comparable across
+    radii: the white between a ball's black patches wins at small radii). Empty for an image
+    it cannot read."""
+    empty = np.zeros((0, 4), np.float64)
+    if image.ndim != 3 or image.shape[2] != 3 or image.dtype != np.uint8:
+        return empty
+    h, w = image.shape[:2]
+    if h < 16 or w < 16:
+        return empty
+    image = np.ascontiguousarray(image)
+    levels: dict[int, NDArray[np.float32]] = {}
+    found: list[tuple[float, float, float, float]] = []
+    for r_full in p.radii_px:
+        if r_full <= 0 or not math.isfinite(r_full):
+            continue
+        # The coarsest level (half size or smaller) where the radius spans >= 3.5 pixels.
+        s = 2
+        while r_full / (2 * s) >= 3.5 and s < 16:
+            s *= 2
+        if s not in levels:
+            levels[s] = _min_channel(image, (max(1, w // s), max(1, h // s)))
+        img = levels[s]
+        r = r_full / s
+        resp = centre_surround(img, r)
+        peak = cv2.dilate(resp, np.ones((3, 3), np.uint8))
+        ys, xs = np.nonzero((resp >= peak) & (resp > p.min_contrast))
+        if len(xs) == 0:
+            continue
+        vals = resp[ys, xs]
+        us = (xs + 0.5) * s - 0.5
+        vs = (ys + 0.5) * s - 0.5
+        keep: list[tuple[float, float, float, float]] = []
+        for k in np.argsort(-vals)[: 20 * p.proposals_per_radius]:
+            u, v = float(us[k]), float(vs[k])
+            if boundary_rows is not None and len(boundary_rows) == w:
+                row = float(boundary_rows[int(np.clip(round(u), 0, w - 1))])
+                if math.isfinite(row) and v < row - r_full:
+                    continue
+            if any(math.hypot(u - q[1], v - q[2]) < p.nms_fraction * r_full for q in keep):
+                continue
+            keep.append((float(vals[k]), u, v, float(r_full)))
+            if len(keep) >= p.proposals_per_radius:
+                break
+        found += keep
+    found.sort(key=lambda t: -t[0])
+    return np.array(found, np.float64).reshape(-1, 4)
