@@ -13,7 +13,7 @@ radius factors of `vision.toml [ball_search]`.
   frames; --half, A by default) that carry a label (unlabelled NimbRo images often show a ball
   all the same, so they are not used as negatives), the same way, with augmentation of the positives (mirror, colour
   gain per channel, brightness). The other half is never seen; the weights file records the
-  stems of the images trained on, and `goalie bench vision --dataset` reports the others as
+  stems of the images of the training half, and `goalie bench vision --dataset` reports the others as
   `ball_unseen`.
 A two-layer perceptron (ReLU) is fitted with Adam on the class-weighted logistic loss, in
 numpy, seeded. Prints the detector's precision/recall on the held-out half (top detection per
@@ -264,12 +264,14 @@ def main() -> int:
         xs, ys = rendered_samples(a.frames, a.seed, p.ball_search)
         print(f"rendered: {len(ys)} samples, {sum(ys)} positive", flush=True)
     train_items: list = []
+    train_half: list = []
     test_items: list = []
     if a.real:
         items = READERS[a.format](Path(a.real))
         # Images without a label are left out of training: the NimbRo set has balls in many
         # of them (the labels are incomplete), and their proposals would teach "no ball".
-        train_items = [it for it in items if split_half(it.path) == a.half and it.balls]
+        train_half = [it for it in items if split_half(it.path) == a.half]
+        train_items = [it for it in train_half if it.balls]
         test_items = [it for it in items if split_half(it.path) != a.half]
         rx, ry = real_samples(train_items, p, a.seed)
         print(
@@ -291,7 +293,9 @@ def main() -> int:
             f" (tp {tp} fp {fp} fn {fn})"
         )
     out = {k: v.astype(np.float32) for k, v in w.items()}
-    seen = np.array(sorted(it.path.stem for it in train_items), dtype=np.str_)
+    # Every image of the training half counts as seen (the unlabelled ones were not fitted on,
+    # but they are neighbours in time of those that were).
+    seen = np.array(sorted(it.path.stem for it in train_half), dtype=np.str_)
     Path(a.out).parent.mkdir(parents=True, exist_ok=True)
     np.savez_compressed(a.out, trained_on=seen, **out)  # type: ignore[arg-type]
     print(f"wrote {a.out} ({Path(a.out).stat().st_size} bytes)")

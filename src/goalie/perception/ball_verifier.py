@@ -9,8 +9,8 @@ of the disc against the ring (saturation, brightness and the spread of brightnes
 to the ring's). A two-layer perceptron (numpy) maps them to p(ball).
 
 Trained by `scripts/train_ball_verifier.py` on rendered frames and one half of the labelled
-real images (the weights file records which images were seen, so that `goalie bench vision
---dataset` can report the images never trained on separately); weights in
+real images (the weights file records the images of that half, so that `goalie bench vision
+--dataset` can report the others, never trained on, separately); weights in
 `perception/models/ball_verifier.npz`. Without weights a fixed rule over the colour statistics
 is used."""
 
@@ -145,8 +145,8 @@ def forward_batch(w: dict[str, F64], x: F64) -> F64:
 
 
 class BallVerifier:
-    """p(ball | patch) for rows of features; `trained_on`: stems of the real images the
-    weights were fitted on."""
+    """p(ball | patch) for rows of features; `trained_on`: stems of the real images of the
+    half the weights were fitted on."""
 
     def __init__(self, weights: dict[str, F64] | None, trained_on: frozenset[str] = frozenset()):
         if weights is not None and weights["mean"].shape != (N_FEATURES,):
