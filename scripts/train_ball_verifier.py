@@ -12,7 +12,7 @@ radius factors of `vision.toml [ball_search]`.
 - With --real DIR: the labelled real images of one half (`split_half`, blocks of consecutive
   frames; --half, A by default) that carry a label (unlabelled NimbRo images often show a ball
   all the same, so they are not used as negatives), the same way, with augmentation of the positives (mirror, colour
-  gain per channel, brightness). The other half is never seen; the weights file records the
+  gain per channel, brightness, blur, noise). The other half is never seen; the weights file records the
   stems of the images of the training half, and `goalie bench vision --dataset` reports the others as
   `ball_unseen`.
 A two-layer perceptron (ReLU) is fitted with Adam on the class-weighted logistic loss, in
@@ -50,9 +50,18 @@ def circle_box(u: float, v: float, r: float) -> tuple[float, float, float, float
 
 
 def augment(patch: Arr, rng: np.random.Generator) -> Arr:
+    """Mirror, colour gain per channel, brightness, and now and then blur or noise (other
+    cameras: another colour cast, exposure, motion blur, sensor noise)."""
+    import cv2
+
     p = patch[:, ::-1] if rng.random() < 0.5 else patch
     gain = rng.uniform(0.85, 1.15, 3) * rng.uniform(0.7, 1.3)
-    return np.clip(p.astype(np.float64) * gain, 0, 255).astype(np.uint8)
+    q = p.astype(np.float64) * gain
+    if rng.random() < 0.3:
+        q = cv2.GaussianBlur(q, (0, 0), rng.uniform(0.5, 1.5))
+    if rng.random() < 0.3:
+        q = q + rng.normal(0, rng.uniform(2, 8), q.shape)
+    return np.ascontiguousarray(np.clip(q, 0, 255).astype(np.uint8))
 
 
 def image_samples(
@@ -95,16 +104,18 @@ def image_samples(
         for _ in range(3):
             a = rng.uniform(0, 2 * math.pi)
             d = rng.uniform(0.6, 1.2) * r
-            add(cx + d * math.cos(a), cy + d * math.sin(a), r * rng.uniform(0.8, 1.2), 0, False)
-        add(cx, cy, r * rng.uniform(0.4, 0.55), 0, False)
-        add(cx, cy, r * rng.uniform(1.8, 2.4), 0, False)
+            add(cx + d * math.cos(a), cy + d * math.sin(a), r * rng.uniform(0.8, 1.2), 0, aug)
+        add(cx, cy, r * rng.uniform(0.4, 0.55), 0, aug)
+        add(cx, cy, r * rng.uniform(1.8, 2.4), 0, aug)
     for _c, u, v, r in ball_proposals(img, rows, sp):
         for k in sp.radius_factors:
             rr = r * k
             box = circle_box(u, v, rr)
             best = max((iou(box, b) for b in balls), default=0.0)
             if best < 0.3:
-                add(u, v, rr, 0, False)
+                # Negatives augmented as often as positives: the augmentation itself must not
+                # tell the classes apart.
+                add(u, v, rr, 0, aug and rng.random() < 0.5)
     return xs, ys
 
 

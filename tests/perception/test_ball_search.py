@@ -65,6 +65,18 @@ def test_a_ball_on_grass_is_proposed_at_its_centre_and_size(params, r):
     assert ok, f"no proposal near the ball of radius {r}"
 
 
+def test_radii_scale_with_the_image_width(params):
+    """A 1280-pixel-wide image with a ball of radius 110 px (55 px in a 640-wide one)."""
+    img = _grass(960, 1280)
+    _draw_ball(img, 600, 500, 110)
+    props = ball_proposals(img, None, params.ball_search)
+    assert any(
+        math.hypot(u - 600, v - 500) < 0.35 * 110 and 0.7 < r / 110 < 1.45 for _c, u, v, r in props
+    )
+    dets = detect_balls_without_pose(img, None, params.ball_search, BallVerifier.load())
+    assert dets and math.hypot(dets[0].centre_px[0] - 600, dets[0].centre_px[1] - 500) < 25
+
+
 def test_proposals_respect_the_field_boundary(params):
     img = _grass()
     _draw_ball(img, 300, 100, 15)

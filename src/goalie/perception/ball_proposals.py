@@ -21,6 +21,8 @@ from goalie.perception.cvtypes import U8
 from goalie.perception.params import BallSearchParams
 
 F64 = NDArray[np.float64]
+REFERENCE_WIDTH_PX = 640.0
+"""The radii searched are given for an image this wide and scale with the image width."""
 
 
 def _min_channel(rgb: U8, size: tuple[int, int]) -> NDArray[np.float32]:
@@ -53,8 +55,10 @@ def ball_proposals(image: U8, boundary_rows: F64 | None, p: BallSearchParams) ->
     image = np.ascontiguousarray(image)
     levels: dict[int, NDArray[np.float32]] = {}
     found: list[tuple[float, float, float, float]] = []
-    for r_full in p.radii_px:
-        if r_full <= 0 or not math.isfinite(r_full):
+    size = w / REFERENCE_WIDTH_PX
+    for r_ref in p.radii_px:
+        r_full = r_ref * size
+        if not (math.isfinite(r_full) and 2.0 <= r_full <= 0.5 * min(h, w)):
             continue
         # The coarsest level (half size or smaller) where the radius spans >= 3.5 pixels.
         s = 2

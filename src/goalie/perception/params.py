@@ -137,7 +137,7 @@ class BallSearchParams:
     (`ball_verifier`)."""
 
     radii_px: tuple[float, ...]
-    """Ball radii searched, full-resolution pixels."""
+    """Ball radii searched, pixels of a 640-pixel-wide image (scaled with the image width)."""
     min_contrast: float
     """Minimum core-minus-surround contrast of min(R, G, B), 0..255."""
     proposals_per_radius: int
