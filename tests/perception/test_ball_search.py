@@ -141,6 +141,16 @@ def test_verifier_bad_rows_and_foreign_weights():
     assert foreign.scores(np.zeros((1, N_FEATURES))).shape == (1,)
 
 
+def test_unreadable_weights_fall_back_to_the_rule(tmp_path):
+    bad = tmp_path / "bad.npz"
+    bad.write_bytes(b"not a zip file")
+    assert BallVerifier.load(bad).weights is None
+    partial = tmp_path / "partial.npz"
+    np.savez(partial, mean=np.zeros(N_FEATURES))
+    assert BallVerifier.load(partial).weights is None
+    assert BallVerifier.load(tmp_path / "missing.npz").weights is None
+
+
 def test_committed_weights_record_their_training_images():
     ver = BallVerifier.load()
     assert ver.weights is not None

@@ -17,6 +17,7 @@ is used."""
 from __future__ import annotations
 
 import math
+import zipfile
 from pathlib import Path
 
 import cv2
@@ -156,15 +157,21 @@ class BallVerifier:
 
     @staticmethod
     def load(path: Path = MODEL_PATH) -> BallVerifier:
+        """The weights at `path`; the fixed rule when the file is missing or unreadable."""
         if not path.is_file():
             return BallVerifier(None)
-        with np.load(path, allow_pickle=False) as z:
-            w = {k: np.asarray(z[k], np.float64) for k in z.files if k != "trained_on"}
-            seen = (
-                frozenset(str(s) for s in z["trained_on"])
-                if "trained_on" in z.files
-                else frozenset()
-            )
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                w = {k: np.asarray(z[k], np.float64) for k in z.files if k != "trained_on"}
+                seen = (
+                    frozenset(str(s) for s in z["trained_on"])
+                    if "trained_on" in z.files
+                    else frozenset()
+                )
+        except (OSError, ValueError, KeyError, zipfile.BadZipFile):
+            return BallVerifier(None)
+        if not {"mean", "std", "w1", "b1", "w2", "b2"} <= w.keys():
+            return BallVerifier(None, seen)
         return BallVerifier(w, seen)
 
     def scores(self, x: F64) -> F64:
