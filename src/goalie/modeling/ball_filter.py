@@ -114,11 +114,6 @@ class BallFilterInputs:
     """Time the model is wanted for (this cycle), seconds."""
 
 
-def _rot(theta: float) -> Array:
-    c, s = math.cos(theta), math.sin(theta)
-    return np.array([[c, -s], [s, c]])
-
-
 def _finite_pose(p: Pose2D, limit: float) -> bool:
     return all(math.isfinite(v) and abs(v) <= limit for v in (p.x, p.y, p.theta))
 
@@ -375,23 +370,27 @@ class BallFilter:
             return BallModel(zero, (0.0, 0.0), big, me.to_field(zero), (0.0, 0.0), -math.inf, False)
         x, pm, mu = st
         o = self._current_odometry()
-        rel = o.to_robot(FieldXY(float(x[0]), float(x[1])))
-        rv = _rot(-o.theta) @ x[2:4]
+        px, py, vx, vy = x.tolist()
+        rel = o.to_robot(FieldXY(px, py))
+        # the velocity into the robot's axes, then the field's (rotations in floats)
+        c, s = math.cos(o.theta), math.sin(o.theta)
+        rvx, rvy = c * vx + s * vy, -s * vx + c * vy
+        cm, sm = math.cos(me.theta), math.sin(me.theta)
+        fv = (cm * rvx - sm * rvy, sm * rvx + cm * rvy)
         p_rel = kalman.rotate_cov4(pm, -o.theta)
-        fv = _rot(me.theta) @ rv
         cov = p_rel.tolist()
         pos_std = math.sqrt(max(kalman.max_eig_sym2(cov[0][0], cov[0][1], cov[1][1]), 0.0))
         valid = (
             time_s - self.last_seen <= self.params.valid_age_s
             and pos_std <= self.params.max_position_std_m
-            and bool(np.all(np.isfinite(x)))
+            and all(math.isfinite(v) for v in (px, py, vx, vy))
         )
         return BallModel(
             position=rel,
-            velocity=(float(rv[0]), float(rv[1])),
+            velocity=(rvx, rvy),
             covariance=tuple(tuple(row) for row in cov),
             field_position=me.to_field(rel),
-            field_velocity=(float(fv[0]), float(fv[1])),
+            field_velocity=fv,
             time_last_seen_s=self.last_seen,
             valid=valid,
             resting=bool(mu[RESTING] > self.params.resting_probability),
