@@ -9,9 +9,12 @@ from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
 
+from goalie.geometry.camera import CameraModel
+from goalie.geometry.camera_kernels import project_field_points
 from goalie.geometry.field import FieldGeometry
-from goalie.geometry.frames import RobotXY, wrap_angle
+from goalie.geometry.frames import Pose2D, RobotXY, wrap_angle
 from goalie.representations.perception import (
     BallPercept,
     LandmarkKind,
@@ -75,6 +78,40 @@ class OraclePerception:
     def _sigma(self, base: float, per_m: float, d: float) -> float:
         return base + per_m * d
 
+    def _project(
+        self,
+        cam: CameraModel,
+        pts: NDArray[np.float64],
+        pose: Pose2D,
+        rel: NDArray[np.float64],
+        uv: NDArray[np.float64],
+        seen: NDArray[np.bool_],
+    ) -> None:
+        """Field points through the true pose and `cam` (see `project_field_points`); seen:
+        in front and at least `image_margin_px` inside the image."""
+        k = cam.intrinsics
+        m = self.params.image_margin_px
+        cr = cam.camera_from_robot
+        project_field_points(
+            pts,
+            pose.x,
+            pose.y,
+            pose.theta,
+            np.ascontiguousarray(cr.rotation),
+            np.ascontiguousarray(cr.translation),
+            k.fx,
+            k.fy,
+            k.cx,
+            k.cy,
+            -0.5 + m,
+            k.width - 0.5 - m,
+            -0.5 + m,
+            k.height - 0.5 - m,
+            rel,
+            uv,
+            seen,
+        )
+
     def _now(self, frame: SensorFrame) -> Percepts:
         truth = frame.truth
         if truth is None:
@@ -85,33 +122,26 @@ class OraclePerception:
         if p.use_lower_camera and frame.lower_camera_model is not None:
             cams.append(frame.lower_camera_model)
         pose = truth.robot_pose
-        c, s = math.cos(pose.theta), math.sin(pose.theta)
 
         # The ball (row 0) and every landmark projected in one go.
         pts = self._points
         pts[0, 0] = truth.ball_position.x
         pts[0, 1] = truth.ball_position.y
-        dx = pts[:, 0] - pose.x
-        dy = pts[:, 1] - pose.y
-        rx = c * dx + s * dy
-        ry = -s * dx + c * dy
-        rel3 = np.empty((len(pts), 3))
-        rel3[:, 0] = rx
-        rel3[:, 1] = ry
-        rel3[:, 2] = 0.0
-        rel3[0, 2] = truth.ball_height_m
-        upper = cams[0]
-        uv_all, front_all = upper.project(rel3)
-        seen = front_all & upper.in_image(uv_all, p.image_margin_px)
+        pts[0, 2] = truth.ball_height_m
+        n = len(pts)
+        rel3, uv_all, seen = np.empty((n, 3)), np.empty((n, 2)), np.empty(n, dtype=np.bool_)
+        self._project(cams[0], pts, pose, rel3, uv_all, seen)
         ball_uv = (float(uv_all[0, 0]), float(uv_all[0, 1]))
         # The ball also through the lower camera, which sees the feet.
         for cam in cams[1:]:
             if seen[0]:
                 break
-            cuv, cfront = cam.project(rel3[:1])
-            if cfront[0] and cam.in_image(cuv, p.image_margin_px)[0]:
+            r1, uv1, seen1 = np.empty((1, 3)), np.empty((1, 2)), np.empty(1, dtype=np.bool_)
+            self._project(cam, pts[:1], pose, r1, uv1, seen1)
+            if seen1[0]:
                 seen[0] = True
-                ball_uv = (float(cuv[0, 0]), float(cuv[0, 1]))
+                ball_uv = (float(uv1[0, 0]), float(uv1[0, 1]))
+        rx, ry = rel3[:, 0], rel3[:, 1]
         balls: list[BallPercept] = []
         bx, by = float(rx[0]), float(ry[0])
         d = math.hypot(bx, by)

@@ -1,0 +1,65 @@
+"""Field points through a robot pose and a camera into pixels, with the in-image test, in one
+compiled pass (`goalie.jit`): what `Pose2D.to_robot`, `CameraModel.project` and
+`CameraModel.in_image` compute for a few dozen points, without their dozen small array
+operations each. Used where every cycle projects the whole landmark map (the oracle)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from goalie.jit import njit
+
+F64 = NDArray[np.float64]
+
+
+@njit
+def project_field_points(
+    points: F64,
+    pose_x: float,
+    pose_y: float,
+    pose_theta: float,
+    cam_rot: F64,
+    cam_trans: F64,
+    fx: float,
+    fy: float,
+    cx: float,
+    cy: float,
+    u_min: float,
+    u_max: float,
+    v_min: float,
+    v_max: float,
+    rel: F64,
+    uv: F64,
+    visible: NDArray[np.bool_],
+) -> None:
+    """Field points (N, 3) seen from the robot pose (x, y, theta): robot-frame positions into
+    `rel` (N, 3); pixels into `uv` (N, 2), NaN behind the camera, through `camera_from_robot`
+    (`cam_rot` (3, 3), `cam_trans` (3,)) and the pinhole (fx, fy, cx, cy); `visible` (N,):
+    in front of the camera and inside [u_min, u_max] x [v_min, v_max]."""
+    c = math.cos(pose_theta)
+    s = math.sin(pose_theta)
+    for i in range(points.shape[0]):
+        dx = points[i, 0] - pose_x
+        dy = points[i, 1] - pose_y
+        rx = c * dx + s * dy
+        ry = -s * dx + c * dy
+        rz = points[i, 2]
+        rel[i, 0] = rx
+        rel[i, 1] = ry
+        rel[i, 2] = rz
+        px = cam_rot[0, 0] * rx + cam_rot[0, 1] * ry + cam_rot[0, 2] * rz + cam_trans[0]
+        py = cam_rot[1, 0] * rx + cam_rot[1, 1] * ry + cam_rot[1, 2] * rz + cam_trans[1]
+        pz = cam_rot[2, 0] * rx + cam_rot[2, 1] * ry + cam_rot[2, 2] * rz + cam_trans[2]
+        if pz > 1e-9:
+            u = px / pz * fx + cx
+            v = py / pz * fy + cy
+            uv[i, 0] = u
+            uv[i, 1] = v
+            visible[i] = u_min <= u <= u_max and v_min <= v <= v_max
+        else:
+            uv[i, 0] = math.nan
+            uv[i, 1] = math.nan
+            visible[i] = False
