@@ -251,11 +251,8 @@ class Simulator:
         if moving:
             if rng is not None and self.params.walk_slip > 0:
                 s = self.params.walk_slip
-                d = Pose2D(
-                    d.x * (1 + s * rng.standard_normal()),
-                    d.y * (1 + s * rng.standard_normal()),
-                    d.theta * (1 + s * rng.standard_normal()),
-                )
+                zx, zy, zt = rng.standard_normal(3).tolist()  # the same draws as three scalars
+                d = Pose2D(d.x * (1 + s * zx), d.y * (1 + s * zy), d.theta * (1 + s * zt))
             self.base_pose = self.base_pose.compose(d)
         self.last_command = cmd
         self._place_body(cmd, teleport=False)
