@@ -24,7 +24,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
-from goalie.perception.ball_classifier import MODEL_PATH, forward_batch, patch_features  # noqa: E402
+from goalie.perception import mlp  # noqa: E402
+from goalie.perception.ball_classifier import MODEL_PATH, patch_features  # noqa: E402
 
 
 def rendered_samples(n_frames: int, seed: int) -> tuple[list[np.ndarray], list[int]]:
@@ -95,7 +96,9 @@ def rendered_samples(n_frames: int, seed: int) -> tuple[list[np.ndarray], list[i
             if len(cand):
                 for k in rng.choice(len(cand), size=min(15, len(cand)), replace=False):
                     v, u = (cand[k] + 0.5) * 2 - 0.5
-                    rr = float(expected_radius_px(cam, np.array([[u, v]]), world.field.ball_radius)[0])
+                    rr = float(
+                        expected_radius_px(cam, np.array([[u, v]]), world.field.ball_radius)[0]
+                    )
                     if not math.isfinite(rr) or rr < 2:
                         continue
                     if tb is not None and math.dist((u, v), tb.pixel) < 2.5 * tb.radius_px:
@@ -133,7 +136,10 @@ def real_samples(d: Path, seed: int) -> tuple[list[np.ndarray], list[int]]:
             cx, cy, r = (b[0] + b[2]) / 2, (b[1] + b[3]) / 2, (b[2] - b[0] + b[3] - b[1]) / 4
             for _ in range(3):
                 f = patch_features(
-                    rgb, cx + rng.normal(0, 0.1 * r), cy + rng.normal(0, 0.1 * r), r * rng.uniform(0.85, 1.15)
+                    rgb,
+                    cx + rng.normal(0, 0.1 * r),
+                    cy + rng.normal(0, 0.1 * r),
+                    r * rng.uniform(0.85, 1.15),
                 )
                 if f is not None:
                     xs.append(f)
@@ -154,38 +160,10 @@ def real_samples(d: Path, seed: int) -> tuple[list[np.ndarray], list[int]]:
     return xs, ys
 
 
-def train(x: np.ndarray, y: np.ndarray, seed: int, hidden: int = 16, epochs: int = 600) -> dict[str, np.ndarray]:
-    rng = np.random.default_rng(seed)
-    mean = x.mean(axis=0)
-    std = x.std(axis=0) + 1e-3
-    z = (x - mean) / std
-    w1 = rng.normal(0, 1 / math.sqrt(z.shape[1]), (z.shape[1], hidden))
-    b1 = np.zeros(hidden)
-    w2 = rng.normal(0, 1 / math.sqrt(hidden), hidden)
-    b2 = np.zeros(1)
-    params = [w1, b1, w2, b2]
-    m = [np.zeros_like(q) for q in params]
-    v = [np.zeros_like(q) for q in params]
-    lr, wd = 0.01, 1e-4
-    pos_w = (len(y) - y.sum()) / max(1.0, y.sum())
-    sw = np.where(y == 1, pos_w, 1.0)
-    sw /= sw.mean()
-    for t in range(1, epochs + 1):
-        h_pre = z @ w1 + b1
-        h = np.maximum(0.0, h_pre)
-        o = h @ w2 + b2[0]
-        pr = 1 / (1 + np.exp(-np.clip(o, -30, 30)))
-        g_o = (pr - y) * sw / len(y)
-        g_w2 = h.T @ g_o + wd * w2
-        g_b2 = np.array([g_o.sum()])
-        g_h = np.outer(g_o, w2) * (h_pre > 0)
-        g_w1 = z.T @ g_h + wd * w1
-        g_b1 = g_h.sum(axis=0)
-        for i, g in enumerate([g_w1, g_b1, g_w2, g_b2]):
-            m[i] = 0.9 * m[i] + 0.1 * g
-            v[i] = 0.999 * v[i] + 0.001 * g * g
-            params[i] -= lr * (m[i] / (1 - 0.9**t)) / (np.sqrt(v[i] / (1 - 0.999**t)) + 1e-8)
-    return {"mean": mean, "std": std, "w1": params[0], "b1": params[1], "w2": params[2], "b2": params[3]}
+def train(
+    x: np.ndarray, y: np.ndarray, seed: int, hidden: int = 16, epochs: int = 600
+) -> dict[str, np.ndarray]:
+    return mlp.train(x, y, seed, hidden, epochs, lr=0.01, weight_decay=1e-4)
 
 
 def main() -> int:
@@ -206,7 +184,7 @@ def main() -> int:
     x, y = x[idx], y[idx]
     n_val = len(y) // 5
     w = train(x[n_val:], y[n_val:], a.seed)
-    pv = forward_batch(w, x[:n_val])
+    pv = mlp.forward(w, x[:n_val])
     acc = float(((pv >= 0.5) == (y[:n_val] == 1)).mean())
     tp = float(((pv >= 0.5) & (y[:n_val] == 1)).sum())
     print(

@@ -33,11 +33,11 @@ sys.path.insert(0, str(ROOT / "src"))
 
 from goalie.bench.vision_dataset import READERS, iou, split_half  # noqa: E402
 from goalie.config import Settings  # noqa: E402
+from goalie.perception import mlp  # noqa: E402
 from goalie.perception.ball_proposals import ball_proposals  # noqa: E402
 from goalie.perception.ball_verifier import (  # noqa: E402
     MODEL_PATH,
     crop_patch,
-    forward_batch,
     patch_vector,
 )
 from goalie.perception.params import BallSearchParams, VisionParams  # noqa: E402
@@ -187,50 +187,10 @@ def real_samples(items: list, p: VisionParams, seed: int) -> tuple[list[Arr], li
 
 
 def train(x: Arr, y: Arr, seed: int, hidden: int, epochs: int, batch: int = 4096) -> dict[str, Arr]:
-    rng = np.random.default_rng(seed)
-    mean = x.mean(axis=0)
-    std = x.std(axis=0) + 1e-3
-    z = (x - mean) / std
-    w1 = rng.normal(0, 1 / math.sqrt(z.shape[1]), (z.shape[1], hidden))
-    b1 = np.zeros(hidden)
-    w2 = rng.normal(0, 1 / math.sqrt(hidden), hidden)
-    b2 = np.zeros(1)
-    params = [w1, b1, w2, b2]
-    m = [np.zeros_like(q) for q in params]
-    v = [np.zeros_like(q) for q in params]
-    lr, wd = 0.003, 1e-3
-    pos_w = 0.5 * (len(y) - y.sum()) / max(1.0, y.sum())
-    sw_all = np.where(y == 1, pos_w, 1.0)
-    sw_all /= sw_all.mean()
-    t = 0
-    for _ep in range(epochs):
-        order = rng.permutation(len(y))
-        for s in range(0, len(y), batch):
-            t += 1
-            idx = order[s : s + batch]
-            zb, yb, sw = z[idx], y[idx], sw_all[idx]
-            h_pre = zb @ w1 + b1
-            h = np.maximum(0.0, h_pre)
-            o = h @ w2 + b2[0]
-            pr = 1 / (1 + np.exp(-np.clip(o, -30, 30)))
-            g_o = (pr - yb) * sw / len(yb)
-            g_w2 = h.T @ g_o + wd * w2
-            g_b2 = np.array([g_o.sum()])
-            g_h = np.outer(g_o, w2) * (h_pre > 0)
-            g_w1 = zb.T @ g_h + wd * w1
-            g_b1 = g_h.sum(axis=0)
-            for i, g in enumerate([g_w1, g_b1, g_w2, g_b2]):
-                m[i] = 0.9 * m[i] + 0.1 * g
-                v[i] = 0.999 * v[i] + 0.001 * g * g
-                params[i] -= lr * (m[i] / (1 - 0.9**t)) / (np.sqrt(v[i] / (1 - 0.999**t)) + 1e-8)
-    return {
-        "mean": mean,
-        "std": std,
-        "w1": params[0],
-        "b1": params[1],
-        "w2": params[2],
-        "b2": params[3],
-    }
+    # Positives weigh half the class ratio (as tuned when the verifier was first trained).
+    return mlp.train(
+        x, y, seed, hidden, epochs, lr=0.003, weight_decay=1e-3, positive_weight=0.5, batch=batch
+    )
 
 
 def evaluate(items: list, p: VisionParams, w: dict[str, Arr]) -> tuple[int, int, int]:
@@ -295,7 +255,7 @@ def main() -> int:
     x = np.array(xs)
     y = np.array(ys, float)
     w = train(x, y, a.seed, a.hidden, a.epochs)
-    pr = forward_batch(w, x)
+    pr = mlp.forward(w, x)
     print(f"training accuracy {float(((pr >= 0.5) == (y == 1)).mean()):.4f}", flush=True)
     if test_items:
         tp, fp, fn = evaluate(test_items, p, w)

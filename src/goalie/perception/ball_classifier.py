@@ -14,6 +14,8 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
+from goalie.perception import mlp
+
 F64 = NDArray[np.float64]
 PATCH = 12
 """Side of the grey patch fed to the classifier, pixels."""
@@ -97,10 +99,7 @@ class BallClassifier:
         w = self.weights
         if w is None:
             return rule_score(x)
-        z = (x - w["mean"]) / w["std"]
-        h = np.maximum(0.0, z @ w["w1"] + w["b1"])
-        o = float(h @ w["w2"] + w["b2"][0])
-        return 1.0 / (1.0 + math.exp(-max(-30.0, min(30.0, o))))
+        return float(mlp.forward(w, x[None, :])[0])
 
 
 def rule_score(x: F64) -> float:
@@ -110,11 +109,3 @@ def rule_score(x: F64) -> float:
     bw = dark >= 0.05 and white >= 0.1
     ok = (bw or colour >= 0.4) and green_in <= 0.35 and green_ring >= 0.2
     return 0.9 if ok else 0.1
-
-
-def forward_batch(w: dict[str, F64], x: F64) -> F64:
-    """Classifier outputs for rows of `x` (used by the training script)."""
-    z = (x - w["mean"]) / w["std"]
-    h = np.maximum(0.0, z @ w["w1"] + w["b1"])
-    o = h @ w["w2"] + w["b2"][0]
-    return np.asarray(1.0 / (1.0 + np.exp(-np.clip(o, -30, 30))), np.float64)

@@ -24,6 +24,8 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
+from goalie.perception import mlp
+
 F64 = NDArray[np.float64]
 PATCH = 24
 """Side of the resized patch, pixels."""
@@ -137,14 +139,6 @@ def rule_scores(x: F64) -> F64:
     return np.where(ok, 0.8, 0.1).astype(np.float64)
 
 
-def forward_batch(w: dict[str, F64], x: F64) -> F64:
-    """Perceptron outputs for rows of `x` (N, N_FEATURES)."""
-    z = (x - w["mean"]) / w["std"]
-    h = np.maximum(0.0, z @ w["w1"] + w["b1"])
-    o = h @ w["w2"] + w["b2"][0]
-    return np.asarray(1.0 / (1.0 + np.exp(-np.clip(o, -30.0, 30.0))), np.float64)
-
-
 class BallVerifier:
     """p(ball | patch) for rows of features; `trained_on`: stems of the real images of the
     half the weights were fitted on."""
@@ -177,5 +171,5 @@ class BallVerifier:
     def scores(self, x: F64) -> F64:
         if x.ndim != 2 or x.shape[1] != N_FEATURES or len(x) == 0:
             return np.zeros(len(x) if x.ndim >= 1 else 0, np.float64)
-        out = rule_scores(x) if self.weights is None else forward_batch(self.weights, x)
+        out = rule_scores(x) if self.weights is None else mlp.forward(self.weights, x)
         return np.where(np.isfinite(out), out, 0.0)
