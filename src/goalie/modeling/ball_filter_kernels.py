@@ -161,21 +161,29 @@ def imm_predict(
 
 
 @njit
+def _innovation(
+    x: F64, p: F64, j: int, z0: float, z1: float, r: F64
+) -> tuple[float, float, float, float, float, float, float]:
+    """Hypothesis j's innovation (n0, n1) for the position (z0, z1), its covariance
+    S = P[:2, :2] + R as (a, b, c, d) row by row, and det S."""
+    n0 = z0 - x[j, 0]
+    n1 = z1 - x[j, 1]
+    a = p[j, 0, 0] + r[0, 0]
+    b = p[j, 0, 1] + r[0, 1]
+    c = p[j, 1, 0] + r[1, 0]
+    d = p[j, 1, 1] + r[1, 1]
+    return n0, n1, a, b, c, d, a * d - b * c
+
+
+@njit
 def gate_d2(x: F64, p: F64, z0: float, z1: float, r: F64) -> float:
     """The smallest squared Mahalanobis distance of the position measurement (z0, z1) with
     covariance `r` (2, 2) over the hypotheses; inf where an innovation covariance is singular."""
     best = math.inf
     for j in range(x.shape[0]):
-        n0 = z0 - x[j, 0]
-        n1 = z1 - x[j, 1]
-        a = p[j, 0, 0] + r[0, 0]
-        b = p[j, 0, 1] + r[0, 1]
-        c = p[j, 1, 0] + r[1, 0]
-        d = p[j, 1, 1] + r[1, 1]
-        det = a * d - b * c
+        n0, n1, a, b, c, d, det = _innovation(x, p, j, z0, z1, r)
         if det != 0.0 and math.isfinite(det):
-            d2 = (d * n0 * n0 - (b + c) * n0 * n1 + a * n1 * n1) / det
-            best = min(best, d2)
+            best = min(best, (d * n0 * n0 - (b + c) * n0 * n1 + a * n1 * n1) / det)
     return best
 
 
@@ -189,13 +197,7 @@ def position_update(x: F64, p: F64, z0: float, z1: float, r: F64, loglik: F64) -
     tmp = np.empty((4, 4))
     pn = np.empty((4, 4))
     for j in range(x.shape[0]):
-        n0 = z0 - x[j, 0]
-        n1 = z1 - x[j, 1]
-        a = p[j, 0, 0] + r[0, 0]
-        b = p[j, 0, 1] + r[0, 1]
-        c = p[j, 1, 0] + r[1, 0]
-        d = p[j, 1, 1] + r[1, 1]
-        det = a * d - b * c
+        n0, n1, a, b, c, d, det = _innovation(x, p, j, z0, z1, r)
         if not (det > 0.0 and math.isfinite(det)):
             loglik[j] = -math.inf
             continue

@@ -15,6 +15,7 @@ from goalie.modeling.localization.models import (
     association_chi2,
     log_likelihood_terms,
     sample_motion,
+    sensor_kernel_args,
     sensor_log_likelihood,
     weighted_pose_stats,
     wrap,
@@ -110,38 +111,7 @@ def test_compiled_and_plain_python_kernels_agree(
     )
     fn = kernels.sensor_log_likelihood_kernel
     assert hasattr(fn, "py_func")
-    nx, ny = lmap.grid_shape
-    args = (
-        parts,
-        obs.group,
-        np.ascontiguousarray(obs.xy[:, 0]),
-        np.ascontiguousarray(obs.xy[:, 1]),
-        obs.dist,
-        obs.ux,
-        obs.uy,
-        obs.inv_var_rel,
-        obs.inv_var_bearing,
-        obs.orientation,
-        obs.inv_var_orientation,
-        obs.orientation_k,
-        obs.side,
-        lmap.x,
-        lmap.y,
-        lmap.orientation_filled,
-        lmap.side,
-        lmap.nearest_flat,
-        lmap.grid_origin[0],
-        lmap.grid_origin[1],
-        1.0 / lmap.grid_cell_m,
-        nx,
-        ny,
-        0.05,
-        0.05,
-        0.2,
-        16.0,
-        0.3,
-        0,
-    )
+    args = sensor_kernel_args(parts, obs, lmap, 0.05, 0.2, 16.0, 0.3)
     a, b = np.zeros(64), np.zeros(64)
     fn(*args, a)
     fn.py_func(*args, b)

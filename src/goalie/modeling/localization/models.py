@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -222,7 +222,7 @@ def log_likelihood_terms(
     return np.asarray(np.log(outlier_prob + (1.0 - outlier_prob) * lik), dtype=np.float64)
 
 
-def sensor_log_likelihood(
+def sensor_kernel_args(
     particles: F64,
     obs: Observations,
     lmap: LandmarkMap,
@@ -230,14 +230,11 @@ def sensor_log_likelihood(
     orientation_outlier_prob: float,
     gate_chi2: float,
     side_mismatch_factor: float = 1.0,
-) -> F64:
-    """Per particle, the sum over percepts of `log_likelihood_terms(association_chi2(...))`
-    (shape (P,)), computed in one compiled pass (`kernels.sensor_log_likelihood_kernel`)."""
-    out = np.zeros(particles.shape[0])
-    if len(obs) == 0:
-        return out
+) -> tuple[Any, ...]:
+    """The arguments of `kernels.sensor_log_likelihood_kernel` but its output array: the
+    particles, the observations and the map as contiguous arrays, the model's constants."""
     nx, ny = lmap.grid_shape
-    kernels.sensor_log_likelihood_kernel(
+    return (
         np.ascontiguousarray(particles, dtype=np.float64),
         obs.group,
         np.ascontiguousarray(obs.xy[:, 0]),
@@ -267,8 +264,28 @@ def sensor_log_likelihood(
         float(gate_chi2),
         float(side_mismatch_factor),
         SIDE_NONE,
-        out,
     )
+
+
+def sensor_log_likelihood(
+    particles: F64,
+    obs: Observations,
+    lmap: LandmarkMap,
+    outlier_prob: float,
+    orientation_outlier_prob: float,
+    gate_chi2: float,
+    side_mismatch_factor: float = 1.0,
+) -> F64:
+    """Per particle, the sum over percepts of `log_likelihood_terms(association_chi2(...))`
+    (shape (P,)), computed in one compiled pass (`kernels.sensor_log_likelihood_kernel`)."""
+    out = np.zeros(particles.shape[0])
+    if len(obs) == 0:
+        return out
+    args = sensor_kernel_args(
+        particles, obs, lmap, outlier_prob, orientation_outlier_prob, gate_chi2,
+        side_mismatch_factor,
+    )  # fmt: skip
+    kernels.sensor_log_likelihood_kernel(*(*args, out))  # one tuple: mypy checks no *args call
     return out
 
 
