@@ -16,6 +16,7 @@ from goalie.behavior.defence_policy import DefencePolicy
 from goalie.behavior.keeper import Keeper, KeeperInputs, KeeperParams
 from goalie.behavior.policies import make_policy
 from goalie.config import Settings
+from goalie.fast_init import fast_init
 from goalie.geometry.field import FieldGeometry
 from goalie.geometry.frames import Pose2D
 from goalie.geometry.kinematics import NaoDimensions
@@ -62,6 +63,7 @@ def _game_state(frame: SensorFrame, game: GameState | None) -> GameState:
     return from_frame if isinstance(from_frame, GameState) else DEFAULT_PLAYING
 
 
+@fast_init
 @dataclass(frozen=True)
 class CycleRecord:
     """One cycle's outputs, for traces, plots and replay."""

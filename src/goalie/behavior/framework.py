@@ -21,9 +21,12 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Generic, TypeVar
 
+from goalie.fast_init import fast_init
+
 C = TypeVar("C")
 
 
+@fast_init
 @dataclass(frozen=True)
 class Timing:
     """What a transition predicate may know besides the context."""
@@ -60,6 +63,7 @@ class State(Generic[C]):
     """Reaching this state means the option achieved its goal."""
 
 
+@fast_init
 @dataclass(frozen=True)
 class ActivationRecord:
     """One line of the activation trace: an option's active state or a skill, with depth."""

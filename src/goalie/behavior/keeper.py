@@ -65,6 +65,7 @@ from goalie.behavior.framework import (
     trace_strings,
 )
 from goalie.behavior.positioning import bisector_position, facing, home_position
+from goalie.fast_init import fast_init
 from goalie.geometry.field import FieldGeometry
 from goalie.geometry.frames import FieldXY, Pose2D, wrap_angle
 from goalie.geometry.kinematics import NaoDimensions
@@ -163,6 +164,7 @@ class KeeperParams:
 DEFENCE_MOTIONS: tuple[MotionKind, ...] = ("dive_left", "dive_right", "plant", "squat")
 
 
+@fast_init
 @dataclass(frozen=True)
 class KeeperInputs:
     """Everything the keeper behaviour reads in one cycle."""

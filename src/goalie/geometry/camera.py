@@ -14,6 +14,7 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import NDArray
 
+from goalie.fast_init import fast_init
 from goalie.geometry.transforms import Transform3
 
 Array = NDArray[np.float64]
@@ -52,6 +53,7 @@ class CameraIntrinsics:
         return 2.0 * math.atan(self.height / (2.0 * self.fy))
 
 
+@fast_init
 @dataclass(frozen=True)
 class CameraModel:
     """A camera at a pose: intrinsics plus `robot_from_camera` at the time of exposure."""

@@ -6,12 +6,15 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from goalie.fast_init import fast_init
+
 
 def wrap_angle(a: float) -> float:
     """Angle wrapped to [-pi, pi)."""
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
+@fast_init
 @dataclass(frozen=True, slots=True)
 class FieldXY:
     """A point in the field frame: origin at the centre spot, x towards the opponent goal, y left.
@@ -26,6 +29,7 @@ class FieldXY:
         return math.hypot(self.x - other.x, self.y - other.y)
 
 
+@fast_init
 @dataclass(frozen=True, slots=True)
 class RobotXY:
     """A point in the robot frame: origin on the ground between the feet, x forward, y left.
@@ -46,6 +50,7 @@ class RobotXY:
         return math.atan2(self.y, self.x)
 
 
+@fast_init
 @dataclass(frozen=True, slots=True)
 class Pose2D:
     """A robot pose on the field: position (metres) and heading (radians, from field x, CCW).

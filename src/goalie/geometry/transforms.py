@@ -8,6 +8,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from goalie.fast_init import fast_init
+
 Vec3 = NDArray[np.float64]
 Mat3 = NDArray[np.float64]
 
@@ -40,6 +42,7 @@ def quat_zxy(yaw: float, roll: float, pitch: float) -> tuple[float, float, float
     return (w * cy - y * sy, x * cy - z * sy, y * cy + w * sy, z * cy + x * sy)
 
 
+@fast_init
 @dataclass(frozen=True)
 class Transform3:
     """A rigid transform: p_parent = rotation @ p_child + translation.

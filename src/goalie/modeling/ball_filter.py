@@ -34,6 +34,7 @@ from typing import Literal
 
 import numpy as np
 
+from goalie.fast_init import fast_init
 from goalie.geometry.frames import FieldXY, Pose2D, RobotXY
 from goalie.modeling import ball_filter_kernels as bk
 from goalie.modeling import kalman
@@ -101,6 +102,7 @@ class BallFilterParams:
     covariance carries the spread between a rolling and a resting ball)."""
 
 
+@fast_init
 @dataclass(frozen=True)
 class BallFilterInputs:
     """One cycle's inputs: percepts, accumulated odometry, the pose estimate, the cycle time."""

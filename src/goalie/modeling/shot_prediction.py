@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from goalie.fast_init import fast_init
 from goalie.geometry.field import FieldGeometry
 from goalie.modeling.kalman import Array
 from goalie.modeling.prediction import stop_distance, time_to_travel
@@ -33,6 +34,7 @@ class ShotPredictionParams:
     """Ceiling of the crossing-point standard deviation, metres."""
 
 
+@fast_init
 @dataclass(frozen=True)
 class LineCrossing:
     """A ball's crossing of a line x = const (in whatever frame the state was given)."""

@@ -5,11 +5,14 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Literal
 
+from goalie.fast_init import fast_init
+
 MotionKind = Literal[
     "stand", "walk", "dive_left", "dive_right", "plant", "squat", "get_up", "kick", "sidestep"
 ]
 
 
+@fast_init
 @dataclass(frozen=True)
 class WalkRequest:
     """Walk with a velocity in the robot frame: m/s, m/s, rad/s (clipped by the walk's limits)."""
@@ -19,6 +22,7 @@ class WalkRequest:
     vtheta: float = 0.0
 
 
+@fast_init
 @dataclass(frozen=True)
 class HeadRequest:
     """Head targets, radians (positive pitch looks down); the motion layer limits the speed."""
@@ -27,6 +31,7 @@ class HeadRequest:
     pitch: float
 
 
+@fast_init
 @dataclass(frozen=True)
 class MotionRequest:
     """The motion to run. `walk` is used when kind is 'walk'."""
@@ -37,6 +42,7 @@ class MotionRequest:
     """Robot frame, radians, for 'kick'."""
 
 
+@fast_init
 @dataclass(frozen=True)
 class BehaviorOutput:
     motion: MotionRequest
@@ -50,6 +56,7 @@ DefenceAction = Literal[
 ]
 
 
+@fast_init
 @dataclass(frozen=True)
 class DefenceDecision:
     """What a `DefencePolicy` chose this cycle."""

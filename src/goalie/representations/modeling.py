@@ -4,12 +4,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from goalie.fast_init import fast_init
 from goalie.geometry.frames import FieldXY, Pose2D, RobotXY
 
 Cov3 = tuple[tuple[float, float, float], tuple[float, float, float], tuple[float, float, float]]
 Cov4 = tuple[tuple[float, ...], ...]
 
 
+@fast_init
 @dataclass(frozen=True)
 class RobotPoseEstimate:
     """The robot's pose on the field."""
@@ -22,6 +24,7 @@ class RobotPoseEstimate:
     """True when the estimate can be acted on (e.g. positioning)."""
 
 
+@fast_init
 @dataclass(frozen=True)
 class BallModel:
     """The tracked ball, in the robot frame of this cycle."""
@@ -43,6 +46,7 @@ class BallModel:
     """The resting hypothesis won: the ball lies still."""
 
 
+@fast_init
 @dataclass(frozen=True)
 class ShotPrediction:
     """Where and when the ball crosses the own goal line, if it does."""

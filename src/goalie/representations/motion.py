@@ -4,9 +4,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from goalie.fast_init import fast_init
 from goalie.geometry.frames import Pose2D
 
 
+@fast_init
 @dataclass(frozen=True)
 class BodyCommand:
     """Where the body should be now, for the robot port (simulator or joint controller).
@@ -26,6 +28,7 @@ class BodyCommand:
     """Joint position targets by name, radians."""
 
 
+@fast_init
 @dataclass(frozen=True)
 class MotionStatus:
     """The motion layer's state, reported to behaviour each cycle."""

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Literal
 
+from goalie.fast_init import fast_init
 from goalie.geometry.frames import RobotXY
 
 Cov2 = tuple[tuple[float, float], tuple[float, float]]
@@ -17,6 +18,7 @@ def diag_cov(sx: float, sy: float) -> Cov2:
     return ((sx * sx, 0.0), (0.0, sy * sy))
 
 
+@fast_init
 @dataclass(frozen=True)
 class BallPercept:
     """A ball seen in one image."""
@@ -33,6 +35,7 @@ class BallPercept:
     """Radius in the image, pixels."""
 
 
+@fast_init
 @dataclass(frozen=True)
 class LandmarkPercept:
     """A field feature: a line intersection (L/T/X), a goal post base or a penalty mark."""
@@ -57,6 +60,7 @@ class FieldBoundary:
     polygon: tuple[tuple[float, float], ...]
 
 
+@fast_init
 @dataclass(frozen=True)
 class Percepts:
     """Everything perception provides for one cycle."""

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from goalie.fast_init import fast_init
 from goalie.geometry.camera import CameraModel
 from goalie.geometry.frames import FieldXY, Pose2D
 from goalie.representations.game import GameState
@@ -25,6 +26,7 @@ class CameraFrame:
     """Time of exposure, seconds."""
 
 
+@fast_init
 @dataclass(frozen=True)
 class JointAngles:
     """Measured joint angles, radians."""
@@ -33,6 +35,7 @@ class JointAngles:
     head_pitch: float
 
 
+@fast_init
 @dataclass(frozen=True)
 class GroundTruth:
     """Simulator-only truth, for oracle providers and evaluation; None on a real robot."""
@@ -47,6 +50,7 @@ class GroundTruth:
     """Height of the ball centre above the ground, metres."""
 
 
+@fast_init
 @dataclass(frozen=True)
 class SensorFrame:
     """The inputs of one cognition cycle."""

@@ -48,6 +48,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from goalie.config import Settings
+from goalie.fast_init import fast_init
 from goalie.geometry.field import FieldDimensions, FieldGeometry
 from goalie.geometry.frames import Pose2D
 from goalie.modeling.localization import kernels
@@ -165,6 +166,7 @@ class LocalizationParams:
     """... and w_fast / w_slow is at least this (not lost)."""
 
 
+@fast_init
 @dataclass(frozen=True)
 class LocalizationInputs:
     """What the filter needs each cycle."""

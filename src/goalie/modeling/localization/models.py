@@ -38,6 +38,7 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from goalie.fast_init import fast_init
 from goalie.modeling.localization import kernels
 from goalie.modeling.localization.landmark_map import (
     GROUP_NAMES,
@@ -376,6 +377,7 @@ def poses_from_observations(
 
 
 # --- pose estimate --------------------------------------------------------------------------------
+@fast_init
 @dataclass(frozen=True)
 class ModeEstimate:
     mean: tuple[float, float, float]

@@ -26,6 +26,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import NDArray
 
+from goalie.fast_init import fast_init
 from goalie.geometry.frames import Pose2D, RobotXY
 from goalie.modeling.localization.landmark_map import (
     GROUP_L,
@@ -69,6 +70,7 @@ class PerceptModelParams:
     """At most this many percepts per update, nearest first."""
 
 
+@fast_init
 @dataclass(frozen=True)
 class Observations:
     """Valid landmark percepts of one cycle as arrays, length J."""
