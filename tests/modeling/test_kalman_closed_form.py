@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from goalie.modeling import kalman
@@ -127,6 +127,8 @@ def test_measurement_covariance_in_the_odometry_frame(
     floor = bf.params.min_measurement_sigma_m**2
     r = np.array([[sxx, sxy], [sxy, syy]])
     w = np.linalg.eigvalsh(r)
+    # On the floor itself the two eigen-solvers' rounding decides whether to lift.
+    assume(abs(w[0] - floor) > 1e-12)
     if w[0] < floor:
         r = r + np.eye(2) * (floor - min(w[0], 0.0))
     c, s = math.cos(theta), math.sin(theta)

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from numpy.typing import NDArray
 
 from goalie.config import Settings
-from goalie.geometry.frames import RobotXY
+from goalie.geometry.frames import Pose2D, RobotXY
 from goalie.modeling.localization import LocalizationParams
 from goalie.modeling.localization.landmark_map import GROUP_L, GROUP_T, GROUP_X
 from goalie.modeling.localization.observations import (
@@ -20,6 +20,7 @@ from goalie.modeling.localization.observations import (
     _group_of,
     _row,
     observations_from_percepts,
+    shift_percepts,
 )
 from goalie.representations.perception import LandmarkPercept
 
@@ -35,7 +36,7 @@ def _reference(
         if grp is None:
             rejected["unknown_landmark_kind"] += 1
             continue
-        r = _row(p, grp)
+        r = _row(p, grp, None)
         if r is None:
             rejected["bad_covariance"] += 1
             continue
@@ -143,3 +144,26 @@ def test_matches_the_vectorised_form(percepts: list[LandmarkPercept]) -> None:
     assert len(got) == len(ref)
     for name in Observations.__dataclass_fields__:
         np.testing.assert_allclose(getattr(got, name), getattr(ref, name), rtol=1e-12, atol=0)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    st.lists(percept, max_size=12),
+    st.floats(-0.3, 0.3),
+    st.floats(-0.3, 0.3),
+    st.floats(-0.5, 0.5),
+)
+def test_the_shift_inside_matches_shifting_the_percepts_first(
+    percepts: list[LandmarkPercept], dx: float, dy: float, dth: float
+) -> None:
+    """Latency compensation without new percept objects: the same arrays and rejections."""
+    params = _params()
+    delta = Pose2D(dx, dy, dth)
+    got_rej: Counter[str] = Counter()
+    ref_rej: Counter[str] = Counter()
+    got = observations_from_percepts(tuple(percepts), params, got_rej, delta)
+    ref = observations_from_percepts(shift_percepts(tuple(percepts), delta), params, ref_rej)
+    assert got_rej == ref_rej
+    assert len(got) == len(ref)
+    for name in Observations.__dataclass_fields__:
+        np.testing.assert_array_equal(getattr(got, name), getattr(ref, name))

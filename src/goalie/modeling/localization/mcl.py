@@ -69,7 +69,6 @@ from goalie.modeling.localization.observations import (
     Observations,
     PerceptModelParams,
     observations_from_percepts,
-    shift_percepts,
 )
 from goalie.module import Module
 from goalie.representations.game import GameState
@@ -367,24 +366,28 @@ class MonteCarloLocalization(Module[LocalizationInputs, RobotPoseEstimate, Local
             return (0.0, 0.0, 0.0)
         return (d.x, d.y, d.theta)
 
-    def _current_frame(self, inputs: LocalizationInputs) -> tuple[LandmarkPercept, ...]:
-        """The landmark percepts in the robot frame of this cycle (latency compensation)."""
+    def _current_frame(
+        self, inputs: LocalizationInputs
+    ) -> tuple[tuple[LandmarkPercept, ...], Pose2D | None]:
+        """The landmark percepts and the motion of the robot frame since they were taken
+        (latency compensation: `observations_from_percepts` shifts them by it; None: not
+        moved)."""
         lms = inputs.percepts.landmarks
         t_exp, now = inputs.percepts.time_s, inputs.time_s
         if not lms or self.last_odometry is None:
-            return lms
+            return lms, None
         if not (math.isfinite(t_exp) and math.isfinite(now)) or t_exp >= now - 1e-6:
-            return lms
+            return lms, None
         if now - t_exp > self.params.max_percept_age_s:
             self.reject("percepts_too_old", len(lms))
-            return ()
+            return (), None
         then = None
         for t, odo in self._odometry_history:
             if t <= t_exp + 1e-6:
                 then = odo
         if then is None or then == self.last_odometry:
-            return lms  # not moved since the exposure
-        return shift_percepts(lms, then.delta_to(self.last_odometry))
+            return lms, None  # not moved since the exposure
+        return lms, then.delta_to(self.last_odometry)
 
     # --- the cycle --------------------------------------------------------------------------------
     def step(self, inputs: LocalizationInputs) -> RobotPoseEstimate:
@@ -423,7 +426,8 @@ class MonteCarloLocalization(Module[LocalizationInputs, RobotPoseEstimate, Local
         self.particles = sample_motion(self.particles, delta, sig, rng)
         # 2. sensor update
         self.injected = 0
-        obs = observations_from_percepts(self._current_frame(inputs), p.percepts, self.rejected)
+        lms, moved = self._current_frame(inputs)
+        obs = observations_from_percepts(lms, p.percepts, self.rejected, moved)
         if len(obs) and (inputs.fallen or not sensing):
             self.reject("percepts_ignored_fallen_or_penalized", len(obs))
             obs = Observations.empty()

@@ -165,42 +165,66 @@ def _group_of(p: LandmarkPercept) -> int | None:
     return _GROUPS.get(p.kind)
 
 
-def _row(p: LandmarkPercept, group: int) -> tuple[float, ...] | None:
+def _row(
+    p: LandmarkPercept, group: int, shift: tuple[float, float, float, float, float] | None
+) -> tuple[float, ...] | None:
     """(group, x, y, sxx, sxy, syx, syy, orientation or NaN, has orientation, side) as floats,
-    or None if the percept is malformed (not numbers, not a 2x2 covariance)."""
+    or None if the percept is malformed (not numbers, not a 2x2 covariance). `shift`
+    (dx, dy, dtheta, cos, sin of the frame's motion): re-expressed as `shift_percepts` does."""
     try:
         (sxx, sxy), (syx, syy) = p.covariance
         o = p.orientation
-        return (
-            float(group),
-            float(p.position.x),
-            float(p.position.y),
-            float(sxx),
-            float(sxy),
-            float(syx),
-            float(syy),
-            math.nan if o is None else float(o),
-            0.0 if o is None else 1.0,
-            float(_SIDES.get(p.side, SIDE_NONE)) if p.kind == "post" else float(SIDE_NONE),
-        )
+        x, y = float(p.position.x), float(p.position.y)
+        sxx, sxy, syx, syy = float(sxx), float(sxy), float(syx), float(syy)
+        ori = math.nan if o is None else float(o)
     except (TypeError, ValueError):
         return None
+    if shift is not None:
+        dx, dy, dth, c, s = shift
+        x, y = x - dx, y - dy
+        x, y = c * x + s * y, -s * x + c * y
+        a = c * sxx + s * syx
+        b = c * sxy + s * syy
+        e = -s * sxx + c * syx
+        f = -s * sxy + c * syy
+        sxx, sxy, syx, syy = a * c + b * s, -a * s + b * c, e * c + f * s, -e * s + f * c
+        ori -= dth
+    return (
+        float(group),
+        x,
+        y,
+        sxx,
+        sxy,
+        syx,
+        syy,
+        ori,
+        0.0 if o is None else 1.0,
+        float(_SIDES.get(p.side, SIDE_NONE)) if p.kind == "post" else float(SIDE_NONE),
+    )
 
 
 def observations_from_percepts(
-    percepts: tuple[LandmarkPercept, ...], params: PerceptModelParams, rejected: Counter[str]
+    percepts: tuple[LandmarkPercept, ...],
+    params: PerceptModelParams,
+    rejected: Counter[str],
+    shift: Pose2D | None = None,
 ) -> Observations:
     """Validate landmark percepts and convert them to arrays; count every dropped one in
-    `rejected` by reason (the first check it fails). A cycle has ~10 percepts: the checks and
-    the sensor-model terms are computed in floats per percept (numpy's per-call overhead would
-    dominate), only the result is arrays."""
+    `rejected` by reason (the first check it fails). `shift`: the robot frame has moved by this
+    since the percepts were taken; they are re-expressed in the current frame first, as
+    `shift_percepts(percepts, shift)` would (without building new percepts). A cycle has ~10
+    percepts: the checks and the sensor-model terms are computed in floats per percept
+    (numpy's per-call overhead would dominate), only the result is arrays."""
+    sh = None
+    if shift is not None:
+        sh = (shift.x, shift.y, shift.theta, math.cos(shift.theta), math.sin(shift.theta))
     rows: list[tuple[float, ...]] = []
     for p in percepts:
         grp = _group_of(p)
         if grp is None:
             rejected["unknown_landmark_kind"] += 1
             continue
-        r = _row(p, grp)
+        r = _row(p, grp, sh)
         if r is None:
             rejected["bad_covariance"] += 1
             continue
@@ -217,9 +241,7 @@ def observations_from_percepts(
         rows = sorted(rows, key=lambda r: math.hypot(r[1], r[2]))[: params.max_observations]
     k = params.sigma_scale
     iv_orient = 1.0 / (k * params.orientation_sigma_rad) ** 2
-    cols: list[list[float]] = [[] for _ in range(12)]
-    (c_group, c_x, c_y, c_d, c_ux, c_uy, c_ivr, c_ivb, c_ori, c_ivo, c_k, c_sig) = cols
-    sides: list[int] = []
+    out: list[tuple[float, ...]] = []
     for g, x, y, sxx, sxy, _syx, syy, ori, has_o, side in rows:
         d = math.hypot(x, y)
         ux, uy = x / d, y / d
@@ -233,32 +255,38 @@ def observations_from_percepts(
         s_b = k * math.hypot(params.bearing_sigma_floor_rad, s_t / d)
         group = int(g)
         oriented = has_o > 0 and group in (GROUP_L, GROUP_T, GROUP_X)
-        c_group.append(g)
-        c_x.append(x)
-        c_y.append(y)
-        c_d.append(d)
-        c_ux.append(ux)
-        c_uy.append(uy)
-        c_ivr.append(1.0 / s_rel**2)
-        c_ivb.append(1.0 / s_b**2)
-        c_ori.append(ori if oriented else 0.0)
-        c_ivo.append(iv_orient if oriented else 0.0)
-        c_k.append(4.0 if group == GROUP_X else 1.0)
-        c_sig.append(max(s_r, s_t))
-        sides.append(int(side))
+        out.append(
+            (
+                g,
+                x,
+                y,
+                d,
+                ux,
+                uy,
+                1.0 / s_rel**2,
+                1.0 / s_b**2,
+                ori if oriented else 0.0,
+                iv_orient if oriented else 0.0,
+                4.0 if group == GROUP_X else 1.0,
+                max(s_r, s_t),
+                side,
+            )
+        )
+    # One array, one column per field (each a contiguous row of the transpose).
+    cols = np.array(out).T.copy()
     return Observations(
-        group=np.array(c_group, dtype=np.int64),
-        xy=np.array([c_x, c_y]).T.copy(),
-        dist=np.array(c_d),
-        ux=np.array(c_ux),
-        uy=np.array(c_uy),
-        inv_var_rel=np.array(c_ivr),
-        inv_var_bearing=np.array(c_ivb),
-        orientation=np.array(c_ori),
-        inv_var_orientation=np.array(c_ivo),
-        orientation_k=np.array(c_k),
-        sigma_xy_m=np.array(c_sig),
-        side=np.array(sides, dtype=np.int64),
+        group=cols[0].astype(np.int64),
+        xy=cols[1:3].T.copy(),
+        dist=cols[3],
+        ux=cols[4],
+        uy=cols[5],
+        inv_var_rel=cols[6],
+        inv_var_bearing=cols[7],
+        orientation=cols[8],
+        inv_var_orientation=cols[9],
+        orientation_k=cols[10],
+        sigma_xy_m=cols[11],
+        side=cols[12].astype(np.int64),
     )
 
 
