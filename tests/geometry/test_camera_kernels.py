@@ -38,3 +38,23 @@ def test_matches_pose_and_camera_model() -> None:
     assert np.all(np.isnan(uv[~front]))
     assert np.array_equal(vis, ref_vis)
     assert 5 < vis.sum() < 195  # some inside, some outside the image
+
+
+def test_camera_in_robot_matches_the_matrix_form() -> None:
+    from goalie.geometry.camera_kernels import camera_in_robot
+    from goalie.geometry.transforms import rot_x
+
+    rng = np.random.default_rng(5)
+    mjcam_from_optical = np.diag([1.0, -1.0, -1.0])
+    for _ in range(20):
+        a, b, c = rng.uniform(-math.pi, math.pi, 3)
+        xmat = rot_z(a) @ rot_y(b) @ rot_x(c)
+        xpos = rng.uniform(-4.0, 4.0, 3)
+        bx, by, th = rng.uniform(-4.0, 4.0), rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0)
+        rot, pos = np.empty((3, 3)), np.empty(3)
+        camera_in_robot(xmat.reshape(9), xpos, bx, by, th, rot, pos)
+        robot_from_field = rot_z(-th)
+        np.testing.assert_allclose(rot, robot_from_field @ xmat @ mjcam_from_optical, atol=1e-14)
+        np.testing.assert_allclose(
+            pos, robot_from_field @ (xpos - np.array([bx, by, 0.0])), atol=1e-14
+        )

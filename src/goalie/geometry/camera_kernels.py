@@ -63,3 +63,35 @@ def project_field_points(
             uv[i, 0] = math.nan
             uv[i, 1] = math.nan
             visible[i] = False
+
+
+@njit
+def camera_in_robot(
+    cam_xmat: F64,
+    cam_xpos: F64,
+    base_x: float,
+    base_y: float,
+    base_theta: float,
+    rot: F64,
+    pos: F64,
+) -> None:
+    """A MuJoCo camera's world pose (`cam_xmat` (9,) row-major, its -z axis the view
+    direction; `cam_xpos` (3,)) as the optical frame (z forward, y down) in the robot frame
+    of a base at (base_x, base_y, base_theta) on the field: robot_from_field @ (xmat @
+    diag(1, -1, -1)), with the position shifted and rotated likewise. Writes `rot` (3, 3) and
+    `pos` (3,)."""
+    c = math.cos(base_theta)
+    s = math.sin(base_theta)
+    for j in range(3):
+        sign = 1.0 if j == 0 else -1.0
+        m0 = sign * cam_xmat[j]
+        m1 = sign * cam_xmat[3 + j]
+        m2 = sign * cam_xmat[6 + j]
+        rot[0, j] = c * m0 + s * m1
+        rot[1, j] = -s * m0 + c * m1
+        rot[2, j] = m2
+    dx = cam_xpos[0] - base_x
+    dy = cam_xpos[1] - base_y
+    pos[0] = c * dx + s * dy
+    pos[1] = -s * dx + c * dy
+    pos[2] = cam_xpos[2]

@@ -19,7 +19,7 @@ from goalie.representations.sensor import CameraFrame, JointAngles, SensorFrame
 from goalie.representations.team import Teammate
 from goalie.sim.referee import Outcome, Referee
 from goalie.sim.shots import ShotSpec
-from goalie.sim.simulator import Simulator
+from goalie.sim.simulator import Simulator, SlipNoise
 
 
 @dataclass
@@ -65,6 +65,7 @@ class SimPort:
     def __init__(self, sim: Simulator, rng: np.random.Generator) -> None:
         self.sim = sim
         self.rng = rng
+        self.slip = SlipNoise(rng)
         self.odometry = Pose2D(0.0, 0.0, 0.0)
 
     def reset(self) -> None:
@@ -74,7 +75,7 @@ class SimPort:
         d = cmd.base_delta
         if d.x or d.y or d.theta:
             self.odometry = self.odometry.compose(d)
-        self.sim.apply(cmd, self.rng)
+        self.sim.apply(cmd, self.slip)
 
     def fallen(self) -> bool:
         """The body is on the ground: torso tilted more than ~45 deg or its origin below 16 cm

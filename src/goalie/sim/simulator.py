@@ -13,10 +13,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from goalie.geometry.camera import CameraIntrinsics, CameraModel
+from goalie.geometry.camera_kernels import camera_in_robot
 from goalie.geometry.field import FieldGeometry
 from goalie.geometry.frames import FieldXY, Pose2D, wrap_angle
 from goalie.geometry.kinematics import BODY_FROM_OPTICAL, KEEPER_JOINTS, NaoDimensions
-from goalie.geometry.transforms import Transform3, quat_zxy, rot_z
+from goalie.geometry.transforms import Transform3, quat_zxy
 from goalie.representations.motion import BodyCommand
 from goalie.representations.sensor import GroundTruth
 from goalie.sim.errors import RenderUnavailable
@@ -53,6 +54,27 @@ _NOTHING = StepEvents()
 _TOUCHED = StepEvents(keeper_touched_ball=True)
 
 
+class SlipNoise:
+    """Standard normal draws for the walk slip, three per moving motion tick, fetched from
+    `rng` in blocks (one numpy call per `block` values instead of one per tick). The values
+    are the same sequence as drawing them three at a time."""
+
+    def __init__(self, rng: np.random.Generator, block: int = 384) -> None:
+        self.rng = rng
+        self.block = block
+        self._buf: list[float] = []
+        self._i = 0
+
+    def draw3(self) -> tuple[float, float, float]:
+        i = self._i
+        if i + 3 > len(self._buf):
+            self._buf = self._buf[i:] + self.rng.standard_normal(self.block).tolist()
+            i = 0
+        self._i = i + 3
+        b = self._buf
+        return b[i], b[i + 1], b[i + 2]
+
+
 class Simulator:
     """One MuJoCo world with a ball and (optionally) the keeper."""
 
@@ -77,7 +99,6 @@ class Simulator:
         self._ball_vadr = int(m.joint("ball_free").dofadr[0])
         self._renderer: mujoco.Renderer | None = None
         self._keeper_geoms: frozenset[int] = frozenset()
-        self._keeper_geom_mask = np.zeros(m.ngeom, dtype=bool)
         self._placed_torso: tuple[object, ...] = ()
         self._placed_joints: tuple[tuple[str, float], ...] = ()
         self._joint_index: dict[tuple[str, ...], tuple[NDArray[np.intp], NDArray[np.intp]]] = {}
@@ -88,7 +109,6 @@ class Simulator:
             self._keeper_geoms = frozenset(
                 g for g in range(m.ngeom) if self._is_descendant(int(m.geom_bodyid[g]), torso)
             )
-            self._keeper_geom_mask[list(self._keeper_geoms)] = True
             bg = self._ball_geom
             self._contact_radius_m = self._keeper_reach_m() + float(
                 np.linalg.norm(m.geom_pos[bg]) + m.geom_rbound[bg] + m.geom_margin[bg]
@@ -241,17 +261,17 @@ class Simulator:
             if teleport:
                 d.qpos[idx[1]] = angles
 
-    def apply(self, cmd: BodyCommand, rng: np.random.Generator | None = None) -> None:
-        """Move the body: the base by `cmd.base_delta` (with walk slip when `rng` is given), the
+    def apply(self, cmd: BodyCommand, noise: SlipNoise | None = None) -> None:
+        """Move the body: the base by `cmd.base_delta` (with walk slip when `noise` is given), the
         torso and joints to the command's posture."""
         d = cmd.base_delta
         moving = d.x or d.y or d.theta
         if not moving and cmd is self.last_command:
             return  # the same still command again (the motion engine reuses it)
         if moving:
-            if rng is not None and self.params.walk_slip > 0:
+            if noise is not None and self.params.walk_slip > 0:
                 s = self.params.walk_slip
-                zx, zy, zt = rng.standard_normal(3).tolist()  # the same draws as three scalars
+                zx, zy, zt = noise.draw3()
                 d = Pose2D(d.x * (1 + s * zx), d.y * (1 + s * zy), d.theta * (1 + s * zt))
             self.base_pose = self.base_pose.compose(d)
         self.last_command = cmd
@@ -278,14 +298,17 @@ class Simulator:
             mujoco.mj_step(m, d, n)
             return _NOTHING
         bg = self._ball_geom
-        mask = self._keeper_geom_mask
+        keeper = self._keeper_geoms
         touched = False
         for _ in range(n):
             mujoco.mj_step(m, d)
             if not touched and d.ncon:
-                g = d.contact.geom
-                g1, g2 = g[:, 0], g[:, 1]
-                touched = bool(np.any(((g1 == bg) & mask[g2]) | ((g2 == bg) & mask[g1])))
+                # A handful of contacts (the ball on the carpet, maybe a post or the keeper):
+                # plain ints are cheaper than array masks here.
+                for g1, g2 in d.contact.geom.tolist():
+                    if (g1 == bg and g2 in keeper) or (g2 == bg and g1 in keeper):
+                        touched = True
+                        break
         return _TOUCHED if touched else _NOTHING
 
     # --- camera ---------------------------------------------------------------------------------
@@ -301,11 +324,8 @@ class Simulator:
         b = self.base_pose
         c_id = self._lower_cam if lower else self._cam
         d = self.data
-        # robot_from_camera = robot_from_field @ field_from_camera, written out
-        robot_from_field = rot_z(-b.theta)
-        rot = robot_from_field @ (d.cam_xmat[c_id].reshape(3, 3) @ _MJCAM_FROM_OPTICAL)
-        px, py, pz = d.cam_xpos[c_id].tolist()
-        pos = robot_from_field @ np.array([px - b.x, py - b.y, pz])
+        rot, pos = np.empty((3, 3)), np.empty(3)
+        camera_in_robot(d.cam_xmat[c_id], d.cam_xpos[c_id], b.x, b.y, b.theta, rot, pos)
         k = self.lower_intrinsics if lower else self.intrinsics
         return CameraModel(k, Transform3(rot, pos))
 
