@@ -153,3 +153,38 @@ def test_a_ball_that_stops_short_has_no_crossing_time_spread() -> None:
     assert yc == pytest.approx(0.0) and t == math.inf and margin < 0
     assert all(math.isnan(v) for v in rows[1])
     assert _crossing_with_jacobian(-1.0, 0.0, 0.5, 0.0, -4.5, 0.3) is None  # moving away
+
+
+def test_float_field_state_matches_the_matrix_form() -> None:
+    """The field-frame state and covariance in floats against R B R^T + pose terms."""
+    from goalie.geometry.frames import RobotXY
+    from goalie.modeling.shot_prediction import _quad_diag, field_state
+    from goalie.representations.modeling import BallModel
+
+    rng = np.random.default_rng(9)
+    for _ in range(20):
+        a = rng.normal(size=(4, 4))
+        b = a @ a.T * 0.01
+        th = float(rng.uniform(-3.0, 3.0))
+        pose_cov = np.diag(rng.uniform(0.0, 0.01, 3))
+        pose_cov[0, 1] = pose_cov[1, 0] = 0.001
+        rel, v = RobotXY(1.2, -0.4), (-1.1, 0.3)
+        me = Pose2D(-3.0, 0.5, th)
+        ball = BallModel(
+            rel, v, tuple(map(tuple, b.tolist())), me.to_field(rel), (0.0, 0.0), 0.0, True
+        )
+        est = RobotPoseEstimate(me, tuple(map(tuple, pose_cov.tolist())), True)
+        _, got = field_state(ball, est)
+        c, s = math.cos(th), math.sin(th)
+        r2 = np.array([[c, -s], [s, c]])
+        rot = np.block([[r2, np.zeros((2, 2))], [np.zeros((2, 2)), r2]])
+        jt = np.array(
+            [-s * 1.2 - c * -0.4, c * 1.2 - s * -0.4, -s * -1.1 - c * 0.3, c * -1.1 - s * 0.3]
+        )
+        ref = rot @ b @ rot.T + pose_cov[2, 2] * np.outer(jt, jt)
+        ref[:2, :2] += pose_cov[:2, :2]
+        np.testing.assert_allclose(got, ref, atol=1e-15)
+        j = rng.normal(size=(3, 4))
+        np.testing.assert_allclose(
+            _quad_diag(j.tolist(), b.tolist()), np.diag(j @ b @ j.T), rtol=1e-12, atol=1e-15
+        )

@@ -9,6 +9,7 @@ the ball's own path into the goal)."""
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -92,8 +93,28 @@ def _crossing_with_jacobian(
     return (yc, t, margin), (j_y, j_t, j_m)
 
 
+Rows = Sequence[Sequence[float]]
+"""A small matrix as nested floats (a numpy array's `tolist()`, or tuples)."""
+
+
+def _quad_diag(j: Rows, cov: Rows) -> list[float]:
+    """The diagonal of J cov J^T, in floats (3 x 4 times 4 x 4: numpy's per-call overhead
+    would be most of the cost). NaN rows give NaN."""
+    out = []
+    for row in j:
+        v = 0.0
+        for ja, ca in zip(row, cov, strict=True):
+            v += ja * (ca[0] * row[0] + ca[1] * row[1] + ca[2] * row[2] + ca[3] * row[3])
+        out.append(v)
+    return out
+
+
 def line_crossing_uncertain(
-    state: Array, cov: Array, line_x: float, decel_m_s2: float, min_speed_m_s: float = 0.0
+    state: Sequence[float] | Array,
+    cov: Rows | Array,
+    line_x: float,
+    decel_m_s2: float,
+    min_speed_m_s: float = 0.0,
 ) -> LineCrossing:
     """Crossing of x = `line_x` by a ball with state (x, y, vx, vy) and covariance `cov`
     (first-order propagation through the closed-form Jacobian)."""
@@ -105,9 +126,7 @@ def line_crossing_uncertain(
     if terms is None:
         return LineCrossing(math.nan, math.inf, math.inf, math.inf, 0.0)
     (yc, t, margin), rows = terms
-    j = np.array(rows)
-    with np.errstate(invalid="ignore"):
-        var = ((j @ cov) * j).sum(axis=1)  # the diagonal of J cov J^T
+    var = _quad_diag(rows, cov.tolist() if isinstance(cov, np.ndarray) else cov)
     y_std, t_std, m_std = (
         math.sqrt(max(float(v), 0.0)) if math.isfinite(v) else math.inf for v in var
     )
@@ -120,30 +139,49 @@ def line_crossing_uncertain(
     return LineCrossing(yc, y_std, t, t_std, p_reach)
 
 
+def _rotate_pair(m: Rows, i: int, j: int, c: float, s: float) -> tuple[float, ...]:
+    """The 2 x 2 block (rows i, i+1; columns j, j+1) of R M R^T for R rotating each (x, y)
+    pair by (c, s)."""
+    a, b = m[i][j], m[i][j + 1]
+    d, e = m[i + 1][j], m[i + 1][j + 1]
+    # R B first, then (R B) R^T
+    p, q = c * a - s * d, c * b - s * e
+    r, t = s * a + c * d, s * b + c * e
+    return (p * c - q * s, p * s + q * c, r * c - t * s, r * s + t * c)
+
+
 def field_state(
-    ball: BallModel, pose: RobotPoseEstimate, ball_cov: Array | None = None
-) -> tuple[Array, Array]:
-    """The ball's (x, y, vx, vy) in the field frame and its covariance, including the pose
-    estimate's position and heading uncertainty. `ball_cov`: `ball.covariance` as an array,
-    if the caller has it already."""
+    ball: BallModel, pose: RobotPoseEstimate
+) -> tuple[tuple[float, float, float, float], list[list[float]]]:
+    """The ball's (x, y, vx, vy) in the field frame and its covariance (nested floats),
+    including the pose estimate's position and heading uncertainty."""
     th = pose.pose.theta
     c, s = math.cos(th), math.sin(th)
-    rot = np.array([[c, -s, 0.0, 0.0], [s, c, 0.0, 0.0], [0.0, 0.0, c, -s], [0.0, 0.0, s, c]])
-    bc = np.array(ball.covariance, dtype=np.float64) if ball_cov is None else ball_cov
-    p = rot @ bc @ rot.T
+    bc = ball.covariance
+    p = [[0.0] * 4 for _ in range(4)]
+    for i in (0, 2):
+        for j in (0, 2):
+            p[i][j], p[i][j + 1], p[i + 1][j], p[i + 1][j + 1] = _rotate_pair(bc, i, j, c, s)
     (pxx, pxy, _), (pyx, pyy, _), (_, _, ptt) = pose.covariance
     if all(math.isfinite(v) for v in (pxx, pxy, pyx, pyy, ptt)):
-        p[0, 0] += pxx
-        p[0, 1] += pxy
-        p[1, 0] += pyx
-        p[1, 1] += pyy
+        p[0][0] += pxx
+        p[0][1] += pxy
+        p[1][0] += pyx
+        p[1][1] += pyy
         # d R / d theta applied to the robot-frame position and velocity
         bx, by = ball.position.x, ball.position.y
         vx, vy = ball.velocity
-        jt = np.array([-s * bx - c * by, c * bx - s * by, -s * vx - c * vy, c * vx - s * vy])
-        p += ptt * np.outer(jt, jt)
-    x = np.array([ball.field_position.x, ball.field_position.y, *ball.field_velocity])
-    return x, p
+        jt = (-s * bx - c * by, c * bx - s * by, -s * vx - c * vy, c * vx - s * vy)
+        for i in range(4):
+            for j in range(4):
+                p[i][j] += ptt * jt[i] * jt[j]
+    fv = ball.field_velocity
+    return (ball.field_position.x, ball.field_position.y, fv[0], fv[1]), p
+
+
+def _bounded(values: Sequence[float]) -> bool:
+    """Every value finite and below `_LIMIT` in magnitude."""
+    return all(abs(v) < _LIMIT for v in values)  # NaN compares False
 
 
 class ShotPredictor:
@@ -163,25 +201,18 @@ class ShotPredictor:
 
     def step(self, ball: BallModel, pose: RobotPoseEstimate) -> ShotPrediction:
         p = self.params
-        bc = np.array(ball.covariance, dtype=np.float64)
+        bc = ball.covariance
         vx, vy = ball.velocity
         rel = (ball.position.x, ball.position.y, vx, vy)
-        if not (
-            ball.valid and all(abs(v) < _LIMIT for v in rel) and bool(np.all(np.abs(bc) < _LIMIT))
-        ):
+        if not (ball.valid and _bounded(rel) and all(_bounded(row) for row in bc)):
             return ShotPrediction(False, False, math.nan, math.inf, math.inf, 0.0)
-        x, cov = field_state(ball, pose, bc)
-        if not (
-            np.all(np.isfinite(x))
-            and np.all(np.isfinite(cov))
-            and np.abs(x).max() < _LIMIT
-            and np.abs(cov).max() < _LIMIT
-        ):
+        x, cov = field_state(ball, pose)
+        if not (_bounded(x) and all(_bounded(row) for row in cov)):
             return ShotPrediction(False, False, math.nan, math.inf, math.inf, 0.0)
         gl = line_crossing_uncertain(
             x, cov, self.field.own_goal_line_x, p.decel_m_s2, p.min_speed_m_s
         )
-        kl = line_crossing_uncertain(np.array(rel), bc, 0.0, p.decel_m_s2, p.min_speed_m_s)
+        kl = line_crossing_uncertain(rel, bc, 0.0, p.decel_m_s2, p.min_speed_m_s)
         crosses = math.isfinite(gl.time_s)
         half = self.field.dims.goal_inner_width_m / 2.0
         if math.isfinite(gl.y_m):
