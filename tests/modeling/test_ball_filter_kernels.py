@@ -88,3 +88,22 @@ def test_singular_innovation_gives_no_update() -> None:
     bk.position_update(x, p, 1.0, 1.0, np.zeros((2, 2)), lik)
     assert np.all(np.isneginf(lik)) and np.all(x == 0.0)
     assert bk.gate_d2(x, p, 1.0, 1.0, np.zeros((2, 2))) == math.inf
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_imm_mixture_and_float_rotation_match_the_matrix_forms(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    x = rng.normal(0, 1, (2, 4))
+    p = np.stack([_spd(rng, 4, 0.2), _spd(rng, 4, 0.1)])
+    w = rng.uniform(0.05, 1.0)
+    mu = np.array([w, 1 - w])
+    xo, po = np.empty(4), np.empty((4, 4))
+    bk.imm_mixture(x, p, mu, xo, po)
+    x_ref = mu[0] * x[0] + mu[1] * x[1]
+    p_ref = sum(mu[j] * (p[j] + np.outer(x[j] - x_ref, x[j] - x_ref)) for j in (0, 1))
+    np.testing.assert_allclose(xo, x_ref, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(po, p_ref, rtol=1e-12, atol=1e-15)
+    th = float(rng.uniform(-math.pi, math.pi))
+    c, s = math.cos(th), math.sin(th)
+    r = np.kron(np.eye(2), np.array([[c, -s], [s, c]]))
+    np.testing.assert_allclose(kalman.rotate_cov4(po.tolist(), th), r @ po @ r.T, atol=1e-14)

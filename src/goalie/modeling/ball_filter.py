@@ -355,11 +355,9 @@ class BallFilter:
         if self.params.output == "best":
             j = int(np.argmax(mu))
             return xs[j].copy(), ps[j].copy(), mu
-        x = mu[0] * xs[0] + mu[1] * xs[1]
-        pm = np.zeros((4, 4))
-        for j in (0, 1):
-            d = xs[j] - x
-            pm += mu[j] * (ps[j] + np.outer(d, d))
+        x = np.empty(4)
+        pm = np.empty((4, 4))
+        bk.imm_mixture(xs, ps, mu, x, pm)
         return x, pm, mu
 
     def model(self, pose: RobotPoseEstimate, time_s: float) -> BallModel:
@@ -379,8 +377,7 @@ class BallFilter:
         rvx, rvy = c * vx + s * vy, -s * vx + c * vy
         cm, sm = math.cos(me.theta), math.sin(me.theta)
         fv = (cm * rvx - sm * rvy, sm * rvx + cm * rvy)
-        p_rel = kalman.rotate_cov4(pm, -o.theta)
-        cov = p_rel.tolist()
+        cov = kalman.rotate_cov4(pm.tolist(), -o.theta)
         pos_std = math.sqrt(max(kalman.max_eig_sym2(cov[0][0], cov[0][1], cov[1][1]), 0.0))
         valid = (
             time_s - self.last_seen <= self.params.valid_age_s

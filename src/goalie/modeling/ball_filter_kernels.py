@@ -233,3 +233,18 @@ def position_update(x: F64, p: F64, z0: float, z1: float, r: F64, loglik: F64) -
         for row in range(4):
             for col in range(4):
                 p[j, row, col] = 0.5 * (pn[row, col] + pn[col, row])
+
+
+@njit
+def imm_mixture(x: F64, p: F64, mu: F64, x_out: F64, p_out: F64) -> None:
+    """The moment-matched mixture of both hypotheses with probabilities `mu`:
+    x = sum mu_j x_j, P = sum mu_j (P_j + (x_j - x)(x_j - x)^T). Writes x_out (4,), p_out
+    (4, 4)."""
+    for a in range(4):
+        x_out[a] = mu[0] * x[0, a] + mu[1] * x[1, a]
+    for a in range(4):
+        for b in range(4):
+            v = 0.0
+            for j in range(2):
+                v += mu[j] * (p[j, a, b] + (x[j, a] - x_out[a]) * (x[j, b] - x_out[b]))
+            p_out[a, b] = v

@@ -7,6 +7,7 @@ State layout of the ball model: (x, y, vx, vy), metres and m/s."""
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -146,11 +147,19 @@ def min_eig_sym2(a: float, b: float, d: float) -> float:
     return 0.5 * (a + d) - math.hypot(0.5 * (a - d), b)
 
 
-def rotate_cov4(p: Array, theta: float) -> Array:
-    """Covariance of (x, y, vx, vy) under a rotation of both position and velocity by theta."""
+def rotate_cov4(p: Sequence[Sequence[float]], theta: float) -> list[list[float]]:
+    """Covariance of (x, y, vx, vy) under a rotation of both position and velocity by theta:
+    R P R^T with R = diag(r, r), block by block in floats (`p` nested floats, e.g. a numpy
+    array's `tolist()`; numpy's per-call overhead on a 4x4 would be most of the cost)."""
     c, s = math.cos(theta), math.sin(theta)
-    r2 = np.array([[c, -s], [s, c]])
-    r = np.zeros((4, 4))
-    r[0:2, 0:2] = r2
-    r[2:4, 2:4] = r2
-    return r @ p @ r.T
+    out = [[0.0] * 4 for _ in range(4)]
+    for i in (0, 2):
+        for j in (0, 2):
+            a, b = p[i][j], p[i][j + 1]
+            d, e = p[i + 1][j], p[i + 1][j + 1]
+            # r B first, then (r B) r^T
+            g, h = c * a - s * d, c * b - s * e
+            k, m = s * a + c * d, s * b + c * e
+            out[i][j], out[i][j + 1] = g * c - h * s, g * s + h * c
+            out[i + 1][j], out[i + 1][j + 1] = k * c - m * s, k * s + m * c
+    return out

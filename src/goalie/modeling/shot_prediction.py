@@ -16,6 +16,7 @@ import numpy as np
 
 from goalie.fast_init import fast_init
 from goalie.geometry.field import FieldGeometry
+from goalie.modeling import kalman
 from goalie.modeling.kalman import Array
 from goalie.modeling.prediction import stop_distance, time_to_travel
 from goalie.representations.modeling import BallModel, RobotPoseEstimate, ShotPrediction
@@ -139,17 +140,6 @@ def line_crossing_uncertain(
     return LineCrossing(yc, y_std, t, t_std, p_reach)
 
 
-def _rotate_pair(m: Rows, i: int, j: int, c: float, s: float) -> tuple[float, ...]:
-    """The 2 x 2 block (rows i, i+1; columns j, j+1) of R M R^T for R rotating each (x, y)
-    pair by (c, s)."""
-    a, b = m[i][j], m[i][j + 1]
-    d, e = m[i + 1][j], m[i + 1][j + 1]
-    # R B first, then (R B) R^T
-    p, q = c * a - s * d, c * b - s * e
-    r, t = s * a + c * d, s * b + c * e
-    return (p * c - q * s, p * s + q * c, r * c - t * s, r * s + t * c)
-
-
 def field_state(
     ball: BallModel, pose: RobotPoseEstimate
 ) -> tuple[tuple[float, float, float, float], list[list[float]]]:
@@ -157,11 +147,7 @@ def field_state(
     including the pose estimate's position and heading uncertainty."""
     th = pose.pose.theta
     c, s = math.cos(th), math.sin(th)
-    bc = ball.covariance
-    p = [[0.0] * 4 for _ in range(4)]
-    for i in (0, 2):
-        for j in (0, 2):
-            p[i][j], p[i][j + 1], p[i + 1][j], p[i + 1][j + 1] = _rotate_pair(bc, i, j, c, s)
+    p = kalman.rotate_cov4(ball.covariance, th)
     (pxx, pxy, _), (pyx, pyy, _), (_, _, ptt) = pose.covariance
     if all(math.isfinite(v) for v in (pxx, pxy, pyx, pyy, ptt)):
         p[0][0] += pxx
