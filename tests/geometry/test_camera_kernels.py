@@ -22,10 +22,10 @@ def test_matches_pose_and_camera_model() -> None:
         [rng.uniform(-4.5, 0.0, 200), rng.uniform(-3, 3, 200), rng.uniform(0, 0.1, 200)]
     )
     rel, uv, vis = np.empty((200, 3)), np.empty((200, 2)), np.empty(200, dtype=np.bool_)
-    cr = cam.camera_from_robot
+    rc = cam.robot_from_camera
     margin = 5.0
     project_field_points(
-        pts, pose.x, pose.y, pose.theta, cr.rotation, cr.translation, k.fx, k.fy, k.cx, k.cy,
+        pts, pose.x, pose.y, pose.theta, rc.rotation, rc.translation, k.fx, k.fy, k.cx, k.cy,
         -0.5 + margin, k.width - 0.5 - margin, -0.5 + margin, k.height - 0.5 - margin,
         rel, uv, vis,
     )  # fmt: skip

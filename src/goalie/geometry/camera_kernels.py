@@ -21,8 +21,8 @@ def project_field_points(
     pose_x: float,
     pose_y: float,
     pose_theta: float,
-    cam_rot: F64,
-    cam_trans: F64,
+    robot_rot: F64,
+    robot_trans: F64,
     fx: float,
     fy: float,
     cx: float,
@@ -36,9 +36,22 @@ def project_field_points(
     visible: NDArray[np.bool_],
 ) -> None:
     """Field points (N, 3) seen from the robot pose (x, y, theta): robot-frame positions into
-    `rel` (N, 3); pixels into `uv` (N, 2), NaN behind the camera, through `camera_from_robot`
-    (`cam_rot` (3, 3), `cam_trans` (3,)) and the pinhole (fx, fy, cx, cy); `visible` (N,):
-    in front of the camera and inside [u_min, u_max] x [v_min, v_max]."""
+    `rel` (N, 3); pixels into `uv` (N, 2), NaN behind the camera, through the camera pose
+    `robot_from_camera` (`robot_rot` (3, 3), `robot_trans` (3,)), inverted here, and the
+    pinhole (fx, fy, cx, cy); `visible` (N,): in front of the camera and inside
+    [u_min, u_max] x [v_min, v_max]."""
+    # camera_from_robot = (R^T, -R^T t), as `Transform3.inverse` computes it
+    cam_rot = np.empty((3, 3))
+    cam_trans = np.empty(3)
+    for a in range(3):
+        for b in range(3):
+            cam_rot[a, b] = robot_rot[b, a]
+    for a in range(3):
+        cam_trans[a] = (
+            -cam_rot[a, 0] * robot_trans[0]
+            + -cam_rot[a, 1] * robot_trans[1]
+            + -cam_rot[a, 2] * robot_trans[2]
+        )
     c = math.cos(pose_theta)
     s = math.sin(pose_theta)
     for i in range(points.shape[0]):

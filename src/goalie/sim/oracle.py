@@ -65,6 +65,9 @@ class OraclePerception:
         self._lm_points = np.array(pts)
         self._points = np.vstack([np.zeros((1, 3)), self._lm_points])
         """Row 0: the ball (set each cycle); then the landmarks (field frame)."""
+        n = len(self._points)
+        self._rel, self._uv = np.empty((n, 3)), np.empty((n, 2))
+        self._seen = np.empty(n, dtype=np.bool_)
         self._lm_kinds: list[tuple[LandmarkKind, float | None, Side]] = [
             (i.type, i.orientation, "unknown") for i in field.intersections
         ]
@@ -91,14 +94,14 @@ class OraclePerception:
         in front and at least `image_margin_px` inside the image."""
         k = cam.intrinsics
         m = self.params.image_margin_px
-        cr = cam.camera_from_robot
+        rc = cam.robot_from_camera
         project_field_points(
             pts,
             pose.x,
             pose.y,
             pose.theta,
-            np.ascontiguousarray(cr.rotation),
-            np.ascontiguousarray(cr.translation),
+            rc.rotation,
+            rc.translation,
             k.fx,
             k.fy,
             k.cx,
@@ -128,8 +131,7 @@ class OraclePerception:
         pts[0, 0] = truth.ball_position.x
         pts[0, 1] = truth.ball_position.y
         pts[0, 2] = truth.ball_height_m
-        n = len(pts)
-        rel3, uv_all, seen = np.empty((n, 3)), np.empty((n, 2)), np.empty(n, dtype=np.bool_)
+        rel3, uv_all, seen = self._rel, self._uv, self._seen  # filled anew, read within this call
         self._project(cams[0], pts, pose, rel3, uv_all, seen)
         ball_uv = (float(uv_all[0, 0]), float(uv_all[0, 1]))
         # The ball also through the lower camera, which sees the feet.
