@@ -126,8 +126,11 @@ def iter_results(
                 os.environ.pop(k, None)
             else:
                 os.environ[k] = v
+    # A few episodes per message in long runs: the parent's pickling then costs a third; short
+    # runs (and the end of a long one) keep the cores evenly loaded with single episodes.
+    chunk = max(1, min(4, len(tasks) // (workers * 50)))
     with pool:
-        yield from pool.imap_unordered(_run_indexed, list(enumerate(tasks)), chunksize=1)
+        yield from pool.imap_unordered(_run_indexed, list(enumerate(tasks)), chunksize=chunk)
 
 
 def _iter_ray(tasks: Sequence[EpisodeTask], address: str) -> Iterator[tuple[int, EpisodeRecord]]:

@@ -313,9 +313,12 @@ class BallFilter:
             z, r = candidates[best[1]]
             lik = np.empty(2)
             bk.position_update(xs, ps, float(z[0]), float(z[1]), r, lik)
-            w = np.log(c) + lik
-            w = np.exp(w - w.max())
-            self.mu = w / w.sum()
+            # the model probabilities' Bayes update, in floats (two values)
+            w0 = math.log(c[0]) + lik[0]
+            w1 = math.log(c[1]) + lik[1]
+            top = max(w0, w1)
+            e0, e1 = math.exp(w0 - top), math.exp(w1 - top)
+            self.mu = np.array([e0 / (e0 + e1), e1 / (e0 + e1)])
             self.x, self.p = xs, ps
             self.t_state = t
             self.last_seen = t

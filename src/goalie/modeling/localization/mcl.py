@@ -523,12 +523,8 @@ class MonteCarloLocalization(Module[LocalizationInputs, RobotPoseEstimate, Local
             and mode.weight >= p.confident_min_mode_weight
             and ratio >= p.confident_min_ratio
         )
-        c = tuple(tuple(float(v) for v in row) for row in cov)
-        cov3: Cov3 = (
-            (c[0][0], c[0][1], c[0][2]),
-            (c[1][0], c[1][1], c[1][2]),
-            (c[2][0], c[2][1], c[2][2]),
-        )
+        (c00, c01, c02), (c10, c11, c12), (c20, c21, c22) = cov.tolist()
+        cov3: Cov3 = ((c00, c01, c02), (c10, c11, c12), (c20, c21, c22))
         return RobotPoseEstimate(Pose2D(*mode.mean), cov3, confident)
 
     def debug(self) -> LocalizationDebug:

@@ -295,7 +295,8 @@ def _invalid(r: tuple[float, ...], params: PerceptModelParams) -> str | None:
     _, x, y, sxx, sxy, syx, syy, ori, has_o, _ = r
     if not (math.isfinite(x) and math.isfinite(y)) or (has_o > 0 and not math.isfinite(ori)):
         return "nonfinite_percept"
-    if not all(math.isfinite(v) for v in (sxx, sxy, syx, syy)):
+    isfinite = math.isfinite
+    if not (isfinite(sxx) and isfinite(sxy) and isfinite(syx) and isfinite(syy)):
         return "bad_covariance"
     d = math.hypot(x, y)
     if not (params.min_range_m <= d <= params.max_range_m) or d <= 0.0:
