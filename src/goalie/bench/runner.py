@@ -116,8 +116,13 @@ def iter_results(
             yield i, run_task(t)
         return
     ctx = mp.get_context("spawn")
-    saved = {k: os.environ.get(k) for k in _ONE_THREAD}
-    os.environ.update(_ONE_THREAD)
+    env = dict(_ONE_THREAD)
+    if all(t.tier != "pixels" for t in tasks):
+        # Nothing to render: MuJoCo then starts without its GL back end (PyOpenGL's import
+        # is about 0.1 s of each worker's start).
+        env["MUJOCO_GL"] = "disable"
+    saved = {k: os.environ.get(k) for k in env}
+    os.environ.update(env)
     try:
         pool = ctx.Pool(workers, initializer=_init_worker)
     finally:
