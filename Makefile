@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 export MUJOCO_GL ?= osmesa
 export PYOPENGL_PLATFORM ?= osmesa
 
-.PHONY: demo test setup sysdeps lint typecheck clean
+.PHONY: demo test setup sysdeps bytecode lint typecheck clean
 
 $(STAMP): pyproject.toml
 	@$(MAKE) --no-print-directory sysdeps
@@ -15,12 +15,18 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install -q -e '.[dev]'
 	touch $(STAMP)
 
-setup: $(STAMP)
+setup: $(STAMP) bytecode
+
+# The editable install has no bytecode, and this machine's environment sets
+# PYTHONDONTWRITEBYTECODE: without this every process (each benchmark worker too) would
+# compile the package from source. Only changed files are recompiled.
+bytecode: $(STAMP)
+	$(BIN)/python -m compileall -q src
 
 sysdeps:
 	@./scripts/sysdeps.sh
 
-demo: $(STAMP)
+demo: $(STAMP) bytecode
 	$(BIN)/goalie demo
 
 lint: $(STAMP)
@@ -30,7 +36,7 @@ lint: $(STAMP)
 typecheck: $(STAMP)
 	$(BIN)/mypy
 
-test: $(STAMP) lint typecheck
+test: $(STAMP) bytecode lint typecheck
 	$(BIN)/python -m pytest
 
 clean:
