@@ -85,6 +85,10 @@ class MotionEngine:
         self.request = MotionRequest()
         self.head_request = HeadRequest(*head)
         self.head_yaw, self.head_pitch = head
+        self._head_req: HeadRequest | None = None
+        self._head_target = (0.0, 0.0)
+        self._walk_req: MotionRequest | None = None
+        self._walk_goal = (0.0, 0.0, 0.0)
         self.v = [0.0, 0.0, 0.0]
         self.odometry = Pose2D(0.0, 0.0, 0.0)
         self.active = "stand"
@@ -178,7 +182,13 @@ class MotionEngine:
         return Pose2D(dx, dy, dth)
 
     def _head(self, dt: float) -> None:
-        yaw_t, pitch_t = self.robot.clamp_head(self.head_request.yaw, self.head_request.pitch)
+        req = self.head_request
+        if req is not self._head_req:  # a new request (once per cognition cycle at most)
+            self._head_req = req
+            self._head_target = self.robot.clamp_head(req.yaw, req.pitch)
+        yaw_t, pitch_t = self._head_target
+        if yaw_t == self.head_yaw and pitch_t == self.head_pitch:
+            return  # there already
         if not (math.isfinite(yaw_t) and math.isfinite(pitch_t)):
             return
         self.head_yaw = _approach(self.head_yaw, yaw_t, self.robot.head_yaw_speed_rad_s * dt)
@@ -226,12 +236,17 @@ class MotionEngine:
             self.phase_s += dt
             return self._command(delta, self.pose, None)
         p = self.params
-        w = self._walk_target()
-        if not (math.isfinite(w.vx) and math.isfinite(w.vy) and math.isfinite(w.vtheta)):
-            w = WalkRequest()  # bad input: stop
-        tx = _clip(w.vx, -p.max_vx_m_s / 2, p.max_vx_m_s)
-        ty = _clip(w.vy, -p.max_vy_m_s, p.max_vy_m_s)
-        tt = _clip(w.vtheta, -p.max_vtheta_rad_s, p.max_vtheta_rad_s)
+        if self.request is not self._walk_req:  # a new request: its speed limits, once
+            self._walk_req = self.request
+            w = self._walk_target()
+            if not (math.isfinite(w.vx) and math.isfinite(w.vy) and math.isfinite(w.vtheta)):
+                w = WalkRequest()  # bad input: stop
+            self._walk_goal = (
+                _clip(w.vx, -p.max_vx_m_s / 2, p.max_vx_m_s),
+                _clip(w.vy, -p.max_vy_m_s, p.max_vy_m_s),
+                _clip(w.vtheta, -p.max_vtheta_rad_s, p.max_vtheta_rad_s),
+            )
+        tx, ty, tt = self._walk_goal
         a = p.accel_m_s2 * dt
         vx = _approach(self.v[0], tx, a)
         vy = _approach(self.v[1], ty, a)

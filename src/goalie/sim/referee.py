@@ -27,14 +27,18 @@ class Referee:
     _rest_since: float = math.nan
     kicked: bool = False
 
-    def is_goal(self, x: float, y: float, z: float) -> bool:
+    def __post_init__(self) -> None:
+        # The lines the decisions test, once (`update` runs every motion tick).
         f = self.field
         r = f.ball_radius
-        beyond = x < f.own_goal_line_x - f.dims.line_width_m / 2 - r
-        inside = (
-            abs(y) < f.dims.goal_inner_width_m / 2
-            and z < f.dims.goal_height_m - f.dims.post_diameter_m
-        )
+        self._beyond_x = f.own_goal_line_x - f.dims.line_width_m / 2 - r  # whole ball over the line
+        self._goal_half_y = f.dims.goal_inner_width_m / 2
+        self._goal_top_z = f.dims.goal_height_m - f.dims.post_diameter_m
+        self._out_y = f.half_width + f.dims.line_width_m / 2 + r  # ... over a touchline
+
+    def is_goal(self, x: float, y: float, z: float) -> bool:
+        beyond = x < self._beyond_x
+        inside = abs(y) < self._goal_half_y and z < self._goal_top_z
         return beyond and inside
 
     def update(
@@ -46,7 +50,6 @@ class Referee:
     ) -> None:
         if self.outcome is not None:
             return
-        f = self.field
         if touched and not self.touched:
             self.touched = True
             self.first_touch_s = t
@@ -57,10 +60,7 @@ class Referee:
         if not self.kicked:
             return
         speed = math.hypot(vel[0], vel[1])
-        out_of_field = (
-            x < f.own_goal_line_x - f.dims.line_width_m / 2 - f.ball_radius
-            or abs(y) > f.half_width + f.dims.line_width_m / 2 + f.ball_radius
-        )
+        out_of_field = x < self._beyond_x or abs(y) > self._out_y
         if speed < self.rest_speed_m_s:
             if math.isnan(self._rest_since):
                 self._rest_since = t
