@@ -940,6 +940,7 @@ class Keeper:
         self.params = params
         self.field = field
         self._goal_feats: list[FieldXY] | None = None
+        self._goal_feat_xy: list[tuple[float, float]] | None = None
         self.robot = robot
         self.policy = policy
         self.keeper_option = _keeper_option()
@@ -979,12 +980,18 @@ class Keeper:
         """Remember when a landmark of the own goal's surroundings was last seen."""
         r = self.params.goal_landmark_radius_m
         pose = inp.pose.pose
-        feats = self._goal_features()
+        feats = self._goal_feat_xy
+        if feats is None:
+            feats = self._goal_feat_xy = [(q.x, q.y) for q in self._goal_features()]
+        c, sn = math.cos(pose.theta), math.sin(pose.theta)
         for lm in inp.percepts.landmarks:
-            fp = pose.to_field(lm.position)
-            if not (math.isfinite(fp.x) and math.isfinite(fp.y)):
+            # Pose2D.to_field and FieldXY.dist written out (a few percepts times ten features
+            # every cycle)
+            px, py = lm.position.x, lm.position.y
+            fx, fy = pose.x + c * px - sn * py, pose.y + sn * px + c * py
+            if not (math.isfinite(fx) and math.isfinite(fy)):
                 continue
-            if any(fp.dist(q) <= r for q in feats):
+            if any(math.hypot(fx - qx, fy - qy) <= r for qx, qy in feats):
                 self.goal_seen_s = inp.time_s
                 return
 

@@ -382,9 +382,12 @@ class MonteCarloLocalization(Module[LocalizationInputs, RobotPoseEstimate, Local
             self.reject("percepts_too_old", len(lms))
             return (), None
         then = None
-        for t, odo in self._odometry_history:
+        # The last odometry recorded at or before the exposure: searched from the newest end
+        # (latency is a frame or two; the history holds 64).
+        for t, odo in reversed(self._odometry_history):
             if t <= t_exp + 1e-6:
                 then = odo
+                break
         if then is None or then == self.last_odometry:
             return lms, None  # not moved since the exposure
         return lms, then.delta_to(self.last_odometry)
