@@ -26,17 +26,19 @@ def test_matches_pose_and_camera_model() -> None:
     margin = 5.0
     project_field_points(
         pts, pose.x, pose.y, pose.theta, rc.rotation, rc.translation, k.fx, k.fy, k.cx, k.cy,
-        -0.5 + margin, k.width - 0.5 - margin, -0.5 + margin, k.height - 0.5 - margin,
+        -0.5 + margin, k.width - 0.5 - margin, -0.5 + margin, k.height - 0.5 - margin, 3.0,
         rel, uv, vis,
     )  # fmt: skip
     for i in range(200):
         r = pose.to_robot(FieldXY(pts[i, 0], pts[i, 1]))
         assert abs(rel[i, 0] - r.x) < 1e-12 and abs(rel[i, 1] - r.y) < 1e-12
     ref_uv, front = cam.project(rel)
-    ref_vis = front & cam.in_image(ref_uv, margin)
+    near = np.hypot(rel[:, 0], rel[:, 1]) <= 3.0
+    in_image = front & cam.in_image(ref_uv, margin)
     np.testing.assert_allclose(uv[front], ref_uv[front], atol=1e-9)
     assert np.all(np.isnan(uv[~front]))
-    assert np.array_equal(vis, ref_vis)
+    assert np.array_equal(vis, in_image & near)
+    assert np.any(in_image & ~near)  # the range cut-off removed some
     assert 5 < vis.sum() < 195  # some inside, some outside the image
 
 

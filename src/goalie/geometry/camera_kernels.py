@@ -31,6 +31,7 @@ def project_field_points(
     u_max: float,
     v_min: float,
     v_max: float,
+    max_range_m: float,
     rel: F64,
     uv: F64,
     visible: NDArray[np.bool_],
@@ -38,8 +39,8 @@ def project_field_points(
     """Field points (N, 3) seen from the robot pose (x, y, theta): robot-frame positions into
     `rel` (N, 3); pixels into `uv` (N, 2), NaN behind the camera, through the camera pose
     `robot_from_camera` (`robot_rot` (3, 3), `robot_trans` (3,)), inverted here, and the
-    pinhole (fx, fy, cx, cy); `visible` (N,): in front of the camera and inside
-    [u_min, u_max] x [v_min, v_max]."""
+    pinhole (fx, fy, cx, cy); `visible` (N,): in front of the camera, inside
+    [u_min, u_max] x [v_min, v_max] and at most `max_range_m` from the robot on the ground."""
     # camera_from_robot = (R^T, -R^T t), as `Transform3.inverse` computes it
     cam_rot = np.empty((3, 3))
     cam_trans = np.empty(3)
@@ -71,7 +72,9 @@ def project_field_points(
             v = py / pz * fy + cy
             uv[i, 0] = u
             uv[i, 1] = v
-            visible[i] = u_min <= u <= u_max and v_min <= v <= v_max
+            visible[i] = (
+                u_min <= u <= u_max and v_min <= v <= v_max and math.hypot(rx, ry) <= max_range_m
+            )
         else:
             uv[i, 0] = math.nan
             uv[i, 1] = math.nan

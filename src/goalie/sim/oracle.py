@@ -91,7 +91,7 @@ class OraclePerception:
         seen: NDArray[np.bool_],
     ) -> None:
         """Field points through the true pose and `cam` (see `project_field_points`); seen:
-        in front and at least `image_margin_px` inside the image."""
+        in front, at least `image_margin_px` inside the image and within `max_distance_m`."""
         k = cam.intrinsics
         m = self.params.image_margin_px
         rc = cam.robot_from_camera
@@ -110,6 +110,7 @@ class OraclePerception:
             k.width - 0.5 - m,
             -0.5 + m,
             k.height - 0.5 - m,
+            self.params.max_distance_m,
             rel,
             uv,
             seen,
@@ -156,7 +157,7 @@ class OraclePerception:
             balls.append(BallPercept(fp, diag_cov(0.3, 0.3), 0.4))
 
         lx, ly, uv = rx[1:], ry[1:], uv_all[1:]
-        idx = np.flatnonzero(seen[1:] & (np.hypot(lx, ly) <= p.max_distance_m))
+        idx = np.flatnonzero(seen[1:])  # in the image and within max_distance_m
         # One draw of each kind for all visible landmarks: miss, x and y noise, orientation.
         kept = rng.random(len(idx)) >= p.miss_rate
         noise = rng.standard_normal((len(idx), 3)).tolist()
