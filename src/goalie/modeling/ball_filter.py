@@ -176,15 +176,14 @@ class BallFilter:
         self.cycle_rejected[reason] += n
 
     def _odometry_at(self, t: float) -> Pose2D:
+        """The odometry recorded last at or before `t` (the oldest if all are later). The
+        history is in cycle order: searched from the newest end, where percepts' times are."""
         if not self._odometry:
             return Pose2D(0.0, 0.0, 0.0)
-        best = self._odometry[0][1]
-        for tt, o in self._odometry:
+        for tt, o in reversed(self._odometry):
             if tt <= t + 1e-6:
-                best = o
-            else:
-                break
-        return best
+                return o
+        return self._odometry[0][1]
 
     def _current_odometry(self) -> Pose2D:
         return self._odometry[-1][1] if self._odometry else Pose2D(0.0, 0.0, 0.0)
@@ -352,7 +351,8 @@ class BallFilter:
         dt = max(0.0, time_s - self.t_state)
         if dt > 0:
             xs, ps, c = self._predicted(dt)
-            mu = c / c.sum()
+            total = float(c[0] + c[1])
+            mu = np.array([c[0] / total, c[1] / total])
         else:
             xs, ps, mu = self.x, self.p, self.mu
         if self.params.output == "best":
