@@ -191,6 +191,7 @@ class Engine(Generic[C]):
         option.last_cycle = self.cycle
         timing = Timing(t - option.state_start_s, t - option.option_start_s, option.sub_done)
         taken = ""
+        changed = False
         state = option.states[option.active]
         for tr in (*option.common, *state.transitions):
             if tr.target != option.active and tr.when(ctx, timing):
@@ -198,9 +199,11 @@ class Engine(Generic[C]):
                 option.state_start_s = t
                 option.sub_done = False
                 taken = tr.name
+                changed = True
                 break
         state = option.states[option.active]
-        timing = Timing(t - option.state_start_s, t - option.option_start_s, option.sub_done)
+        if changed:  # the state and its start time changed
+            timing = Timing(t - option.state_start_s, t - option.option_start_s, option.sub_done)
         self.record(
             ActivationRecord(
                 depth,

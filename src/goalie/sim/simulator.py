@@ -219,13 +219,14 @@ class Simulator:
         return self.base_pose
 
     def truth(self) -> GroundTruth:
-        p = self.ball_position()
-        v = self.ball_velocity()
+        px, py, pz = self.data.xpos[self._ball_body].tolist()
+        v = self._ball_vadr
+        vx, vy = self.data.qvel[v : v + 2].tolist()
         return GroundTruth(
             robot_pose=self.robot_pose_true(),
-            ball_position=FieldXY(float(p[0]), float(p[1])),
-            ball_velocity=(float(v[0]), float(v[1])),
-            ball_height_m=float(p[2]),
+            ball_position=FieldXY(px, py),
+            ball_velocity=(vx, vy),
+            ball_height_m=pz,
         )
 
     # --- keeper -----------------------------------------------------------------------------
