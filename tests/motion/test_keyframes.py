@@ -154,3 +154,30 @@ def test_malformed_files_are_errors_naming_the_key(data, msg):
 def test_arbitrary_input_never_crashes_differently(data):
     with contextlib.suppress(MotionDataError):
         parse_motion(data, "fuzz.toml", {})
+
+
+def test_reach_at_interpolates_like_a_linear_scan() -> None:
+    """The bisection lookup against the plain scan over the samples, at, between, before and
+    after them and for NaN."""
+    import math
+
+    import numpy as np
+
+    from goalie.representations.motion import MotionReach
+
+    def scan(m: MotionReach, t: float) -> float:
+        ts, rs = m.times_s, m.lateral_reach_m
+        if t <= ts[0]:
+            return rs[0]
+        for i in range(1, len(ts)):
+            if t <= ts[i]:
+                return rs[i - 1] + (t - ts[i - 1]) / (ts[i] - ts[i - 1]) * (rs[i] - rs[i - 1])
+        return rs[-1]
+
+    rng = np.random.default_rng(2)
+    times = tuple(np.cumsum(rng.uniform(0.01, 0.1, 12)).tolist())
+    m = MotionReach("x", "both", times, tuple(rng.uniform(0, 1, 12).tolist()), 0.0, 1.0, 0.0, False)
+    probes = [*times, *rng.uniform(-0.2, times[-1] + 0.2, 200).tolist(), -1.0, 99.0]
+    for t in probes:
+        assert m.reach_at(t) == scan(m, t)
+    assert m.reach_at(math.nan) == m.lateral_reach_m[-1]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from bisect import bisect_left
 from dataclasses import dataclass
 
 from goalie.fast_init import fast_init
@@ -69,10 +70,10 @@ class MotionReach:
     def reach_at(self, t_s: float) -> float:
         """Lateral reach t_s after the start, metres (linear between samples)."""
         ts, rs = self.times_s, self.lateral_reach_m
+        if not t_s <= ts[-1]:  # after the last sample (or NaN)
+            return rs[-1]
         if t_s <= ts[0]:
             return rs[0]
-        for i in range(1, len(ts)):
-            if t_s <= ts[i]:
-                f = (t_s - ts[i - 1]) / (ts[i] - ts[i - 1])
-                return rs[i - 1] + f * (rs[i] - rs[i - 1])
-        return rs[-1]
+        i = bisect_left(ts, t_s)  # the first sample at or after t_s (times ascend)
+        f = (t_s - ts[i - 1]) / (ts[i] - ts[i - 1])
+        return rs[i - 1] + f * (rs[i] - rs[i - 1])

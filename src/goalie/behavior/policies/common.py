@@ -64,9 +64,10 @@ def coverage_probability(
     if not (math.isfinite(mu_m) and math.isfinite(sigma_m)):
         return 0.0
     s = max(sigma_m, 1e-6)
-    return sum(
-        _phi((hi - mu_m) / s) - _phi((lo - mu_m) / s) for lo, hi in intervals(m, t_s, ball_radius_m)
-    )
+    p: float = 0  # as sum() starts
+    for lo, hi in intervals(m, t_s, ball_radius_m):
+        p += _phi((hi - mu_m) / s) - _phi((lo - mu_m) / s)
+    return p
 
 
 def side_dive(y_m: float) -> DefenceAction:
