@@ -9,8 +9,8 @@ as a ball would be there (lines, corners, post bases, the net, the boundary), an
 detector's own candidates that are not the ball. With --real DIR (Pascal VOC layout) the
 labelled real images of half A (`split_half`) add positives and hard negatives (this classifier
 serves the keeper's path, `detect_balls` with a pose; the pose-free search on real images uses
-`ball_verifier`, trained by `scripts/train_ball_verifier.py`). A two-layer perceptron (16 ReLU units) is fitted with Adam
-on the logistic loss, all in numpy."""
+`ball_verifier`, trained by `scripts/train_ball_verifier.py`). A two-layer perceptron
+(16 ReLU units) is fitted with Adam on the logistic loss, all in numpy."""
 
 from __future__ import annotations
 
@@ -35,7 +35,7 @@ def rendered_samples(n_frames: int, seed: int) -> tuple[list[np.ndarray], list[i
     from goalie.perception.ball import expected_radius_px
     from goalie.perception.cvtypes import u8
     from goalie.perception.pipeline import VisionPerception
-    from goalie.sim.ground_truth import frame_truth, posture_with_head, random_keeper_view
+    from goalie.sim.ground_truth import render_random_view
     from goalie.sim.session import KeeperSession, load_world
 
     xs: list[np.ndarray] = []
@@ -52,12 +52,8 @@ def rendered_samples(n_frames: int, seed: int) -> tuple[list[np.ndarray], list[i
         orange = style == "orange"
         frames = n_frames if style == "bw" else n_frames // 3
         for _ in range(frames):
-            pose, ball, yaw, pitch = random_keeper_view(world.field, rng)
-            sim.reset(ball, pose, posture_with_head(posture, yaw, pitch))
-            sim.step(30)
-            img = sim.render()
-            cam = sim.camera_model()
-            truth = frame_truth(world.field, cam, sim.base_pose, tuple(sim.ball_position()))
+            view = render_random_view(sim, posture, rng)
+            img, cam, truth = view.image, view.camera, view.truth
             tb = truth.ball
             if tb is not None and tb.distance_m < 6.0:
                 for _ in range(3):

@@ -11,10 +11,10 @@ radius factors of `vision.toml [ball_search]`.
   near it with a wrong centre or radius, are negative.
 - With --real DIR: the labelled real images of one half (`split_half`, blocks of consecutive
   frames; --half, A by default) that carry a label (unlabelled NimbRo images often show a ball
-  all the same, so they are not used as negatives), the same way, with augmentation of the positives (mirror, colour
-  gain per channel, brightness, blur, noise). The other half is never seen; the weights file records the
-  stems of the images of the training half, and `goalie bench vision --dataset` reports the others as
-  `ball_unseen`.
+  all the same, so they are not used as negatives), the same way, with augmentation of the
+  positives (mirror, colour gain per channel, brightness, blur, noise). The other half is never
+  seen; the weights file records the stems of the images of the training half, and
+  `goalie bench vision --dataset` reports the others as `ball_unseen`.
 A two-layer perceptron (ReLU) is fitted with Adam on the class-weighted logistic loss, in
 numpy, seeded. Prints the detector's precision/recall on the held-out half (top detection per
 image, IoU >= 0.5) when --real is given."""
@@ -121,7 +121,7 @@ def image_samples(
 
 def rendered_samples(n_frames: int, seed: int, sp: BallSearchParams) -> tuple[list[Arr], list[int]]:
     from goalie.perception.pipeline import VisionPerception
-    from goalie.sim.ground_truth import frame_truth, posture_with_head, random_keeper_view
+    from goalie.sim.ground_truth import render_random_view
     from goalie.sim.session import KeeperSession, load_world
 
     rng = np.random.default_rng(seed)
@@ -135,12 +135,8 @@ def rendered_samples(n_frames: int, seed: int, sp: BallSearchParams) -> tuple[li
     xs: list[Arr] = []
     ys: list[int] = []
     for _ in range(n_frames):
-        pose, ball, yaw, pitch = random_keeper_view(world.field, rng)
-        sim.reset(ball, pose, posture_with_head(posture, yaw, pitch))
-        sim.step(30)
-        img = sim.render()
-        cam = sim.camera_model()
-        truth = frame_truth(world.field, cam, sim.base_pose, tuple(sim.ball_position()))
+        view = render_random_view(sim, posture, rng)
+        img, cam, truth = view.image, view.camera, view.truth
         vp.process(img, cam, 0.0)
         fe = vp.last_debug.field if vp.last_debug else None
         balls = []

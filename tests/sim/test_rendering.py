@@ -53,3 +53,23 @@ def test_sim_camera_pose_matches_nao_kinematics(session, nao):
     simcam = sim.camera_model()
     assert np.allclose(kin.position, simcam.position, atol=5e-3)
     assert np.allclose(kin.robot_from_camera.rotation, simcam.robot_from_camera.rotation, atol=1e-2)
+
+
+def test_random_view_is_seeded_and_its_truth_is_the_simulators(session):
+    """`render_random_view`: the same seed gives the same frame; the keeper stands at the drawn
+    pose, and the truth's ball is where the camera model projects the simulator's ball."""
+    from goalie.sim.ground_truth import render_random_view
+
+    sim, posture = session.sim, session.agent.initial_posture()
+    a, b, c = (render_random_view(sim, posture, np.random.default_rng(s)) for s in (5, 5, 6))
+    assert a.image.shape == (480, 640, 3)
+    assert np.array_equal(a.image, b.image) and a.pose == b.pose
+    assert c.pose != a.pose and not np.array_equal(c.image, a.image)
+    assert c.pose == sim.base_pose  # the last view left the keeper where it was drawn
+    tb = c.truth.ball  # seed 6 puts the ball in view
+    assert tb is not None
+    bx, by, bz = sim.ball_position()
+    rel = c.pose.to_robot(FieldXY(bx, by))
+    uv, front = c.camera.project(np.array([[rel.x, rel.y, bz]]))
+    assert front[0]
+    assert np.allclose(tb.pixel, uv[0], atol=1e-6)

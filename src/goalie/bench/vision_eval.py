@@ -244,7 +244,7 @@ def evaluate_rendered(
     import time
 
     from goalie.config import Settings
-    from goalie.sim.ground_truth import frame_truth, posture_with_head, random_keeper_view
+    from goalie.sim.ground_truth import render_random_view
     from goalie.sim.session import KeeperSession, load_world
 
     assert isinstance(settings, Settings)
@@ -257,12 +257,8 @@ def evaluate_rendered(
     scores = RenderedScores()
     try:
         for i in range(n_frames):
-            pose, ball, yaw, pitch = random_keeper_view(world.field, rng)
-            sim.reset(ball, pose, posture_with_head(posture, yaw, pitch))
-            sim.step(30)
-            image = sim.render()
-            cam = sim.camera_model()
-            truth = frame_truth(world.field, cam, sim.base_pose, tuple(sim.ball_position()))
+            view = render_random_view(sim, posture, rng)
+            image, cam, pose, truth = view.image, view.camera, view.pose, view.truth
             frame = SensorFrame(
                 time_s=sim.time,
                 joints=JointAngles(sim.joint_angle("head_yaw"), sim.joint_angle("head_pitch")),

@@ -2,14 +2,16 @@
 where (pixels and robot frame), computed from `FieldGeometry`, the frame's camera model and the
 simulator's truth. Used by `goalie bench vision` and the perception tests.
 
-Also `random_view`, which puts the keeper at a random pose in the own half with random head
-angles and a random ball, and renders one frame (the benchmark's scene generator)."""
+Also `random_keeper_view`, a random keeper pose in the own half with random head angles and a
+random ball, and `render_random_view`, which sets the simulator up so and renders the frame
+with its truth (the scene generator of the vision bench and the training scripts)."""
 
 from __future__ import annotations
 
 import dataclasses
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -18,6 +20,9 @@ from goalie.geometry.camera import CameraModel
 from goalie.geometry.field import FieldGeometry, IntersectionType
 from goalie.geometry.frames import FieldXY, Pose2D, wrap_angle
 from goalie.representations.motion import BodyCommand
+
+if TYPE_CHECKING:
+    from goalie.sim.simulator import Simulator
 
 Array = NDArray[np.float64]
 
@@ -270,3 +275,29 @@ def random_keeper_view(
     bx = float(np.clip(x + dist * math.cos(heading), -hl, 0.0))
     by = float(np.clip(y + dist * math.sin(heading), -hw, hw))
     return pose, FieldXY(bx, by), yaw, pitch
+
+
+@dataclass(frozen=True)
+class RenderedView:
+    """One rendered random keeper view and what it shows."""
+
+    image: NDArray[np.uint8]
+    camera: CameraModel
+    pose: Pose2D
+    """The keeper's true pose (field frame)."""
+    truth: FrameTruth
+
+
+def render_random_view(
+    sim: Simulator, posture: BodyCommand, rng: np.random.Generator, settle_steps: int = 30
+) -> RenderedView:
+    """Draw a `random_keeper_view`, put the keeper (in `posture`, head turned) and the ball
+    there, let the body settle `settle_steps` physics steps, render the upper camera and
+    compute the frame's ground truth."""
+    pose, ball, yaw, pitch = random_keeper_view(sim.field, rng)
+    sim.reset(ball, pose, posture_with_head(posture, yaw, pitch))
+    sim.step(settle_steps)
+    image = sim.render()
+    cam = sim.camera_model()
+    truth = frame_truth(sim.field, cam, sim.base_pose, tuple(sim.ball_position()))
+    return RenderedView(image, cam, pose, truth)
