@@ -20,6 +20,44 @@ F64 = NDArray[np.float64]
 
 
 @njit
+def _mul4(a: F64, b: F64, out: F64) -> None:
+    """out = a @ b for 4 x 4 matrices."""
+    for r in range(4):
+        for s in range(4):
+            acc = 0.0
+            for t in range(4):
+                acc += a[r, t] * b[t, s]
+            out[r, s] = acc
+
+
+@njit
+def _mul4_bt(a: F64, b: F64, out: F64) -> None:
+    """out = a @ b^T for 4 x 4 matrices."""
+    for r in range(4):
+        for s in range(4):
+            acc = 0.0
+            for t in range(4):
+                acc += a[r, t] * b[s, t]
+            out[r, s] = acc
+
+
+@njit
+def imm_mixture(x: F64, p: F64, mu: F64, x_out: F64, p_out: F64) -> None:
+    """The moment-matched mixture of both hypotheses with probabilities `mu`:
+    x = sum mu_j x_j, P = sum mu_j (P_j + (x_j - x)(x_j - x)^T). Writes x_out (4,), p_out
+    (4, 4). The filter's output (mixture mode) and, with the mixing weights, the IMM's mixing
+    step."""
+    for a in range(4):
+        x_out[a] = mu[0] * x[0, a] + mu[1] * x[1, a]
+    for a in range(4):
+        for b in range(4):
+            v = 0.0
+            for j in range(2):
+                v += mu[j] * (p[j, a, b] + (x[j, a] - x_out[a]) * (x[j, b] - x_out[b]))
+            p_out[a, b] = v
+
+
+@njit
 def rolling_predict(x: F64, dt: float, decel_m_s2: float, xp: F64, f: F64) -> None:
     """`kalman.rolling_model`: the rolled state into `xp` (4,), its Jacobian into `f` (4, 4)."""
     px, py, vx, vy = x[0], x[1], x[2], x[3]
@@ -102,40 +140,23 @@ def imm_predict(
     xp = np.empty(4)
     f = np.empty((4, 4))
     fp = np.empty((4, 4))
+    w = np.empty(2)
     for j in range(2):
-        w0 = pi[0, j] * mu[0] / c[j]
-        w1 = pi[1, j] * mu[1] / c[j]
-        for r in range(4):
-            x0[r] = w0 * x[0, r] + w1 * x[1, r]
-        for r in range(4):
-            d0r = x[0, r] - x0[r]
-            d1r = x[1, r] - x0[r]
-            for s in range(4):
-                p0[r, s] = w0 * (p[0, r, s] + d0r * (x[0, s] - x0[s])) + w1 * (
-                    p[1, r, s] + d1r * (x[1, s] - x0[s])
-                )
+        w[0] = pi[0, j] * mu[0] / c[j]
+        w[1] = pi[1, j] * mu[1] / c[j]
+        imm_mixture(x, p, w, x0, p0)
         if j == 0:
             rolling_predict(x0, dt, decel_m_s2, xp, f)
             for r in range(4):
                 xo[0, r] = xp[r]
             # F P F^T
-            for r in range(4):
-                for s in range(4):
-                    acc = 0.0
-                    for t in range(4):
-                        acc += f[r, t] * p0[t, s]
-                    fp[r, s] = acc
-            for r in range(4):
-                for s in range(4):
-                    acc = 0.0
-                    for t in range(4):
-                        acc += fp[r, t] * f[s, t]
-                    po[0, r, s] = acc
+            _mul4(f, p0, fp)
+            _mul4_bt(fp, f, po[0])
             # white acceleration noise plus the kick's G G^T, G = [dt I; I]
             qa = rolling_accel_noise * dt**3 / 3.0
             qb = rolling_accel_noise * dt**2 / 2.0
             qc = rolling_accel_noise * dt
-            kv = w1 * kick_var
+            kv = w[1] * kick_var
             for i in range(2):
                 po[0, i, i] += qa + kv * dt * dt
                 po[0, i, i + 2] += qb + kv * dt
@@ -216,35 +237,13 @@ def position_update(x: F64, p: F64, z0: float, z1: float, r: F64, loglik: F64) -
         for row in range(4):
             for col in range(4):
                 ikh[row, col] = (1.0 if row == col else 0.0) - (k[row, col] if col < 2 else 0.0)
+        _mul4(ikh, p[j], tmp)
+        _mul4_bt(tmp, ikh, pn)
         for row in range(4):
+            kr0 = k[row, 0] * r[0, 0] + k[row, 1] * r[1, 0]
+            kr1 = k[row, 0] * r[0, 1] + k[row, 1] * r[1, 1]
             for col in range(4):
-                acc = 0.0
-                for t in range(4):
-                    acc += ikh[row, t] * p[j, t, col]
-                tmp[row, col] = acc
-        for row in range(4):
-            for col in range(4):
-                acc = 0.0
-                for t in range(4):
-                    acc += tmp[row, t] * ikh[col, t]
-                kr0 = k[row, 0] * r[0, 0] + k[row, 1] * r[1, 0]
-                kr1 = k[row, 0] * r[0, 1] + k[row, 1] * r[1, 1]
-                pn[row, col] = acc + kr0 * k[col, 0] + kr1 * k[col, 1]
+                pn[row, col] = pn[row, col] + kr0 * k[col, 0] + kr1 * k[col, 1]
         for row in range(4):
             for col in range(4):
                 p[j, row, col] = 0.5 * (pn[row, col] + pn[col, row])
-
-
-@njit
-def imm_mixture(x: F64, p: F64, mu: F64, x_out: F64, p_out: F64) -> None:
-    """The moment-matched mixture of both hypotheses with probabilities `mu`:
-    x = sum mu_j x_j, P = sum mu_j (P_j + (x_j - x)(x_j - x)^T). Writes x_out (4,), p_out
-    (4, 4)."""
-    for a in range(4):
-        x_out[a] = mu[0] * x[0, a] + mu[1] * x[1, a]
-    for a in range(4):
-        for b in range(4):
-            v = 0.0
-            for j in range(2):
-                v += mu[j] * (p[j, a, b] + (x[j, a] - x_out[a]) * (x[j, b] - x_out[b]))
-            p_out[a, b] = v
