@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -19,11 +20,17 @@ class CameraFrame:
     """One camera image with the camera model (intrinsics and pose) at the time of exposure."""
 
     image: NDArray[np.uint8]
-    """H x W x 3, RGB, uint8."""
+    """uint8: H x W x 3 RGB (encoding "rgb"), or H x W x 2 packed YUYV (YUV422, Y0 U Y1 V per
+    pixel pair, the layout of OpenCV's COLOR_YUV2RGB_YUYV) as the NAO's cameras deliver it
+    (encoding "yuyv")."""
     camera: CameraModel
     """Intrinsics and `robot_from_camera` at exposure."""
     time_s: float
     """Time of exposure, seconds."""
+    encoding: Literal["rgb", "yuyv"] = "rgb"
+    """The pixel layout of `image`."""
+    name: Literal["upper", "lower"] = "upper"
+    """Which of the head's two cameras took it."""
 
 
 @fast_init
@@ -48,6 +55,32 @@ class GroundTruth:
     """True ball velocity in the field frame, m/s."""
     ball_height_m: float
     """Height of the ball centre above the ground, metres."""
+
+
+@fast_init
+@dataclass(frozen=True)
+class ImuReading:
+    """The torso's inertial unit as LoLA reports it (FACTS-NAO §2.2, §4), torso frame
+    (x forward, y left, z up)."""
+
+    gyro_radps: tuple[float, float, float]
+    """Angular velocity about x, y, z, rad/s."""
+    accel_mps2: tuple[float, float, float]
+    """Specific force, m/s^2, sign as B-Human and HULKs use it after negating LoLA's raw
+    values: about (0, 0, +9.81) when standing upright."""
+    angles_rad: tuple[float, float]
+    """The IMU board's own attitude estimate: roll (about x), pitch (about y), rad."""
+
+
+@fast_init
+@dataclass(frozen=True)
+class FootPressure:
+    """The eight force-sensitive resistors (FACTS-NAO §1.5, §2.2), kg as B-Human reads them."""
+
+    left_kg: tuple[float, float, float, float]
+    """Left foot: front-left, front-right, rear-left, rear-right, kg."""
+    right_kg: tuple[float, float, float, float]
+    """Right foot: front-left, front-right, rear-left, rear-right, kg."""
 
 
 @fast_init
@@ -77,3 +110,12 @@ class SensorFrame:
     'playing' (representations.game.DEFAULT_PLAYING)."""
     teammates: tuple[Teammate, ...] = ()
     """Teammates' newest messages (goalie.net team communication)."""
+    lower_camera: CameraFrame | None = None
+    """The newest lower-camera image, or None when not rendered or not captured."""
+    joint_positions_rad: tuple[float, ...] | None = None
+    """Measured angles of the 25 joints in LoLA order (goalie.geometry.nao_joints), rad;
+    None where the body has no such encoders."""
+    imu: ImuReading | None = None
+    """The torso IMU, None where the body has none."""
+    fsr: FootPressure | None = None
+    """The foot sensors, None where the body has none."""
