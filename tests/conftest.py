@@ -23,3 +23,24 @@ def field(settings: Settings) -> FieldGeometry:
 @pytest.fixture(scope="session")
 def nao(settings: Settings) -> NaoDimensions:
     return settings.load(NaoDimensions, "robot")
+
+
+@pytest.fixture(autouse=True, scope="session")
+def _loopback_only():
+    """Tests bind loopback addresses only (the configuration's wildcard default is for a real
+    field): a bind elsewhere fails the test that made it."""
+    import ipaddress
+    import socket
+
+    original = socket.socket.bind
+
+    def bind(self: socket.socket, address: object) -> None:
+        if self.family == socket.AF_INET and isinstance(address, tuple):
+            host = str(address[0])
+            if not ipaddress.IPv4Address(host or "0.0.0.0").is_loopback:
+                raise AssertionError(f"a test bound a non-loopback address: {address!r}")
+        original(self, address)  # type: ignore[arg-type]
+
+    socket.socket.bind = bind  # type: ignore[method-assign]
+    yield
+    socket.socket.bind = original  # type: ignore[method-assign]

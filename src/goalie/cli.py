@@ -304,4 +304,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    # Through the imported module, so `python -m goalie.cli` has the same CliError class as the
+    # commands that raise it (else their errors escape as tracebacks).
+    from goalie.cli import main as _main
+
+    raise SystemExit(_main())

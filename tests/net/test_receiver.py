@@ -29,7 +29,7 @@ SRC = ("127.0.0.1", 40000)
 @pytest.fixture
 def params() -> GameControllerParams:
     p = Settings().load(GameControllerParams, "gamecontroller")
-    return replace(p, port=0, team=replace(p.team, enabled=False))
+    return replace(p, bind_address="127.0.0.1", port=0, team=replace(p.team, enabled=False))
 
 
 def test_packet_maps_to_our_game_state(params):

@@ -112,7 +112,9 @@ def free_port() -> int:
 
 @pytest.fixture
 def gc_params() -> GameControllerParams:
-    return Settings().load(GameControllerParams, "gamecontroller")
+    return replace(
+        Settings().load(GameControllerParams, "gamecontroller"), bind_address="127.0.0.1"
+    )
 
 
 def pair(gc_params):

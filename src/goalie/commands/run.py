@@ -66,6 +66,7 @@ def run(args: argparse.Namespace) -> int:
     from goalie.cli import CliError, _settings
     from goalie.net.link import GameLink
     from goalie.net.params import GameControllerParams, check_address
+    from goalie.net.sockets import BindError
     from goalie.sim.session import KeeperSession, load_world
     from goalie.sim.shots import random_shots
 
@@ -89,10 +90,11 @@ def run(args: argparse.Namespace) -> int:
     world = load_world(settings)
     try:
         link = GameLink(gc, clock=time.monotonic)
+    except BindError as e:
+        # The message names the socket that failed (GameController or team port) and its port.
+        raise CliError(str(e)) from None
     except OSError as e:
-        tp = gc.team.bind_port or gc.team.port_base + args.team
-        what = f"{bind}:{port}" + (f" and team port {tp}" if gc.team.enabled else "")
-        raise CliError(f"cannot listen on {what}: {e.strerror or e}") from None
+        raise CliError(f"cannot open the GameController sockets: {e.strerror or e}") from None
     p = world.sim_params
     paced = PacedLink(link, args.speed, p.physics_dt_s * p.cycle_steps)
     if args.duration is not None:

@@ -30,7 +30,8 @@ from goalie.net.codec import (
 )
 from goalie.net.link import GameLink
 from goalie.net.params import GameControllerParams
-from goalie.net.receiver import bound_udp_socket, drain
+from goalie.net.receiver import bound_udp_socket
+from goalie.net.sockets import drain
 from goalie.representations.game import GamePhaseName, GameState, StateName
 from goalie.representations.team import Teammate
 

@@ -114,6 +114,7 @@ class GameLink:
                     self.team_number,
                     self.player_number,
                     params.max_datagrams_per_poll,
+                    params.listen_broadcast,
                 )
             except OSError:
                 self.receiver.close()

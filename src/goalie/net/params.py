@@ -60,7 +60,9 @@ class GameControllerParams:
     player_number: int
     """Our player number, 1..20 (goalie run --player overrides)."""
     bind_address: str
-    """Address the sockets bind to; 127.0.0.1 unless configured (nothing else listens)."""
+    """Address the sockets bind to. 0.0.0.0 (all interfaces) on a real field: the controller
+    broadcasts, and only a wildcard-bound socket hears broadcasts. A unicast address (127.0.0.1
+    in tests) also listens on that address's broadcast address when `listen_broadcast`."""
     port: int
     """GameController data port, 3838 (FACTS §6); 0 = ephemeral."""
     return_port: int
@@ -76,6 +78,9 @@ class GameControllerParams:
     """Read at most this many datagrams per socket and cycle."""
     team: TeamCommParams
     builtin: BuiltinParams
+    listen_broadcast: bool = True
+    """With a unicast `bind_address`, also bind each port on its broadcast address (the /8 of
+    loopback, the interface's subnet otherwise), so broadcasts are heard too."""
 
     def __post_init__(self) -> None:
         for name in ("bind_address",):

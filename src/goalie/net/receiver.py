@@ -19,6 +19,7 @@ from goalie.net.codec import (
     decode_game_control,
 )
 from goalie.net.params import GameControllerParams
+from goalie.net.sockets import UdpEndpoint
 from goalie.representations.game import GameState
 
 log = logging.getLogger("goalie.net")
@@ -171,21 +172,6 @@ def bound_udp_socket(address: str, port: int, broadcast: bool = False) -> socket
     return s
 
 
-def drain(sock: socket.socket, limit: int) -> list[tuple[bytes, Address]]:
-    """Up to `limit` waiting datagrams, without blocking."""
-    out: list[tuple[bytes, Address]] = []
-    while len(out) < limit:
-        try:
-            data, src = sock.recvfrom(4096)
-        except (BlockingIOError, InterruptedError):
-            break
-        except OSError:
-            # e.g. ICMP port unreachable reported on a UDP socket: nothing to read.
-            break
-        out.append((data, (str(src[0]), int(src[1]))))
-    return out
-
-
 class GameControllerReceiver:
     """The tracker behind a socket bound to (bind_address, port) of the configuration."""
 
@@ -198,7 +184,13 @@ class GameControllerReceiver:
     ) -> None:
         self.params = params
         self.tracker = GameStateTracker(params, team_number, player_number)
-        self.sock = bound_udp_socket(params.bind_address, params.port if port is None else port)
+        self.endpoint = UdpEndpoint(
+            "GameController port",
+            params.bind_address,
+            params.port if port is None else port,
+            listen_broadcast=params.listen_broadcast,
+        )
+        self.sock = self.endpoint.sock
 
     @property
     def address(self) -> Address:
@@ -206,7 +198,7 @@ class GameControllerReceiver:
         return str(host), int(port)
 
     def poll(self, now_s: float) -> GameState:
-        for data, src in drain(self.sock, self.params.max_datagrams_per_poll):
+        for data, src in self.endpoint.drain(self.params.max_datagrams_per_poll):
             self.tracker.accept(data, src, now_s)
         return self.tracker.current(now_s)
 
@@ -224,4 +216,4 @@ class GameControllerReceiver:
         return True
 
     def close(self) -> None:
-        self.sock.close()
+        self.endpoint.close()

@@ -15,7 +15,7 @@ from dataclasses import dataclass, replace
 
 from goalie.net.codec import GameControlData, Rejected
 from goalie.net.params import TeamCommParams
-from goalie.net.receiver import Address, bound_udp_socket, drain
+from goalie.net.sockets import Address, UdpEndpoint
 from goalie.net.team_message import (
     TeamMessage,
     decode_team_message,
@@ -84,15 +84,21 @@ class TeamComm:
         team_number: int,
         player_number: int,
         max_datagrams: int = 64,
+        listen_broadcast: bool = True,
     ) -> None:
         self.params = params
         self.team_number = team_number
         self.player_number = player_number
         self.max_datagrams = max_datagrams
         port = params.port_base + team_number
-        self.sock = bound_udp_socket(
-            bind_address, params.bind_port or port, broadcast=params.broadcast
+        self.endpoint = UdpEndpoint(
+            f"team port (team {team_number})",
+            bind_address,
+            params.bind_port or port,
+            broadcast=params.broadcast,
+            listen_broadcast=listen_broadcast,
         )
+        self.sock = self.endpoint.sock
         self.destination: Address = (params.destination, params.destination_port or port)
         self.budget = BudgetTracker()
         self.last_sent_s = -math.inf
@@ -108,7 +114,7 @@ class TeamComm:
 
     def receive(self, now_s: float) -> tuple[Teammate, ...]:
         """Decode waiting messages; the newest per teammate, forgetting the silent ones."""
-        for data, _src in drain(self.sock, self.max_datagrams):
+        for data, _src in self.endpoint.drain(self.max_datagrams):
             m = decode_team_message(data)
             if isinstance(m, Rejected):
                 self.rejected[m.reason] += 1
@@ -151,4 +157,4 @@ class TeamComm:
         return True
 
     def close(self) -> None:
-        self.sock.close()
+        self.endpoint.close()
