@@ -14,6 +14,8 @@ import numpy as np
 
 from goalie.behavior.defence_policy import DefencePolicy
 from goalie.behavior.keeper import Keeper, KeeperInputs, KeeperParams
+from goalie.behavior.penalty_keeper import PenaltyKeeperParams
+from goalie.behavior.penalty_striker import PenaltyStrikerParams
 from goalie.behavior.policies import make_policy
 from goalie.config import Settings
 from goalie.fast_init import fast_init
@@ -110,7 +112,14 @@ class Agent:
         self.policy = (
             policy if policy is not None else make_policy(self.params.policy, settings, field)
         )
-        self.behavior = Keeper(kp, field, robot, self.policy)
+        self.behavior = Keeper(
+            kp,
+            field,
+            robot,
+            self.policy,
+            settings.load(PenaltyKeeperParams, "penalty_keeper"),
+            settings.load(PenaltyStrikerParams, "penalty_striker"),
+        )
         self.motion = MotionEngine(settings.load(MotionParams, MotionEngine.NAME), robot)
         self.reaches = load_motion_reaches(settings)
         self.rejected: Counter[str] = Counter()

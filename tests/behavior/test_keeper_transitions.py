@@ -242,24 +242,13 @@ def test_penalized_stands_and_reenters_seeking_goal(keeper):
     assert keeper.last_trace[1].option_time_s == 0.0  # the Keeper option started afresh
 
 
-def test_penalty_shootout_only_dives_or_squats(keeper, policy):
-    so = GameState(state="playing", game_phase="penalty_shootout")
-    line = Pose2D(-4.3, 0.0, 0.0)
+def test_penalty_shootout_keeper_ignores_the_defence_policy(keeper, policy):
+    """The shoot-out keeper has its own decision (behavior/penalty_keeper.py): the policy's
+    walk_intercept never moves it off its line."""
+    so = GameState(state="playing", game_phase="penalty_shootout", team_number=1, kicking_team=2)
+    line = Pose2D(-4.5, 0.0, 0.0)
     out = keeper.step(inputs(0.0, line, game=so))
-    assert out.trace[:2] == ("GameControl:penalty_keeper", "PenaltyKeeper:onLine")
+    assert out.trace[:2] == ("GameControl:penalty_keeper", "PenaltyKeeper:wait")
     policy.decision = DefenceDecision("walk_intercept", target_y_m=0.5)
-    for i in range(10):
-        out = keeper.step(
-            inputs(
-                1.0 + i / 30,
-                line,
-                ball_at(line, (2.0 - i * 0.05, 0.2), (-1.5, 0), 1.0 + i / 30),
-                game=so,
-            )
-        )
-    assert out.trace[1] == "PenaltyKeeper:onLine" and out.motion.kind == "stand"
-    policy.decision = DefenceDecision("plant")
-    out = keeper.step(inputs(1.4, line, ball_at(line, (1.4, 0.2), (-1.5, 0), 1.4), game=so))
-    out = keeper.step(inputs(1.43, line, ball_at(line, (1.35, 0.2), (-1.5, 0), 1.43), game=so))
-    assert out.trace[1] == "PenaltyKeeper:saving" and out.motion.kind == "squat"
-    assert policy.last_inputs.penalty_shootout
+    out = keeper.step(inputs(0.5, line, ball_at(line, (1.3, 0.0), seen_s=0.5), game=so))
+    assert out.trace[1] == "PenaltyKeeper:wait" and out.motion.kind == "stand"

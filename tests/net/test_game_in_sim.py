@@ -101,7 +101,10 @@ def test_penalized_stands_then_plays(session):
 
 def test_penalty_shootout_phase_reaches_the_keeper(session):
     def script(t):
-        return ControllerState("playing", game_phase="penalty_shootout", set_play="penalty_kick")
+        # The other team (the built-in controller's opponent, team 2) kicks; we keep goal.
+        return ControllerState(
+            "playing", game_phase="penalty_shootout", set_play="penalty_kick", kicking_team=2
+        )
 
     shot = ShotSpec(FieldXY(-3.2, 0.0), FieldXY(-4.5, 0.3), 1.8, 0.5, 5)
     _, traces, _ = run_scripted(session, script, shot)

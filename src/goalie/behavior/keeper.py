@@ -4,8 +4,9 @@ the game states the GameController drives.
 
 Options (components) and their states:
 
-- ``GameControl`` (root): initial, ready, set, playing, finished, penalized, penalty_keeper —
-  chosen by common transitions on the `GameState`.
+- ``GameControl`` (root, `behavior/game_control.py`): every state and sub-state of both
+  protocols (initial, ready, set, playing, finished, penalized, HSL stopped, timeout, set plays,
+  the shoot-out's penalty keeper and striker), chosen by common transitions on the `GameState`.
 - ``Keeper`` (playing), the thesis's diagram plus what a game needs::
 
     [start] => SeekingGoal
@@ -29,7 +30,8 @@ Options (components) and their states:
     Defending / SeekingBall --displaced--> Positioning;  Defending --goalLost--> SeekingGoal
     MovingToTheBall --ballEscaped--> Positioning;  ClearingBall --clearTimeout--> SeekingGoal
 - ``ClearBall`` (called by ClearingBall): approach -> kick -> kicked (target).
-- ``PenaltyKeeper`` (penalty shoot-out): on the goal line, only dive / squat decisions.
+- ``PenaltyKeeper`` / ``PenaltyStriker`` (shoot-out, their penalty kick): `game_control.py`,
+  decisions in `penalty_keeper.py` / `penalty_striker.py`.
 
 Order of evaluation (first true wins): fallen, then shotIncoming, then the thesis's transitions
 in its order, then the added ones. shotIncoming also needs a ball in play (tracked without
@@ -48,7 +50,6 @@ Behaviour never imports motion or the simulator: motions' reaches come in throug
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 from dataclasses import field as dc_field
 
@@ -64,6 +65,13 @@ from goalie.behavior.framework import (
     Transition,
     trace_strings,
 )
+from goalie.behavior.game_control import (
+    game_control_option,
+    penalty_keeper_option,
+    penalty_striker_option,
+)
+from goalie.behavior.penalty_keeper import PenaltyKeeperParams
+from goalie.behavior.penalty_striker import PenaltyStrikerParams
 from goalie.behavior.positioning import bisector_position, facing, home_position
 from goalie.fast_init import fast_init
 from goalie.geometry.field import FieldGeometry
@@ -159,6 +167,9 @@ class KeeperParams:
     landmark_scan_pitch_rad: float
     ball_lead_s: float
     """Track the ball where it will be this much later."""
+    # game rules
+    set_play_distance_m: float = 0.75
+    """During the other team's set play stay at least this far from the ball (SPL rules)."""
 
 
 DEFENCE_MOTIONS: tuple[MotionKind, ...] = ("dive_left", "dive_right", "plant", "squat")
@@ -205,6 +216,16 @@ class KeeperContext:
     save_motion: MotionKind = "stand"
     _decision: DefenceDecision | None = None
     last_decision: DefenceDecision = dc_field(default_factory=lambda: DefenceDecision("none"))
+    penalty: PenaltyKeeperParams = dc_field(default_factory=lambda: _default_penalty()[0])
+    striker: PenaltyStrikerParams = dc_field(default_factory=lambda: _default_penalty()[1])
+    keep_off_ball_m: float = 0.0
+    """The other team takes a set play: stay this far from the ball, never play it (0: no)."""
+    stay_home: bool = False
+    """The other team's goal kick / penalty kick: wait in the goal."""
+
+    @property
+    def set_play_distance_m(self) -> float:
+        return self.params.set_play_distance_m
 
     # --- derived -----------------------------------------------------------------------------
     @property
@@ -299,8 +320,14 @@ class KeeperContext:
         return self._decision
 
     def target_position(self) -> Pose2D:
-        """Where the keeper should stand now (bisector rule or home), facing the ball."""
+        """Where the keeper should stand now (bisector rule or home), facing the ball; during
+        the other team's set play never nearer the ball than the legal distance."""
         p = self.params
+        if self.stay_home:
+            h = home_position(self.field, p.home_offset_m)
+            return Pose2D(h.x, h.y, facing(h, self.ball.field_position) if self.ball.valid else 0.0)
+        if self.ball.valid and self.keep_off_ball_m > 0.0:
+            return _keep_off(self, self.keep_off_ball_m)
         if self.ball.valid:
             xy = bisector_position(
                 self.field,
@@ -369,6 +396,48 @@ class KeeperContext:
             self.scan_for_ball()
 
 
+def _keep_off(c: KeeperContext, distance_m: float) -> Pose2D:
+    """The bisector position, moved towards the goal centre until it is `distance_m` from the
+    ball (a set play of the other team)."""
+    p = c.params
+    ball = c.ball.field_position
+    xy = bisector_position(
+        c.field, ball, p.cover_half_width_m, p.min_from_goal_line_m, p.goal_area_margin_m
+    )
+    if xy.dist(ball) < distance_m:
+        # On the ray from the ball through the home position, at the legal distance, but never
+        # behind `min_from_goal_line_m` (if even that is too near, the keeper waits there).
+        g = home_position(c.field, p.home_offset_m)
+        d = ball.dist(g)
+        if d > 1e-9:
+            ux, uy = (g.x - ball.x) / d, (g.y - ball.y) / d
+            xy = FieldXY(ball.x + ux * distance_m, ball.y + uy * distance_m)
+            x_min = c.field.own_goal_line_x + p.min_from_goal_line_m
+            if xy.x < x_min and ux < 0.0:
+                k = (x_min - ball.x) / ux
+                xy = FieldXY(x_min, ball.y + uy * k)
+        else:
+            xy = g
+    return Pose2D(xy.x, xy.y, facing(xy, ball))
+
+
+_DEFAULTS: tuple[PenaltyKeeperParams, PenaltyStrikerParams] | None = None
+
+
+def _default_penalty() -> tuple[PenaltyKeeperParams, PenaltyStrikerParams]:
+    """The shipped penalty keeper and striker parameters (when the caller passed none)."""
+    global _DEFAULTS
+    if _DEFAULTS is None:
+        from goalie.config import Settings
+
+        s = Settings()
+        _DEFAULTS = (
+            s.load(PenaltyKeeperParams, "penalty_keeper"),
+            s.load(PenaltyStrikerParams, "penalty_striker"),
+        )
+    return _DEFAULTS
+
+
 # --- predicates (transitions are written apart from the actions) -------------------------------
 
 Pred = Transition[KeeperContext]
@@ -408,7 +477,8 @@ def ball_lost(c: KeeperContext, _: Timing) -> bool:
 
 def _playable(c: KeeperContext) -> bool:
     return (
-        c.ball.valid
+        c.keep_off_ball_m <= 0.0
+        and c.ball.valid
         and c.ball_speed < c.params.ball_slow_m_s
         and c.ball_in_area(c.params.area_margin_m)
     )
@@ -417,7 +487,8 @@ def _playable(c: KeeperContext) -> bool:
 def _hidden_playable(c: KeeperContext) -> bool:
     m = c.ball_memory
     return (
-        c.ball_hidden_near()
+        c.keep_off_ball_m <= 0.0
+        and c.ball_hidden_near()
         and c.ball_memory_speed_m_s < c.params.blind_spot_max_speed_m_s
         and m is not None
         and m.x > c.field.own_goal_line_x + c.params.area_margin_m
@@ -785,146 +856,6 @@ def _keeper_option() -> Option[KeeperContext]:
     )
 
 
-# Penalty shoot-out keeper: on the goal line, only dive / squat.
-
-
-def penalty_shot(c: KeeperContext, t: Timing) -> bool:
-    if c.fallen or not ball_in_play(c):
-        return False
-    d = c.decision()
-    act = "squat" if d.action == "plant" else d.action
-    if act in ("dive_left", "dive_right", "squat"):
-        c.save_motion = act
-        return True
-    return False
-
-
-def act_on_line(c: KeeperContext, a: Act) -> None:
-    tgt = Pose2D(c.field.own_goal_line_x + c.params.min_from_goal_line_m, 0.0, 0.0)
-    if c.fallen:
-        c.motion = MotionRequest("get_up")
-        a.skill("get_up")
-    elif c.me.position.dist(tgt.position) > c.params.in_position_m:
-        c.walk_to(tgt)
-        a.skill("walk_to_line")
-    else:
-        c.stand()
-        a.skill("stand")
-    c.look_around()
-
-
-def _penalty_option() -> Option[KeeperContext]:
-    return Option(
-        "PenaltyKeeper",
-        [
-            State("onLine", act_on_line, (Pred("shotIncoming", penalty_shot, "saving"),)),
-            State(
-                "saving",
-                act_saving,
-                (
-                    Pred("saved", saved_down, "down"),
-                    Pred("savedStanding", saved_standing, "onLine"),
-                ),
-            ),
-            State("down", act_holding, (Pred("holdOver", hold_over, "onLine"),), target=True),
-        ],
-        initial="onLine",
-    )
-
-
-# Root: game states.
-
-
-def _gs(*states: str) -> Callable[[KeeperContext, Timing], bool]:
-    def pred(c: KeeperContext, _: Timing) -> bool:
-        g = c.inp.game
-        return not g.penalized and g.state in states and g.game_phase != "penalty_shootout"
-
-    return pred
-
-
-def _penalized(c: KeeperContext, _: Timing) -> bool:
-    return c.inp.game.penalized
-
-
-def _shootout(c: KeeperContext, _: Timing) -> bool:
-    g = c.inp.game
-    return not g.penalized and g.game_phase == "penalty_shootout" and g.state == "playing"
-
-
-def _shootout_waiting(c: KeeperContext, _: Timing) -> bool:
-    g = c.inp.game
-    return not g.penalized and g.game_phase == "penalty_shootout" and g.state != "playing"
-
-
-def _still(skill: str, track: bool) -> Callable[[KeeperContext, Act], None]:
-    def action(c: KeeperContext, a: Act) -> None:
-        if c.fallen:
-            c.motion = MotionRequest("get_up")
-            a.skill("get_up")
-        else:
-            c.stand()
-            a.skill(skill)
-        if track:
-            c.look_around()
-        else:
-            c.head = HeadRequest(0.0, 0.3)
-            c.head_skill = "look_ahead"
-
-    return action
-
-
-def act_ready(c: KeeperContext, a: Act) -> None:
-    if c.fallen:
-        c.motion = MotionRequest("get_up")
-        a.skill("get_up")
-        return
-    h = home_position(c.field, c.params.home_offset_m)
-    tgt = Pose2D(h.x, h.y, 0.0)
-    if c.me.position.dist(h) > c.params.in_position_m or abs(wrap_angle(c.me.theta)) > 0.2:
-        c.walk_to(tgt)
-        a.skill("walk_to_start")
-    else:
-        c.stand()
-        a.skill("stand")
-    if c.localized:
-        c.look_around()
-    else:
-        c.scan_for_landmarks()
-
-
-def _root(keeper: Option[KeeperContext], penalty: Option[KeeperContext]) -> Option[KeeperContext]:
-    def act_playing(c: KeeperContext, a: Act) -> None:
-        a.call(keeper)
-
-    def act_penalty(c: KeeperContext, a: Act) -> None:
-        a.call(penalty)
-
-    return Option(
-        "GameControl",
-        [
-            State("initial", _still("stand", track=False)),
-            State("ready", act_ready),
-            State("set", _still("stand", track=True)),
-            State("playing", act_playing),
-            State("finished", _still("stand", track=False)),
-            State("penalized", _still("stand", track=False)),
-            State("penalty_keeper", act_penalty),
-        ],
-        initial="playing",
-        common=(
-            Pred("penalized", _penalized, "penalized"),
-            Pred("shootout", _shootout, "penalty_keeper"),
-            Pred("shootoutWaiting", _shootout_waiting, "set"),
-            Pred("initial", _gs("initial", "standby"), "initial"),
-            Pred("ready", _gs("ready"), "ready"),
-            Pred("set", _gs("set"), "set"),
-            Pred("playing", _gs("playing"), "playing"),
-            Pred("finished", _gs("finished"), "finished"),
-        ),
-    )
-
-
 class Keeper:
     """The keeper behaviour module: `KeeperInputs` -> `BehaviorOutput` (with the trace)."""
 
@@ -936,22 +867,33 @@ class Keeper:
         field: FieldGeometry,
         robot: NaoDimensions,
         policy: DefencePolicy,
+        penalty: PenaltyKeeperParams | None = None,
+        striker: PenaltyStrikerParams | None = None,
     ) -> None:
         self.params = params
+        if penalty is None or striker is None:
+            dp, ds = _default_penalty()
+            penalty, striker = penalty or dp, striker or ds
+        self.penalty_params = penalty
+        self.striker_params = striker
         self.field = field
         self._goal_feats: list[FieldXY] | None = None
         self._goal_feat_xy: list[tuple[float, float]] | None = None
         self.robot = robot
         self.policy = policy
         self.keeper_option = _keeper_option()
-        self.penalty_option = _penalty_option()
-        self.engine: Engine[KeeperContext] = Engine(_root(self.keeper_option, self.penalty_option))
+        self.penalty_option = penalty_keeper_option()
+        self.striker_option = penalty_striker_option()
+        self.engine: Engine[KeeperContext] = Engine(
+            game_control_option(self.keeper_option, self.penalty_option, self.striker_option)
+        )
         self.reset()
 
     def reset(self) -> None:
         self.engine.reset()
         self.keeper_option.reset()
         self.penalty_option.reset()
+        self.striker_option.reset()
         CLEAR_BALL.reset()
         self.policy.reset()
         self.goal_seen_s = -math.inf
@@ -1030,6 +972,7 @@ class Keeper:
             self.ball_tracked_since_s,
         )
         ctx.save_motion = self.save_motion
+        ctx.penalty, ctx.striker = self.penalty_params, self.striker_params
         ctx.ball_memory_speed_m_s = self.ball_memory_speed_m_s
         trace = self.engine.execute(ctx, inp.time_s)
         # Head control runs beside the body's skill (B-Human's HeadControl): its skill closes
