@@ -71,19 +71,28 @@ def test_resync_after_controller_restart(params):
     assert tr.current(0.1 * n).state == "ready"
 
 
-def test_silence_falls_back_to_playing_and_logs(params, caplog):
+@pytest.mark.parametrize(
+    ("packet", "want_state", "want_penalty"),
+    [(dict(state=2), "set", 0), (dict(state=3, penalty=(1, 5, 30)), "playing", 5)],
+)
+def test_a_silent_controller_keeps_the_last_state_and_penalty(
+    params, caplog, packet, want_state, want_penalty
+):
+    """No fallback to 'playing' after 3 s: SET stays SET, a penalised robot stays penalised."""
     tr = GameStateTracker(params, 5, 1)
     assert tr.current(0.0).state == "playing" and not tr.current(0.0).from_controller
     with caplog.at_level(logging.INFO, logger="goalie.net"):
-        tr.accept(gc_v18(3, state=2), SRC, 1.0)
-        assert tr.current(1.0 + params.silence_timeout_s - 0.1).state == "set"
-        g = tr.current(1.0 + params.silence_timeout_s + 0.1)
-    assert g.state == params.fallback_state == "playing" and not g.from_controller
-    assert "heard" in caplog.text and "falling back to 'playing'" in caplog.text
+        tr.accept(gc_v18(3, **packet), SRC, 1.0)
+        assert tr.current(1.0 + params.silence_timeout_s - 0.1).from_controller
+        for k in range(100):  # 30 s of silence
+            g = tr.current(1.0 + params.silence_timeout_s + 0.1 + 0.3 * k)
+            assert (g.state, g.penalty) == (want_state, want_penalty)
+            assert not g.from_controller and not tr.heard
+    assert "heard" in caplog.text and caplog.text.count("keeping the last state") == 1
     assert "no GameController heard" not in caplog.text
     # After the silence any packet number is accepted again.
-    assert tr.accept(gc_v18(1, state=0), SRC, 10.0)
-    assert tr.current(10.0).state == "initial"
+    assert tr.accept(gc_v18(1, state=0), SRC, 40.0)
+    assert tr.current(40.0).state == "initial" and tr.current(40.0).from_controller
 
 
 def test_garbage_on_the_socket_is_counted_not_raised(params):

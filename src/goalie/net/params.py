@@ -70,8 +70,10 @@ class GameControllerParams:
     return_period_s: float
     """Seconds between return packets (1 Hz; the controller wants 0.5–2 Hz)."""
     silence_timeout_s: float
-    """After this long without a valid packet, fall back to `fallback_state`."""
+    """After this long without a valid packet the controller counts as silent (logged): the
+    last known state and penalty are kept."""
     fallback_state: StateName
+    """The state played before any controller was heard (no controller at all: `playing`)."""
     resync_after_stale: int
     """Accept an 'older' packet number after this many in a row (the controller restarted)."""
     max_datagrams_per_poll: int

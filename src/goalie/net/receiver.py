@@ -1,6 +1,7 @@
 """GameController receiver: datagrams -> `GameState` for our robot.
 
-`GameStateTracker` is the pure part (packet filtering, staleness, silence fallback);
+`GameStateTracker` is the pure part (packet filtering, staleness, the last state kept through a
+silence);
 `GameControllerReceiver` adds a non-blocking UDP socket bound to the configured address. Time is
 passed in (seconds on any monotonic clock)."""
 
@@ -9,6 +10,7 @@ from __future__ import annotations
 import logging
 import socket
 from collections import Counter
+from dataclasses import replace
 
 from goalie.net.codec import (
     KICKING_TEAM_NONE,
@@ -84,6 +86,7 @@ class GameStateTracker:
         self._silent = True
         self._start_s: float | None = None
         self._told_never = False
+        self._held: GameState | None = None
 
     def accept(self, data: bytes, source: Address, now_s: float) -> bool:
         """Feed one datagram; True if it updated the game state."""
@@ -127,29 +130,31 @@ class GameStateTracker:
         return t is None or not (0.0 <= now_s - t <= self.params.silence_timeout_s)
 
     def current(self, now_s: float) -> GameState:
-        """The game state now: the newest packet's, or the fallback after a silence."""
+        """The game state now: the newest packet's; after a silence the last known one (state
+        and penalty kept, `from_controller` False: a robot that was penalised or in SET does not
+        start playing because the controller went quiet); the fallback only before any packet."""
         if self._start_s is None or now_s < self._start_s:
             self._start_s = now_s
-        if self.state is None or self._silent_at(now_s):
-            if (
-                self.state is None
-                and not self._told_never
-                and now_s - self._start_s > self.params.silence_timeout_s
-            ):
+        if self.state is None:
+            if not self._told_never and now_s - self._start_s > self.params.silence_timeout_s:
                 log.warning(
                     "no GameController heard for %.1f s: playing as '%s'",
                     self.params.silence_timeout_s,
                     self.params.fallback_state,
                 )
                 self._told_never = True
+            return self.fallback
+        if self._silent_at(now_s):
             if not self._silent:
                 log.warning(
-                    "GameController silent for more than %.1f s: falling back to '%s'",
+                    "GameController silent for more than %.1f s: keeping the last state '%s'%s",
                     self.params.silence_timeout_s,
-                    self.params.fallback_state,
+                    self.state.state,
+                    f" (penalty {self.state.penalty})" if self.state.penalized else "",
                 )
                 self._silent = True
-            return self.fallback
+                self._held = replace(self.state, from_controller=False)
+            return self._held if self._held is not None else self.state
         return self.state
 
     @property
