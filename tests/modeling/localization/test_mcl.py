@@ -231,12 +231,13 @@ def test_game_state_places_the_robot(make_mcl: MakeMcl, field: FieldGeometry) ->
     truth = Pose2D(mark_x + 0.3, field.half_width, -math.pi / 2)
     trace = _run(mcl, field, lambda t: truth, 3.0, t0=0.3, fov_rad=math.radians(90))
     assert _err(trace[-1][2], truth)[0] < 0.15
-    # initial: on a touchline of the own half
+    # initial: on a touchline of the own half; the confident estimate there is kept
     mcl.step(LocalizationInputs(4.0, truth, Percepts(4.0), game=GameState("initial")))
-    assert mcl.resets["initial_touchline"] == 1
+    assert mcl.resets["initial_touchline_kept"] == 1
     assert np.all(mcl.particles[:, 0] < 0)
-    # penalty shoot-out, set: on the goal line
-    shootout = GameState("set", game_phase="penalty_shootout")
+    assert _err(mcl.estimate.pose, truth)[0] < 0.15
+    # penalty shoot-out, set, the other team kicks: on the goal line
+    shootout = GameState("set", game_phase="penalty_shootout", team_number=1, kicking_team=2)
     mcl.step(LocalizationInputs(4.1, truth, Percepts(4.1), game=shootout))
     assert abs(mcl.estimate.pose.x - field.own_goal_line_x) < 0.1
 

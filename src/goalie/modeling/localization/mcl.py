@@ -163,6 +163,14 @@ class LocalizationParams:
     """... and the mode carries at least this share of the weight ..."""
     confident_min_ratio: float
     """... and w_fast / w_slow is at least this (not lost)."""
+    placement_mix_fraction: float = 0.2
+    """A placement by the game (initial, the shoot-out) that the confident estimate already
+    agrees with replaces only this share of the particles by the placement region (the rest
+    keeps tracking: no jump of the reported pose); otherwise all of them."""
+    placement_keep_m: float = 1.0
+    """The estimate agrees with a shoot-out placement pose within this distance, metres."""
+    striker_start_behind_m: float = 1.0
+    """Shoot-out striker placement: this far behind the ball on the opponent's penalty mark."""
 
 
 @fast_init
@@ -328,26 +336,99 @@ class MonteCarloLocalization(Module[LocalizationInputs, RobotPoseEstimate, Local
             p.post_side_mismatch_factor,
         )
 
+    def _mix_in(self, region: str | None, pose: Pose2D | None, reason: str) -> None:
+        """Replace `placement_mix_fraction` of the particles (the lightest) by the placement
+        region / pose; the rest keeps tracking."""
+        p = self.params
+        n = len(self.particles)
+        k = max(1, round(p.placement_mix_fraction * n))
+        keep_particles, keep_weights = self.particles.copy(), self.weights.copy()
+        keep_state = (self.w_slow, self.w_fast, self.last_odometry, self.last_time)
+        history, last_game, goalkeeper = self._odometry_history, self.last_game, self.goalkeeper
+        if pose is not None:
+            self.reset(pose)
+        else:
+            assert region is not None
+            self.reset_region(region)
+        fresh = self.particles[:k].copy()
+        order = np.argsort(keep_weights)  # lightest first
+        keep_particles[order[:k]] = fresh
+        w = keep_weights.copy()
+        w[order[:k]] = np.mean(keep_weights) if n else 0.0
+        self.particles, self.weights = keep_particles, w / w.sum()
+        self.w_slow, self.w_fast, self.last_odometry, self.last_time = keep_state
+        self._odometry_history, self.last_game, self.goalkeeper = history, last_game, goalkeeper
+        self.estimate = self._estimate()
+        self.resets[f"{reason}_kept"] += 1
+
+    def _agrees(self, pose: Pose2D | None) -> bool:
+        """The estimate is confident and in the own half (pose None) or near `pose`."""
+        e = self.estimate
+        if not e.confident:
+            return False
+        if pose is None:
+            return e.pose.x <= self.params.own_half_margin_m
+        return e.pose.position.dist(pose.position) <= self.params.placement_keep_m
+
     def _handle_game(self, game: GameState | None) -> bool:
-        """Apply game-state transitions; return False while no sensor update may be made."""
+        """Apply game-state transitions (placements by state and role); return False while no
+        sensor update may be made.
+
+        - back from a penalty: the return-from-penalty region;
+        - entering `initial`: a touchline of the own half, unless the estimate is confident in
+          the own half already (the keeper stayed in its goal: keep it, with a share of
+          touchline particles in case it was carried), so no jump to a touchline guess;
+        - the shoot-out, entering `set` or `playing` in a role: the keeper on its goal line, the
+          striker behind the ball on the opponent's penalty mark (kept likewise if the estimate
+          is already there);
+        - at `initial` and `ready`, and always as the goalkeeper, only the own half is allowed
+          (the mirror pose can neither be created nor survive); the shoot-out striker plays in
+          the opponent half."""
         if game is None:
             return True
         prev = self.last_game
-        self.goalkeeper = game.we_are_goalkeeper
+        shootout = game.game_phase == "penalty_shootout"
+        striker = (
+            shootout and game.kicking_team is not None and game.kicking_team == game.team_number
+        )
+        own_half = (game.we_are_goalkeeper or game.state in ("initial", "ready")) and not striker
+        self.goalkeeper = own_half
         if prev is not None and prev.penalized and not game.penalized:
             self.reset_region("return")
             self.resets["return_from_penalty"] += 1
-        elif game.state == "initial" and (prev is None or prev.state != "initial"):
-            self.reset_region("touchline")
-            self.resets["initial_touchline"] += 1
-        elif (
-            game.game_phase == "penalty_shootout"
-            and game.state == "set"
-            and (prev is None or prev.state != "set")
-        ):
-            self.reset_region("goal_line")
-            self.resets["shootout_goal_line"] += 1
-        self.goalkeeper = game.we_are_goalkeeper
+        elif not shootout and game.state == "initial" and (prev is None or prev.state != "initial"):
+            if self._agrees(None):
+                self._mix_in("touchline", None, "initial_touchline")
+            else:
+                self.reset_region("touchline")
+                self.resets["initial_touchline"] += 1
+        elif shootout and game.state in ("set", "playing"):
+            prev_striker = (
+                prev is not None
+                and prev.game_phase == "penalty_shootout"
+                and prev.kicking_team is not None
+                and prev.kicking_team == prev.team_number
+            )
+            entered = (
+                prev is None
+                or prev.game_phase != "penalty_shootout"
+                or prev.state not in ("set", "playing")
+                or prev_striker != striker
+            )
+            if entered:
+                if striker:
+                    mark = self.field.penalty_mark(own=False)
+                    place = Pose2D(mark.x - self.params.striker_start_behind_m, 0.0, 0.0)
+                    reason = "shootout_striker"
+                else:
+                    place = Pose2D(-self.field.half_length, 0.0, 0.0)
+                    reason = "shootout_goal_line"
+                if self._agrees(place):
+                    self._mix_in(None, place, reason)
+                else:
+                    self.reset(place)
+                    self.resets[reason] += 1
+        self.goalkeeper = own_half
         self.last_game = game
         return not game.penalized
 
