@@ -29,6 +29,7 @@ Options (components) and their states:
     any thesis state --fallen--> GettingUp
     Defending / SeekingBall --displaced--> Positioning;  Defending --goalLost--> SeekingGoal
     MovingToTheBall --ballEscaped--> Positioning;  ClearingBall --clearTimeout--> SeekingGoal
+    MovingToTheBall / ClearingBall --theirSetPlay--> Positioning (the other team's set play)
 - ``ClearBall`` (called by ClearingBall): approach -> kick -> kicked (target).
 - ``PenaltyKeeper`` / ``PenaltyStriker`` (shoot-out, their penalty kick): `game_control.py`,
   decisions in `penalty_keeper.py` / `penalty_striker.py`.
@@ -529,6 +530,11 @@ def ball_cleared(c: KeeperContext, t: Timing) -> bool:
     return c.me.position.dist(pos) > c.params.ball_cleared_m or not inside
 
 
+def their_set_play(c: KeeperContext, _: Timing) -> bool:
+    """The other team takes a set play: hands off the ball (legal distance)."""
+    return c.keep_off_ball_m > 0.0
+
+
 def clear_timeout(c: KeeperContext, t: Timing) -> bool:
     return t.state_time_s > c.params.clear_timeout_s
 
@@ -820,6 +826,7 @@ def _keeper_option() -> Option[KeeperContext]:
                 (
                     fall,
                     save,
+                    Pred("theirSetPlay", their_set_play, "Positioning"),
                     Pred("ballNear", ball_near_to_kick, "ClearingBall"),
                     Pred("ballLost", ball_lost, "SeekingBall"),
                     Pred("ballEscaped", ball_escaped, "Positioning"),
@@ -830,6 +837,7 @@ def _keeper_option() -> Option[KeeperContext]:
                 act_clearing,
                 (
                     fall,
+                    Pred("theirSetPlay", their_set_play, "Positioning"),
                     Pred("ballCleared", ball_cleared, "SeekingGoal"),
                     Pred("clearTimeout", clear_timeout, "SeekingGoal"),
                 ),
