@@ -13,14 +13,19 @@ from tests.net.helpers import gc_v18, loopback_socket
 from tests.net.test_team import free_port
 
 
-def _read_until(p: subprocess.Popen, text: str, timeout_s: float) -> str:
-    """The first stderr line containing `text` ('' on timeout or exit)."""
+def _read_until(
+    p: subprocess.Popen, text: str, timeout_s: float, seen: list[str] | None = None
+) -> str:
+    """The first stderr line containing `text` ('' on timeout or exit); every line read is
+    appended to `seen`."""
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
         ready, _, _ = select.select([p.stderr], [], [], max(0.0, deadline - time.monotonic()))
         if not ready:
             break
         line = p.stderr.readline().decode()
+        if seen is not None:
+            seen.append(line)
         if not line or text in line:
             return line
     return ""
@@ -42,7 +47,8 @@ def test_run_obeys_an_external_controller_and_stops_on_sigint():
         env={**os.environ, "PYTHONUNBUFFERED": "1"},
     )  # fmt: skip
     try:
-        line = _read_until(p, "listening for the GameController", 60.0)
+        head: list[str] = []
+        line = _read_until(p, "listening for the GameController", 60.0, head)
         assert "listening for the GameController on 127.0.0.1:" in line, line
         port = int(line.split("127.0.0.1:")[1].split(";")[0])
         returns: list[ReturnData] = []
@@ -66,16 +72,21 @@ def test_run_obeys_an_external_controller_and_stops_on_sigint():
         assert all(r.fallen in (0, 1) for r in returns)
         assert -4600 < returns[-1].pose_x_mm < -3500  # the keeper in front of its goal
         p.send_signal(signal.SIGINT)
-        _, err = p.communicate(timeout=20)
+        p.wait(timeout=20)
+        # Through the buffered reader (communicate() would read the raw pipe and lose what
+        # readline() above has buffered already).
+        err = p.stderr.read()
     finally:
         if p.poll() is None:
             p.kill()
             p.wait()
         ctl.close()
-    text = err.decode()
+    text = "".join(head) + err.decode()
     assert p.returncode in (0, 130)
     assert "Traceback" not in text
     assert "stopped after" in text and "dropped {'gc.header'" in text
+    # One log line per game-state change, with its time: here only 'playing'.
+    assert sum(" s: game playing" in line for line in text.splitlines()) == 1
 
 
 def test_run_rejects_a_host_name_for_bind():

@@ -1,7 +1,9 @@
 """`goalie run --backend sim --team N --player P [--gc-bind ADDR] [--gc-port PORT]`: the keeper
 as a long-running process that an external GameController drives (issue 8).
 
-The simulator runs in real time (shot after shot); the keeper listens for the controller on
+The simulator runs in real time; the simulated opponents play by the controller's game state
+(`sim/game_shots.py`: shots only in PLAYING, set plays and shoot-out kicks when it says so), one
+log line per game-state change; the keeper listens for the controller on
 (gc-bind, gc-port), answers with return packets at 1 Hz to the controller's address, and sends
 team messages within the budget. Ctrl-C (SIGINT) or SIGTERM stops it cleanly (exit 0)."""
 
@@ -16,6 +18,8 @@ from dataclasses import replace
 from types import FrameType
 from typing import TYPE_CHECKING, Any
 
+from goalie.sim.game_shots import describe, game_key, plan_kind
+
 if TYPE_CHECKING:
     from goalie.agent import CycleRecord
     from goalie.net.link import GameLink
@@ -26,6 +30,10 @@ if TYPE_CHECKING:
 
 class _Stop(Exception):
     """Raised inside the episode loop when a stop was requested."""
+
+
+class _Withdrawn(Exception):
+    """Raised inside the episode loop when the game changed before the episode's kick."""
 
 
 class PacedLink:
@@ -40,6 +48,13 @@ class PacedLink:
         self.wall0 = time.monotonic()
         self.sim_total = 0.0
         self.last_sim = 0.0
+        self.kind: str | None = None
+        """The running episode's kind (`sim/game_shots.py`), withdrawn if the game changes
+        before `kick_time_s` (simulated time of the episode)."""
+        self.kick_time_s = 0.0
+        self.game_key: tuple[object, ...] | None = None
+        self.state_changes = 0
+        self.log = logging.getLogger("goalie.run")
 
     def begin_episode(self) -> None:
         self.link.begin_episode()
@@ -53,7 +68,15 @@ class PacedLink:
         wait = self.wall0 + self.sim_total / self.speed - time.monotonic()
         if wait > 0:
             time.sleep(wait)
-        return self.link.begin_cycle(time_s)
+        game, mates = self.link.begin_cycle(time_s)
+        key = game_key(game)
+        if key != self.game_key:
+            self.game_key = key
+            self.state_changes += 1
+            self.log.info("%.1f s: game %s", time.monotonic() - self.wall0, describe(game))
+        if self.kind is not None and time_s < self.kick_time_s and plan_kind(game) != self.kind:
+            raise _Withdrawn
+        return game, mates
 
     def end_cycle(self, frame: SensorFrame, rec: CycleRecord) -> None:
         self.link.end_cycle(frame, rec)
@@ -63,12 +86,16 @@ class PacedLink:
 
 
 def run(args: argparse.Namespace) -> int:
+    import numpy as np
+
     from goalie.cli import CliError, _settings
+    from goalie.geometry.frames import Pose2D
     from goalie.net.link import GameLink
     from goalie.net.params import GameControllerParams, check_address
     from goalie.net.sockets import BindError
+    from goalie.sim.game_shots import plan_shot
     from goalie.sim.session import KeeperSession, load_world
-    from goalie.sim.shots import random_shots
+    from goalie.sim.shots import DEFAULT_KEEPER_START
 
     if not 0 <= args.team <= 255:
         raise CliError(f"--team must be 0..255, got {args.team}")
@@ -118,14 +145,36 @@ def run(args: argparse.Namespace) -> int:
         flush=True,
     )
     shots = 0
+    rng = np.random.default_rng(args.seed)
+    keeper = DEFAULT_KEEPER_START
     try:
-        batch = 0
+        n = 0
         while not paced.stop:
-            for shot in random_shots(world.field, 100, seed=args.seed * 1000 + batch):
+            kind = plan_kind(link.game)
+            shot = plan_shot(kind, world.field, rng, args.seed * 1000003 + n, keeper)
+            n += 1
+            paced.kind, paced.kick_time_s = kind, shot.rest_s
+            try:
                 r = session.run(shot, render=args.render)
-                shots += 1
-                log.info("shot %d: %s (game %s)", shots, r.outcome, link.game.state)
-            batch += 1
+            except _Withdrawn:
+                log.info("%s withdrawn: game %s", kind, describe(link.game))
+                continue
+            finally:
+                paced.kind = None
+            if r.keeper_track:
+                # The next episode starts the keeper where this one left it (no jump).
+                _, kx, ky = r.keeper_track[-1]
+                keeper = Pose2D(kx, ky, session.sim.base_pose.theta)
+            if kind == "idle":
+                continue
+            if kind in ("penalty_kick", "shootout_kick"):
+                keeper = DEFAULT_KEEPER_START
+            shots += 1
+            if kind == "our_shootout_kick":
+                _, bx, by = r.ball_track[-1]
+                log.info("shot %d: our shoot-out kick, ball at (%.2f, %.2f)", shots, bx, by)
+            else:
+                log.info("shot %d (%s): %s (game %s)", shots, kind, r.outcome, link.game.state)
     except _Stop:
         pass
     finally:
@@ -135,7 +184,8 @@ def run(args: argparse.Namespace) -> int:
     tr = link.receiver.tracker
     dropped = dict(link.rejected)
     print(
-        f"goalie run: stopped after {shots} shots; {tr.accepted} controller packets accepted, "
+        f"goalie run: stopped after {shots} shots, {paced.state_changes} game state changes; "
+        f"{tr.accepted} controller packets accepted, "
         f"dropped {dropped or 'none'}; {link.returns_sent} return packets sent"
         + (f"; {link.team.sent} team messages sent" if link.team is not None else ""),
         file=sys.stderr,
