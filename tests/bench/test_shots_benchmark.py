@@ -26,8 +26,13 @@ def test_same_seed_same_results_on_every_backend(small_run):
     assert _key(two) == _key(small_run)
     assert two.result == small_run.result
     ray = pytest.importorskip("ray")
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    from goalie.bench.ray_local import init_local_ray, node_addresses
+
+    init_local_ray(2)
     try:
+        # The local cluster stays on loopback (not the machine's interface address).
+        assert node_addresses() == ["127.0.0.1"]
+        assert ray.get_runtime_context().gcs_address.startswith("127.0.0.1:")
         viaray = run_benchmark(
             SettingsSpec(), "standard", 6, 5, "features", ["ours", "stand"], ray_address="local"
         )

@@ -146,12 +146,9 @@ def _iter_ray(tasks: Sequence[EpisodeTask], address: str) -> Iterator[tuple[int,
     started = False
     if not ray.is_initialized():
         if address == "local":
-            ray.init(
-                num_cpus=os.cpu_count() or 2,
-                include_dashboard=False,
-                log_to_driver=False,
-                runtime_env={"env_vars": _ONE_THREAD},
-            )
+            from goalie.bench.ray_local import init_local_ray
+
+            init_local_ray(os.cpu_count() or 2, _ONE_THREAD)  # on 127.0.0.1
         else:
             ray.init(address=address, log_to_driver=False, runtime_env={"env_vars": _ONE_THREAD})
         started = True
