@@ -238,6 +238,8 @@ def _run_mode(args: argparse.Namespace) -> int:
 
 
 def cmd_sim(args: argparse.Namespace) -> int:
+    if args.shots is not None and args.shots < 1:
+        raise CliError(f"--shots must be >= 1, got {args.shots}")
     if args.scenario:
         from goalie.sim.scenarios import run_modes
 

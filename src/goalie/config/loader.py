@@ -11,6 +11,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TypeVar
 
+from goalie.config.ranges import CHECKS, class_key, declared_range, range_error
+
 CONFIG_DIR = Path(__file__).resolve().parent
 T = TypeVar("T")
 
@@ -93,23 +95,40 @@ def parse_dataclass(cls: type[T], data: Mapping[str, Any], source: str, prefix: 
     for name, f in fields.items():
         if name in data:
             kwargs[name] = _coerce(data[name], hints[name], source, prefix + name)
+            _check_range(cls, f, kwargs[name], source, prefix + name)
         elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
             raise ConfigError(f"{source}: missing key '{prefix}{name}'")
-    return cls(**kwargs)
+    obj = cls(**kwargs)
+    for ok, why in CHECKS.get(class_key(cls), ()):
+        if not ok(obj):
+            raise ConfigError(f"{source}: {prefix}{why}")
+    return obj
+
+
+def _check_range(cls: type, f: dataclasses.Field[Any], value: Any, source: str, key: str) -> None:
+    """The value lies in the field's declared range (`config/ranges.py`); fields without one
+    accept any value of their type."""
+    r = declared_range(cls, f)
+    if r is None:
+        return
+    why = range_error(r, value)
+    if why is not None:
+        raise ConfigError(f"{source}: key '{key}' {why}")
 
 
 def _check_partial(cls: type[Any], data: Mapping[str, Any], source: str, prefix: str = "") -> None:
     """Validate a partial layer: known keys and the right types, missing keys allowed."""
     hints = typing.get_type_hints(cls)
-    names = {f.name for f in dataclasses.fields(cls) if f.init}
+    fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
     for k, v in data.items():
-        if k not in names:
+        if k not in fields:
             raise ConfigError(f"{source}: unknown key '{prefix}{k}'")
         tp = hints[k]
         if dataclasses.is_dataclass(tp) and isinstance(v, Mapping):
             _check_partial(typing.cast(type[Any], tp), v, source, f"{prefix}{k}.")
         else:
-            _coerce(v, tp, source, prefix + k)
+            # The layer that sets an out-of-range value is the one named.
+            _check_range(cls, fields[k], _coerce(v, tp, source, prefix + k), source, prefix + k)
 
 
 def _deep_merge(base: dict[str, Any], top: Mapping[str, Any]) -> dict[str, Any]:
