@@ -103,3 +103,16 @@ def test_tracker_takes_any_datagram_sequence(seq):
         g = tr.current(t)
         assert g.state in ("initial", "ready", "set", "playing", "finished", "standby")
     assert tr.accepted + sum(tr.rejected.values()) == len(seq)
+
+
+def test_hostile_packet_fuzzer_finds_no_crash():
+    """A short run of the fuzzer (scripts/fuzz_packets.py runs 100 000 per decoder)."""
+    from goalie.net.fuzz import run_fuzz
+
+    rep = run_fuzz(2000, seed=1)
+    assert sum(rep.crashes.values()) == 0, rep.first_crash
+    for name in ("gc_v18", "gc_v19", "return", "team"):
+        assert rep.fed[name] == 2000
+        assert rep.decoded[name] > 50  # mutations that keep a valid packet: decoded
+        assert len(rep.reasons[name]) >= 3  # and many ways to be rejected
+    assert rep.fed["tracker"] == 4000
