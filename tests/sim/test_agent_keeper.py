@@ -42,7 +42,8 @@ def test_penalty_shootout_keeper_stays_on_its_line_and_only_dives_or_squats(sett
 
     world = load_world(settings)
     s = KeeperSession(world)
-    so = GameState(state="playing", game_phase="penalty_shootout")
+    # The other team kicks (team 2), the controller names us (player 1) goalkeeper.
+    so = GameState(state="playing", game_phase="penalty_shootout", kicking_team=2)
     p = world.sim_params
     dt = p.motion_steps * p.physics_dt_s
     outcomes, motions = [], set()
