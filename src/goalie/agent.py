@@ -33,7 +33,7 @@ from goalie.motion.keyframes import load_motion_reaches
 from goalie.representations.behavior import BehaviorOutput
 from goalie.representations.game import DEFAULT_PLAYING, GameState
 from goalie.representations.modeling import BallModel, RobotPoseEstimate, ShotPrediction
-from goalie.representations.motion import BodyCommand
+from goalie.representations.motion import BodyCommand, MotionStatus
 from goalie.representations.perception import Percepts
 from goalie.representations.sensor import SensorFrame
 
@@ -124,8 +124,12 @@ class Agent:
         self.motion.reset()
         self.last = None
 
-    def cycle(self, frame: SensorFrame, game: GameState | None = None) -> CycleRecord:
-        """One cognition cycle. `game` comes from the GameController (default: playing)."""
+    def cycle(
+        self, frame: SensorFrame, game: GameState | None = None, motion: MotionStatus | None = None
+    ) -> CycleRecord:
+        """One cognition cycle. `game` comes from the GameController (default: playing);
+        `motion`: the motion layer's state when it runs elsewhere (the robot port's motion
+        thread), else this agent's own engine's."""
         percepts = self.perception.step(frame)
         for k, v in percepts.rejected.items():
             self.rejected[k] += v
@@ -146,7 +150,7 @@ class Agent:
                 pose=pose,
                 shot=shot,
                 percepts=percepts,
-                motion=self.motion.status(),
+                motion=self.motion.status() if motion is None else motion,
                 game=game,
                 fallen=frame.fallen,
                 motions=self.reaches,

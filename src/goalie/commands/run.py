@@ -69,6 +69,12 @@ def run(args: argparse.Namespace) -> int:
     from goalie.sim.session import KeeperSession, load_world
     from goalie.sim.shots import random_shots
 
+    if args.backend == "lola":
+        from goalie.port.run_lola import run_lola
+
+        return run_lola(args)
+    if args.team is None:
+        raise CliError("--team is required with --backend sim")
     if not 0 <= args.team <= 255:
         raise CliError(f"--team must be 0..255, got {args.team}")
     if not 1 <= args.player <= 20:
@@ -148,8 +154,13 @@ def register(sub: Any, common: argparse.ArgumentParser) -> None:
         parents=[common],
         help="run the keeper until Ctrl-C, driven by an external GameController",
     )
-    p.add_argument("--backend", choices=["sim"], default="sim", help="robot port (sim only)")
-    p.add_argument("--team", type=int, required=True, help="our team number")
+    p.add_argument(
+        "--backend",
+        choices=["sim", "lola"],
+        default="sim",
+        help="robot port: the in-process simulator, or a NAO's LoLA (or goalie robot-sim)",
+    )
+    p.add_argument("--team", type=int, help="our team number (sim backend)")
     p.add_argument("--player", type=int, default=1, help="our player number (1-20)")
     p.add_argument("--gc-bind", help="address to listen on (default gamecontroller.bind_address)")
     p.add_argument("--gc-port", type=int, help="GameController port (default 3838; 0 = any)")
@@ -157,4 +168,19 @@ def register(sub: Any, common: argparse.ArgumentParser) -> None:
     p.add_argument("--render", action="store_true", help="render the head camera")
     p.add_argument("--speed", type=float, default=1.0, help="simulated seconds per second")
     p.add_argument("--duration", type=float, help="stop after this many seconds")
+    lola = p.add_argument_group("--backend lola (README: Running the keeper on a NAO)")
+    lola.add_argument("--socket", default="/tmp/robocup", help="LoLA socket (/tmp/robocup)")
+    lola.add_argument(
+        "--camera",
+        choices=["auto", "socket", "v4l2"],
+        default="auto",
+        help="auto: robot-sim's camera socket next to --socket if present, else V4L2 devices",
+    )
+    lola.add_argument("--json", help="write the run's figures here")
+    lola.add_argument("--log", help="write an MCAP log into this directory")
+    lola.add_argument(
+        "--log-image-every", type=int, default=30, help="log one image in N frames (30: 1 Hz)"
+    )
+    lola.add_argument("--log-file-mb", type=float, default=64.0, help="rotate files past this")
+    lola.add_argument("--log-max-mb", type=float, default=2048.0, help="drop oldest past this")
     p.set_defaults(func=run)

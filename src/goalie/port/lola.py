@@ -60,10 +60,11 @@ ACTUATOR_LED_KEYS: dict[str, int] = {
 
 SIM_BODY_KEY = "GoalieSimBody"
 """Simulator-only actuator key, sent only to a body whose RobotConfig body ID starts with
-`SIM_BODY_ID_PREFIX`: the kinematic puppet's base motion and torso placement (dx, dy, dtheta,
-torso x, y, z, roll, pitch; m, rad), which a real NAO's legs produce by themselves."""
+`SIM_BODY_ID_PREFIX`: the shot (placement) the command is meant for, then the kinematic
+puppet's base motion and torso placement (dx, dy, dtheta, torso x, y, z, roll, pitch; m, rad),
+which a real NAO's legs produce by themselves."""
 SIM_BODY_ID_PREFIX = "GOALIE-SIM"
-SIM_BODY_COUNT = 8
+SIM_BODY_COUNT = 9
 MAX_MESSAGE_BYTES = 65536
 """Anything longer is not a LoLA message (the sensor message is 896 bytes)."""
 

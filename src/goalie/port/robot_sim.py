@@ -1,0 +1,558 @@
+"""`goalie robot-sim`: the simulator's NAO behind the robot's own interfaces, in real time.
+
+- LoLA (FACTS-NAO §2): a Unix stream socket (default /tmp/robocup). Every 12 ms the server
+  advances the physics to the cycle's time, sends one 896-byte sensor message and waits for the
+  actuator answer until the cycle ends; a late or missing answer is counted and the body holds
+  the last command (what LoLA does then is not documented; holding is the benign choice).
+- Cameras (FACTS-NAO §3): upper 640x480 and lower 320x240, YUYV, 30 Hz, rendered on their own
+  thread from a copy of the physics state and served on `camera_socket_path` (goalie.port.
+  camera_wire). A frame that is still being rendered when the next is due is skipped, counted.
+- The body is the kinematic puppet (goalie.port.puppet): its 14 joints follow the LoLA
+  positions, its torso the simulator-only `GoalieSimBody` key.
+- Shots come as in `goalie run --backend sim`: `random_shots(field, 100, seed * 1000 + batch)`,
+  one after another, each decided by the referee."""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import math
+import os
+import select
+import socket
+import threading
+import time
+from collections import Counter
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from goalie.geometry.frames import Pose2D
+from goalie.geometry.nao_joints import LOLA_JOINT_INDEX, NUM_LOLA_JOINTS
+from goalie.motion.engine import MotionEngine, MotionParams
+from goalie.perception.image_format import rgb_to_yuyv
+from goalie.port import puppet
+from goalie.port.camera_wire import FrameHeader, camera_socket_path, pack_header
+from goalie.port.lola import (
+    CYCLE_S,
+    SIM_BODY_COUNT,
+    SIM_BODY_ID_PREFIX,
+    LolaActuators,
+    LolaError,
+    LolaSensors,
+    LolaStream,
+    actuators_from_map,
+    default_sensors,
+    encode_sensors,
+)
+from goalie.representations.motion import BodyCommand
+from goalie.sim.referee import Referee
+from goalie.sim.session import World
+from goalie.sim.shots import ShotSpec, random_shots
+from goalie.sim.simulator import Simulator, SlipNoise
+
+log = logging.getLogger("goalie.robot_sim")
+SIM_ROBOT_CONFIG = (
+    f"{SIM_BODY_ID_PREFIX}-PUPPET001",
+    "6.0.0",
+    f"{SIM_BODY_ID_PREFIX}-HEAD-0001",
+    "6.0.0",
+)
+"""Body ID (20 characters) etc.: tells the keeper it talks to this simulator."""
+assert len(SIM_ROBOT_CONFIG[0]) == 20 and len(SIM_ROBOT_CONFIG[2]) == 20
+GRAVITY = 9.81
+
+
+@dataclass
+class RobotSimStats:
+    cycles: int = 0
+    answered: int = 0
+    late: int = 0
+    """Cycles whose actuator answer did not arrive before the cycle ended."""
+    overruns: int = 0
+    """Cycles the server itself started late (more than a cycle behind its schedule)."""
+    frames: Counter[str] = field(default_factory=Counter)
+    frames_skipped: int = 0
+    """Frames not rendered: the camera process was still busy with the previous one."""
+    frames_skipped_by_reader: int = 0
+    """Rendered frames a camera reader was too slow to take."""
+    render_s: list[float] = field(default_factory=list)
+    camera_clients: int = 0
+    rejected: Counter[str] = field(default_factory=Counter)
+    clients: int = 0
+    disconnects: int = 0
+    shots: int = 0
+    outcomes: Counter[str] = field(default_factory=Counter)
+    episodes: list[dict[str, Any]] = field(default_factory=list)
+
+    def summary(self) -> dict[str, Any]:
+        threats = self.outcomes["goal"] + self.outcomes["save"]
+        return {
+            "lola_cycles": self.cycles,
+            "lola_answered_in_time": self.answered,
+            "lola_late": self.late,
+            "server_overruns": self.overruns,
+            "frames": dict(self.frames),
+            "frames_skipped": self.frames_skipped,
+            "frames_skipped_by_reader": self.frames_skipped_by_reader,
+            "render_ms_p50": 1000 * float(np.median(self.render_s)) if self.render_s else None,
+            "rejected": dict(self.rejected),
+            "clients": self.clients,
+            "disconnects": self.disconnects,
+            "shots": self.shots,
+            "saves": self.outcomes["save"],
+            "goals": self.outcomes["goal"],
+            "misses": self.outcomes["miss"],
+            "timeouts": self.outcomes["timeout"],
+            "save_rate": self.outcomes["save"] / threats if threats else 0.0,
+            "episodes": self.episodes,
+        }
+
+
+def torso_angles(r: np.ndarray) -> tuple[float, float]:
+    """LoLA's Angles of a torso rotation (world from torso): roll about x, pitch about y
+    (positive leaning forward), rad."""
+    roll = math.atan2(float(r[2, 1]), float(r[2, 2]))
+    pitch = math.atan2(-float(r[2, 0]), math.hypot(float(r[0, 0]), float(r[1, 0])))
+    return roll, pitch
+
+
+class _CameraClient:
+    """One camera reader: the newest frame waits in a slot for its sender thread, so a slow
+    reader misses frames (counted) instead of stalling the renderer."""
+
+    def __init__(self, sock: socket.socket) -> None:
+        self.sock = sock
+        self.sock.settimeout(5.0)
+        self.cv = threading.Condition()
+        self.frame: bytes | None = None
+        self.skipped = 0
+        self.alive = True
+        threading.Thread(target=self._run, daemon=True).start()
+
+    def offer(self, msg: bytes) -> None:
+        with self.cv:
+            if self.frame is not None:
+                self.skipped += 1
+            self.frame = msg
+            self.cv.notify()
+
+    def _run(self) -> None:
+        while self.alive:
+            with self.cv:
+                while self.frame is None and self.alive:
+                    self.cv.wait(1.0)
+                msg, self.frame = self.frame, None
+            if msg is None:
+                continue
+            try:
+                self.sock.sendall(msg)
+            except OSError:  # gone, or not reading for 5 s
+                self.alive = False
+        self.sock.close()
+
+
+def _render_worker(world: World, path: str, lower_every: int, jobs: Any) -> None:
+    """The camera process: its own copy of the model, posed from each job's qpos, renders both
+    cameras and serves them on `path`. (Rendering in the LoLA process would hold its GIL for
+    tens of milliseconds a frame; copying MjData costs more than a cycle.)"""
+    import mujoco
+
+    sim = Simulator(world.field, world.robot, world.sim_params)
+    m, d = sim.model, sim.data
+    lc = world.robot.lower_camera
+    try:
+        renderers = (
+            mujoco.Renderer(m, world.sim_params.render_height, world.sim_params.render_width),
+            mujoco.Renderer(m, lc.height, lc.width),
+        )
+    except Exception as e:  # GL back ends raise various types
+        jobs.send(("error", f"camera rendering unavailable: {e}"))
+        return
+    with contextlib.suppress(FileNotFoundError):
+        os.unlink(path)
+    server = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    server.bind(path)
+    server.listen(4)
+    server.setblocking(False)
+    clients: list[_CameraClient] = []
+    seq = [0, 0]
+    n = 0
+    jobs.send(("ready", 0, 0, 0, 0, 0.0))
+    while True:
+        if not jobs.poll(1.0):
+            continue
+        job = jobs.recv()
+        if job is None:
+            break
+        qpos, t, ep, start, tally = job
+        while True:
+            try:
+                sock, _ = server.accept()
+            except OSError:
+                break
+            clients.append(_CameraClient(sock))
+        t_render = time.perf_counter()
+        d.qpos[:] = qpos
+        mujoco.mj_forward(m, d)
+        done = [0, 0, 0, 0]
+        msgs = []
+        for idx in (0, 1) if n % lower_every == 0 else (0,):
+            r = renderers[idx]
+            r.update_scene(d, camera="head_cam" if idx == 0 else "lower_cam")
+            yuyv = rgb_to_yuyv(np.asarray(r.render()))
+            h, w = yuyv.shape[:2]
+            msg = pack_header(FrameHeader(idx, w, h, w * h * 2, t, seq[idx], ep, start, tally))
+            msgs.append(msg + yuyv.tobytes())
+            seq[idx] += 1
+            done[idx] += 1
+        both = b"".join(msgs)  # one job's frames go together (a slot holds one message)
+        for c in clients:
+            c.offer(both)
+        for c in [c for c in clients if not c.alive]:
+            clients.remove(c)
+            done[2] += 1
+        done[3] = sum(c.skipped for c in clients)
+        n += 1
+        jobs.send(("done", *done, time.perf_counter() - t_render))
+    for c in clients:
+        c.alive = False
+    server.close()
+    with contextlib.suppress(FileNotFoundError):
+        os.unlink(path)
+
+
+class _Cameras:
+    """The main process's side of the camera process: one frame in flight at most."""
+
+    def __init__(self, world: World, path: str, stats: RobotSimStats, lower_every: int) -> None:
+        import multiprocessing as mp
+
+        ctx = mp.get_context("spawn")  # no fork of a process holding GL and MuJoCo state
+        self.conn, child = ctx.Pipe()
+        self.proc = ctx.Process(
+            target=_render_worker, args=(world, path, lower_every, child), daemon=True
+        )
+        self.proc.start()
+        self.stats = stats
+        self.busy = True  # until "ready"
+        self.error: str | None = None
+
+    def _drain(self) -> None:
+        while self.conn.poll():
+            msg = self.conn.recv()
+            if msg[0] == "error":
+                self.error = msg[1]
+            else:
+                self.busy = False
+                self.stats.frames["upper"] += msg[1]
+                self.stats.frames["lower"] += msg[2]
+                if msg[3]:
+                    self.stats.rejected["camera_client_dropped"] += msg[3]
+                self.stats.frames_skipped_by_reader = msg[4]
+                self.stats.render_s.append(msg[5])
+
+    def wait_ready(self, timeout_s: float) -> None:
+        t = time.monotonic() + timeout_s
+        while self.busy and self.error is None and time.monotonic() < t:
+            if self.conn.poll(0.1):
+                self._drain()
+            if not self.proc.is_alive():
+                self.error = self.error or "the camera process ended"
+        if self.busy and self.error is None:
+            self.error = "the camera process did not start in time"
+
+    def submit(self, qpos: Any, exposure: float, episode: int, start: Pose2D) -> None:
+        self._drain()
+        if self.busy:
+            self.stats.frames_skipped += 1
+            return
+        self.busy = True
+        o = self.stats.outcomes
+        tally = (self.stats.shots, o["save"], o["goal"])
+        self.conn.send((np.array(qpos), exposure, episode, (start.x, start.y, start.theta), tally))
+
+    def stop(self) -> None:
+        with contextlib.suppress(OSError):
+            self.conn.send(None)
+        self.proc.join(timeout=3.0)
+        if self.proc.is_alive():
+            self.proc.terminate()
+            self.proc.join(timeout=1.0)
+
+
+class RobotSim:
+    """The simulated NAO: LoLA server, cameras, shots."""
+
+    def __init__(
+        self,
+        world: World,
+        socket_path: str,
+        seed: int = 0,
+        camera_hz: float = 30.0,
+        lower_camera_hz: float = 30.0,
+    ) -> None:
+        self.world = world
+        self.path = socket_path
+        self.seed = seed
+        self.sim = Simulator(world.field, world.robot, world.sim_params)
+        self.motion = MotionEngine(
+            world.settings.load(MotionParams, MotionEngine.NAME), world.robot
+        )
+        self.stats = RobotSimStats()
+        self.camera_period = 1.0 / camera_hz
+        lower_every = max(1, round(camera_hz / lower_camera_hz))
+        self.stop = False
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(socket_path)
+        self.server = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+        self.server.bind(socket_path)
+        self.server.listen(1)
+        self.server.settimeout(0.2)
+        self.renderer = _Cameras(world, camera_socket_path(socket_path), self.stats, lower_every)
+        self.renderer.wait_ready(60.0)
+        if self.renderer.error is not None:
+            self.close()
+            raise RuntimeError(self.renderer.error)
+        self.episode = -1
+        self.commanded = puppet.default_positions()
+        self.stiffness = [1.0] * NUM_LOLA_JOINTS
+        self._prev_vel = np.zeros(3)
+        self._shots = self._shot_source()
+
+    def _shot_source(self) -> Any:
+        batch = 0
+        while True:
+            yield from random_shots(self.world.field, 100, seed=self.seed * 1000 + batch)
+            batch += 1
+
+    # --- the body -----------------------------------------------------------------------------
+    def _start_shot(self, shot: ShotSpec) -> None:
+        self.shot = shot
+        self.episode += 1
+        rng = np.random.default_rng(shot.seed)
+        self.slip = SlipNoise(np.random.default_rng(rng.integers(2**63)))
+        self.motion.reset()
+        stand = self.motion.standing_posture()
+        self.sim.reset(shot.origin, shot.keeper_start, stand)
+        self.base_command = stand
+        p = self.sim.params
+        self.ref = Referee(
+            self.sim.field, p.ball_deceleration_m_s2, p.rest_speed_m_s, p.rest_time_s
+        )
+        self.kick_time = self.sim.time + shot.rest_s
+        self.end_time = self.kick_time + p.time_after_kick_s
+        self.kicked = False
+        self.commanded = puppet.to_lola(stand.joints, puppet.default_positions())
+        self._prev_vel = np.zeros(3)
+
+    def _advance(self, t_end: float) -> None:
+        """Physics up to sim time `t_end` (whole steps), with the kick and the referee."""
+        sim = self.sim
+        dt = sim.params.physics_dt_s
+        while sim.time + 0.5 * dt < t_end:
+            if not self.kicked and sim.time + 0.5 * dt >= self.kick_time:
+                sim.kick(*self.shot.velocity)
+                self.ref.kicked = True
+                self.kicked = True
+            touched = sim.step(1).keeper_touched_ball
+            pos, vel = sim.ball_state()
+            self.ref.update(sim.time, pos, vel, touched)
+            if self.ref.outcome is not None or sim.time >= self.end_time:
+                self._finish()
+                return
+
+    def _finish(self) -> None:
+        self.ref.timeout(self.sim.time)
+        outcome = self.ref.outcome or "timeout"
+        self.stats.shots += 1
+        self.stats.outcomes[outcome] += 1
+        s = self.shot
+        self.stats.episodes.append(
+            {
+                "episode": self.episode,
+                "outcome": outcome,
+                "seed": s.seed,
+                "touched": self.ref.touched,
+            }
+        )
+        log.info("shot %d: %s", self.stats.shots, outcome)
+        self._start_shot(next(self._shots))
+
+    def sensors(self) -> LolaSensors:
+        sim = self.sim
+        pos = list(self.commanded)
+        for name, lola in puppet.PUPPET_TO_LOLA.items():
+            pos[LOLA_JOINT_INDEX[lola]] = sim.joint_angle(name) + puppet.OFFSET_RAD.get(name, 0.0)
+        tw = sim.torso_world()
+        roll, pitch = torso_angles(tw.rotation)
+        d = sim.data
+        a = sim._root_vadr
+        vel = np.array(d.qvel[a : a + 3])
+        acc_world = (vel - self._prev_vel) / CYCLE_S
+        self._prev_vel = vel
+        # Specific force in the torso frame; LoLA's raw sign is its negative (FACTS-NAO §2.2).
+        f = tw.rotation.T @ (acc_world + np.array([0.0, 0.0, GRAVITY]))
+        gyro = d.qvel[a + 3 : a + 6].tolist()  # a free joint's angular velocity: body frame
+        up, height = sim.torso_up_and_height()
+        on_feet = up > 0.7 and height > 0.16
+        w = sim.params.keeper_mass_kg / 8.0 if on_feet else 0.0
+        base = default_sensors(SIM_ROBOT_CONFIG)
+        return LolaSensors(
+            position=tuple(pos),
+            stiffness=tuple(self.stiffness),
+            current=base.current,
+            temperature=base.temperature,
+            status=base.status,
+            accelerometer=(-float(f[0]), -float(f[1]), -float(f[2])),
+            gyroscope=(float(gyro[0]), float(gyro[1]), float(gyro[2])),
+            angles=(roll, pitch),
+            battery=base.battery,
+            fsr=(w,) * 8,
+            touch=base.touch,
+            sonar=base.sonar,
+            robot_config=SIM_ROBOT_CONFIG,
+        )
+
+    def apply(self, a: LolaActuators) -> None:
+        self.commanded = list(a.position)
+        self.stiffness = list(a.stiffness)
+        body = a.sim_body
+        if body is None or len(body) != SIM_BODY_COUNT or int(body[0]) != self.episode:
+            # No torso placement, or one meant for an earlier shot: joints only.
+            cmd = BodyCommand(
+                Pose2D(0.0, 0.0, 0.0),
+                self.base_command.torso_offset_m,
+                self.base_command.torso_roll_rad,
+                self.base_command.torso_pitch_rad,
+                puppet.from_lola(a.position),
+            )
+            if body is not None and int(body[0]) != self.episode:
+                self.stats.rejected["stale_episode"] += 1
+                cmd = self.base_command
+        else:
+            _, dx, dy, dth, ox, oy, oz, roll, pitch = body
+            cmd = BodyCommand(
+                Pose2D(dx, dy, dth), (ox, oy, oz), roll, pitch, puppet.from_lola(a.position)
+            )
+            self.base_command = BodyCommand(
+                Pose2D(0.0, 0.0, 0.0), (ox, oy, oz), roll, pitch, cmd.joints
+            )
+        self.sim.apply(cmd, self.slip)
+
+    # --- the loop -----------------------------------------------------------------------------
+    def serve(self, duration_s: float | None = None, max_shots: int | None = None) -> RobotSimStats:
+        """Serve LoLA clients one after another until stopped, `duration_s` or `max_shots`."""
+        t_stop = None if duration_s is None else time.monotonic() + duration_s
+        self._start_shot(next(self._shots))
+        while not self.stop:
+            if t_stop is not None and time.monotonic() >= t_stop:
+                break
+            if max_shots is not None and self.stats.shots >= max_shots:
+                break
+            if self.renderer.error is not None:
+                raise RuntimeError(self.renderer.error)
+            try:
+                conn, _ = self.server.accept()
+            except TimeoutError:
+                continue
+            self.stats.clients += 1
+            log.info("LoLA client connected")
+            try:
+                self._session(conn, t_stop, max_shots)
+            finally:
+                conn.close()
+        return self.stats
+
+    def _session(self, conn: socket.socket, t_stop: float | None, max_shots: int | None) -> None:
+        stream = LolaStream()
+        conn.setblocking(False)
+        t0 = time.perf_counter()
+        sim_target = self.sim.time
+        k = 0
+        next_frame = self.sim.time
+        while not self.stop:
+            if t_stop is not None and time.monotonic() >= t_stop:
+                return
+            if max_shots is not None and self.stats.shots >= max_shots:
+                return
+            k += 1
+            sim_target += CYCLE_S
+            episode = self.episode
+            self._advance(sim_target)
+            if self.episode != episode:  # a new shot: the simulator's clock restarted
+                sim_target = next_frame = self.sim.time
+            if self.sim.time + 1e-9 >= next_frame:
+                next_frame += self.camera_period
+                self.renderer.submit(
+                    self.sim.data.qpos, time.monotonic(), self.episode, self.shot.keeper_start
+                )
+            msg = encode_sensors(self.sensors())
+            deadline = t0 + k * CYCLE_S
+            try:
+                conn.sendall(msg)
+            except BlockingIOError:
+                self.stats.rejected["client_not_reading"] += 1
+            except OSError:
+                self.stats.disconnects += 1
+                log.info("LoLA client disconnected")
+                return
+            self.stats.cycles += 1
+            got = self._await_answer(conn, stream, deadline)
+            if got is None:
+                self.stats.disconnects += 1
+                log.info("LoLA client disconnected")
+                return
+            if got:
+                self.stats.answered += 1
+            else:
+                self.stats.late += 1
+            wait = deadline - time.perf_counter()
+            if wait > 0:
+                time.sleep(wait)
+            elif wait < -CYCLE_S:
+                self.stats.overruns += 1
+                # Far behind (a loaded host): restart the schedule rather than burst.
+                t0 = time.perf_counter() - k * CYCLE_S
+
+    def _await_answer(
+        self, conn: socket.socket, stream: LolaStream, deadline: float
+    ) -> bool | None:
+        """True: an actuator message arrived in time and was applied; False: none in time;
+        None: the client closed the socket."""
+        while True:
+            left = deadline - time.perf_counter()
+            r, _, _ = select.select([conn], [], [], max(0.0, left))
+            if not r:
+                return False
+            try:
+                data = conn.recv(65536)
+            except BlockingIOError:
+                continue
+            except OSError:
+                return None
+            if not data:
+                return None
+            objs = stream.feed(data)
+            for reason, n in stream.rejected.items():
+                self.stats.rejected[reason] += n
+            stream.rejected.clear()
+            ok = False
+            for obj in objs:
+                try:
+                    self.apply(actuators_from_map(obj))
+                    ok = True
+                except LolaError as e:
+                    self.stats.rejected[e.reason] += 1
+            if ok:
+                return True
+            if left <= 0:
+                return False
+
+    def close(self) -> None:
+        self.renderer.stop()
+        self.server.close()
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(self.path)
+        self.sim.close()
