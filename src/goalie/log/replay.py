@@ -49,10 +49,10 @@ class FrameRecord:
     fallen: bool
     camera_pose: tuple[float, ...]
     """Upper camera in the robot frame: 9 rotation entries (row major), then 3 of translation, m."""
-    lower_camera_pose: tuple[float, ...]
-    joint_positions_rad: tuple[float, ...]
-    imu: ImuReading
-    fsr: FootPressure
+    lower_camera_pose: tuple[float, ...] | None
+    joint_positions_rad: tuple[float, ...] | None
+    imu: ImuReading | None
+    fsr: FootPressure | None
     motion: MotionStatus
     """The motion thread's status the agent was given."""
 
@@ -63,9 +63,8 @@ def _pose12(c: CameraModel) -> tuple[float, ...]:
 
 
 def frame_record(frame: SensorFrame, motion: MotionStatus, episode: int) -> FrameRecord:
-    assert frame.lower_camera_model is not None and frame.imu is not None
-    assert frame.fsr is not None and frame.joint_positions_rad is not None
     o = frame.odometry
+    low = frame.lower_camera_model
     return FrameRecord(
         frame.time_s,
         episode,
@@ -73,7 +72,7 @@ def frame_record(frame: SensorFrame, motion: MotionStatus, episode: int) -> Fram
         (o.x, o.y, o.theta),
         frame.fallen,
         _pose12(frame.camera_model),
-        _pose12(frame.lower_camera_model),
+        None if low is None else _pose12(low),
         frame.joint_positions_rad,
         frame.imu,
         frame.fsr,
@@ -253,7 +252,9 @@ def replay(
             camera_model=cam,
             odometry=Pose2D(*fr.odometry),
             fallen=fr.fallen,
-            lower_camera_model=_camera(k_low, fr.lower_camera_pose),
+            lower_camera_model=None
+            if fr.lower_camera_pose is None
+            else _camera(k_low, fr.lower_camera_pose),
             joint_positions_rad=fr.joint_positions_rad,
             imu=fr.imu,
             fsr=fr.fsr,

@@ -145,6 +145,8 @@ class SocketCameras:
             except OSError:
                 return None
             if not chunk:
+                if buf:
+                    self.stats["truncated_frame"] += 1
                 return None
             buf += chunk
         return bytes(buf)
@@ -161,7 +163,6 @@ class SocketCameras:
                 break  # framing lost: a stream cannot resynchronise safely
             payload = self._recv(h.payload_bytes)
             if payload is None:
-                self.stats["truncated_frame"] += 1
                 break
             img = np.frombuffer(payload, np.uint8).reshape(h.height, h.width, 2)
             dev = self.upper if h.camera == 0 else self.lower

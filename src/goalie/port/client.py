@@ -40,7 +40,7 @@ from goalie.geometry.kinematics import NaoDimensions, torso_from_camera
 from goalie.geometry.nao_joints import LOLA_JOINT_INDEX
 from goalie.geometry.transforms import Transform3, rot_x, rot_y
 from goalie.log.codec import schema_of
-from goalie.log.mcap_log import RAW_IMAGE_SCHEMA, McapLog
+from goalie.log.mcap_log import McapLog
 from goalie.motion.engine import MotionEngine, MotionParams
 from goalie.perception.image_format import yuyv_to_rgb
 from goalie.port import puppet
@@ -460,8 +460,10 @@ class CognitionSide:
         self.status = MotionStatus("stand", 0.0, True, False)
         self.mcap: McapLog | None = None
         if cfg.log_dir is not None:
+            from goalie.log.keeper_log import declare_keeper_channels
+
             self.mcap = McapLog(Path(cfg.log_dir), cfg.log_limits, prefix="cognition")
-            self._declare_channels()
+            declare_keeper_channels(self.mcap)
         self.upper, self.lower, self.cams = open_cameras(cfg.socket_path, cfg.camera)
         self.tally_first: tuple[int, int, int] | None = None
         self.tally: tuple[int, int, int] | None = None
@@ -476,11 +478,9 @@ class CognitionSide:
         self.agent.reset(start)
         self.pipe.send(("reset", f.episode))
         if self.mcap is not None:
-            self.mcap.put(
-                "/keeper/reset",
-                int((f.exposure_s - self.t0) * 1e9),
-                {"episode": f.episode, "start": list(f.start_pose), "rng": rng_seed},
-            )
+            from goalie.log.keeper_log import log_reset
+
+            log_reset(self.mcap, f.exposure_s - self.t0, f.episode, start, rng_seed)
         self.stats["placements"] += 1
 
     def loop(self, stop: Any, deadline: float | None) -> None:
@@ -570,67 +570,18 @@ class CognitionSide:
             fsr=FootPressure(tuple(fsr[:4]), tuple(fsr[4:8])),
         )
 
-    def _declare_channels(self) -> None:
-        from goalie.log.replay import FrameRecord
-        from goalie.representations.behavior import BehaviorOutput
-        from goalie.representations.modeling import BallModel, ShotPrediction
-        from goalie.representations.perception import Percepts
-
-        assert self.mcap is not None
-        m = self.mcap
-        m.channel("/keeper/frame", schema_of(FrameRecord))
-        m.channel("/keeper/percepts", schema_of(Percepts))
-        m.channel("/keeper/ball", schema_of(BallModel))
-        m.channel("/keeper/shot", schema_of(ShotPrediction))
-        m.channel("/keeper/behavior", schema_of(BehaviorOutput))
-        m.channel("/camera/upper/image", RAW_IMAGE_SCHEMA)
-        m.channel("/camera/lower/image", RAW_IMAGE_SCHEMA)
-
     def _log_cycle(self, f: CapturedFrame, frame: SensorFrame, rec: Any, image: bool) -> None:
-        import base64
-
-        from goalie.log.replay import frame_record
+        from goalie.log.keeper_log import log_cycle
 
         assert self.mcap is not None
-        ns = int(frame.time_s * 1e9)
-        m = self.mcap
-        m.put("/keeper/frame", ns, frame_record(frame, self.status, f.episode))
-        m.put("/keeper/percepts", ns, rec.percepts)
-        pose = rec.pose
+        images: list[tuple[str, Any, float]] = []
+        if image:
+            images.append(("upper", f.image, f.exposure_s))
+            lf = self.lower.latest()
+            if lf is not None:
+                images.append(("lower", lf.image, lf.exposure_s))
         parts = self.agent.localization.particles[: self.p.log_particles]
-        m.put(
-            "/keeper/pose",
-            ns,
-            {
-                "pose": [pose.pose.x, pose.pose.y, pose.pose.theta],
-                "covariance": [list(r) for r in pose.covariance],
-                "confident": pose.confident,
-                "particles": np.round(parts, 4).tolist(),
-            },
-        )
-        m.put("/keeper/ball", ns, rec.ball)
-        m.put("/keeper/shot", ns, rec.shot)
-        m.put("/keeper/behavior", ns, rec.behavior)
-        if not image:
-            return
-        for cf, topic in ((f, "/camera/upper/image"), (self.lower.latest(), "/camera/lower/image")):
-            if cf is None:
-                continue
-            h, w = cf.image.shape[:2]
-            sec = int(cf.exposure_s)
-            m.put(
-                topic,
-                ns,
-                {
-                    "timestamp": {"sec": sec, "nsec": int((cf.exposure_s - sec) * 1e9)},
-                    "frame_id": cf.name,
-                    "width": w,
-                    "height": h,
-                    "encoding": "yuyv",
-                    "step": 2 * w,
-                    "data": base64.b64encode(cf.image.tobytes()).decode("ascii"),
-                },
-            )
+        log_cycle(self.mcap, frame, self.status, f.episode, rec, parts, tuple(images))
 
 
 def cognition_main(

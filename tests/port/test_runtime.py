@@ -1,0 +1,153 @@
+"""The robot port's keeper side without a simulator: the motion thread against a scripted LoLA
+(socketpair), the motion history ring, the camera pose at exposure, the puppet mapping."""
+
+from __future__ import annotations
+
+import math
+import multiprocessing as mp
+import socket
+import threading
+import time
+from dataclasses import replace
+
+import msgpack
+import numpy as np
+import pytest
+
+from goalie.config import Settings
+from goalie.geometry.camera import CameraIntrinsics
+from goalie.geometry.frames import Pose2D
+from goalie.geometry.kinematics import NaoDimensions, camera_model
+from goalie.geometry.nao_joints import LOLA_JOINT_INDEX
+from goalie.port import puppet
+from goalie.port.client import (
+    HistoryRing,
+    MotionSample,
+    MotionSide,
+    RuntimeParams,
+    camera_at,
+    sample_at,
+    summary,
+)
+from goalie.port.lola import LolaStream, decode_actuators, default_sensors, encode_sensors
+from goalie.representations.behavior import HeadRequest, MotionRequest
+from goalie.representations.motion import MotionStatus
+
+
+def _sample(t: float, yaw: float, odo_x: float, episode: int = 0) -> MotionSample:
+    return MotionSample(
+        t,
+        episode,
+        (yaw, 0.2),
+        (0.0, 0.05),
+        (0.0, 0.0, 0.32),
+        Pose2D(odo_x, 0, 0),
+        False,
+        default_sensors(),
+    )
+
+
+def test_sample_at_interpolates_between_cycles() -> None:
+    h = [_sample(1.0, 0.0, 0.0), _sample(1.012, 0.12, 0.012)]
+    s, inside = sample_at(h, 1.006)
+    assert inside and s.head[0] == pytest.approx(0.06) and s.odometry.x == pytest.approx(0.006)
+    s, inside = sample_at(h, 2.0)
+    assert not inside and s.head[0] == 0.12
+
+
+def test_camera_at_matches_the_kinematic_model_upright() -> None:
+    dims = Settings().load(NaoDimensions, "robot")
+    uc = dims.upper_camera
+    k = CameraIntrinsics.from_fov(uc.width, uc.height, uc.vfov_rad)
+    s = replace(_sample(0.0, 0.3, 0.0), angles=(0.0, 0.1))
+    got = camera_at(dims, s, True, k).robot_from_camera
+    want = camera_model(dims, 0.32, 0.3, 0.2, 0.1, True, k).robot_from_camera
+    assert np.allclose(got.rotation, want.rotation) and np.allclose(
+        got.translation, want.translation
+    )
+
+
+def test_history_ring_round_trip_and_wrap() -> None:
+    ring = HistoryRing(mp.get_context("spawn"), slots=8)
+    st = MotionStatus("dive_left", 0.25, False, True)
+    for i in range(20):
+        ring.write(_sample(float(i), 0.01 * i, 0.1 * i, episode=3), st)
+    got = ring.read()
+    assert [m.t for m, _ in got] == [float(i) for i in range(13, 20)]
+    m, s = got[-1]
+    assert m.episode == 3 and m.head[0] == pytest.approx(0.19) and s == st
+    assert m.sensors.position == default_sensors().position
+    assert len(ring.read(2)) == 2
+
+
+def test_puppet_mapping_round_trip() -> None:
+    joints = (("l_knee", 1.0), ("l_shoulder_pitch", -0.5), ("head_yaw", 0.3))
+    lola = puppet.to_lola(joints, puppet.default_positions())
+    assert lola[LOLA_JOINT_INDEX["LKneePitch"]] == 1.0
+    assert lola[LOLA_JOINT_INDEX["LShoulderPitch"]] == pytest.approx(math.pi / 2 - 0.5)
+    assert lola[LOLA_JOINT_INDEX["LElbowRoll"]] == puppet.UNMAPPED_DEFAULTS["LElbowRoll"]
+    back = dict(puppet.from_lola(lola))
+    assert back["l_shoulder_pitch"] == pytest.approx(-0.5) and back["head_yaw"] == 0.3
+
+
+class _NoPipe:
+    def __init__(self, msgs: list[tuple[object, ...]]) -> None:
+        self.msgs = msgs
+
+    def poll(self, timeout: float = 0.0) -> bool:
+        return bool(self.msgs)
+
+    def recv(self) -> tuple[object, ...]:
+        return self.msgs.pop(0)
+
+
+def test_motion_loop_answers_drops_bad_messages_and_ends_when_lola_closes() -> None:
+    ours, lola = socket.socketpair(socket.AF_UNIX, socket.SOCK_STREAM)
+    side = MotionSide(Settings(), "unused", RuntimeParams(stale_s=0.05))
+    ring = HistoryRing(mp.get_context("spawn"))
+    good = encode_sensors(default_sensors())
+    bad_map = msgpack.unpackb(good)
+    bad_map["Angles"] = [float("nan"), 0.0]
+    del_map = msgpack.unpackb(good)
+    del del_map["Gyroscope"]
+    wrong = msgpack.unpackb(good)
+    wrong["Position"] = "x"
+    # A request that is already too old: the body must stand.
+    pipe = _NoPipe([("request", time.monotonic() - 1.0, MotionRequest("walk"), HeadRequest(0, 0))])
+    th = threading.Thread(target=side.motion_loop, args=(ours, ring, pipe), daemon=True)
+    th.start()
+    answers = []
+    stream = LolaStream()
+    lola.settimeout(2.0)
+    for msg in (
+        good,
+        msgpack.packb(bad_map),
+        good,
+        msgpack.packb(del_map),
+        msgpack.packb(wrong),
+        good,
+    ):
+        lola.sendall(msg)
+        if msg is good:
+            data = b""
+            while not (objs := stream.feed(data)):
+                data = lola.recv(65536)
+            answers += objs
+        else:
+            time.sleep(0.02)
+    lola.sendall(good[:400])  # a truncated message, then LoLA goes away
+    time.sleep(0.05)
+    lola.close()
+    th.join(timeout=3.0)
+    assert not th.is_alive()  # the socket closing ends the loop, no hang
+    assert len(answers) == 3
+    a = decode_actuators(msgpack.packb(answers[-1]))
+    assert len(a.position) == 25 and a.stiffness == (1.0,) * 25 and a.sim_body is None
+    st = side.stats
+    assert st.lola_cycles == 3 and st.rejected == {"nan": 1, "missing_key": 1, "wrong_type": 1}
+    assert st.events["lola_socket_closed"] == 1
+    assert side.motion.request.kind == "stand" and st.stood_stale == 1
+    assert len(ring.read()) == 3
+    st.t_start, st.t_end = 0.0, 1.0
+    out = summary(st)
+    assert out["lola_cycles"] == 3 and out["motion_jitter_p99_ms"] >= 0.0
