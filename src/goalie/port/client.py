@@ -83,6 +83,8 @@ class RuntimeParams:
     seed: int = 0
     cognition_nice: int = 5
     """The cognition process runs this much nicer than motion (motion goes first)."""
+    startup_timeout_s: float = 180.0
+    """Cognition (a new process: imports, compiled kernels, cameras) must be up by then."""
 
 
 @dataclass(frozen=True)
@@ -281,6 +283,9 @@ class MotionSide:
         self.episode_done = -1
         self.t0 = time.monotonic()
         self.mcap: McapLog | None = None
+        self.cognition_ready = threading.Event()
+        self.cognition_error: str | None = None
+        self.cognition_stats: dict[str, Any] = {}
 
     def connect(self) -> socket.socket:
         end = time.monotonic() + self.p.connect_timeout_s
@@ -353,6 +358,11 @@ class MotionSide:
                     self.episode_done = msg[1]
                 elif msg[0] == "stats":
                     self.cognition_stats = msg[1]
+                elif msg[0] == "ready":
+                    self.cognition_ready.set()
+                elif msg[0] == "error":
+                    self.cognition_error = msg[1]
+                    self.stop.set()
             if req is not None:
                 age = t - req[0]
                 if age > self.p.stale_s:
@@ -486,7 +496,7 @@ class CognitionSide:
     def loop(self, stop: Any, deadline: float | None) -> None:
         frames = 0
         st = self.stats
-        t_start = time.monotonic()
+        t_first: float | None = None
         while not stop.is_set() and (deadline is None or time.monotonic() < deadline):
             f = self.upper.read(0.5)
             if f is None:
@@ -525,10 +535,14 @@ class CognitionSide:
             rec = self.agent.cycle(frame, motion=self.status)
             self.pipe.send(("request", time.monotonic(), rec.behavior.motion, rec.behavior.head))
             st["cognition_cycles"] += 1
+            if t_first is None:
+                t_first = time.monotonic()
+                st["startup_ms"] = int((t_first - self.t0) * 1000)
             if self.mcap is not None:
                 self._log_cycle(f, frame, rec, frames % self.p.image_every == 0)
             frames += 1
-        st["seconds"] = int(time.monotonic() - t_start)
+        if t_first is not None:
+            st["active_ms"] = int((time.monotonic() - t_first) * 1000)
 
     def close(self) -> dict[str, Any]:
         self.cams.close()
@@ -647,18 +661,26 @@ class KeeperRuntime:
         cfg = CognitionConfig(
             self.settings, self.path, self.camera, self.p, self.log_dir, self.log_limits, ms.t0
         )
-        deadline = None if duration_s is None else ms.t0 + duration_s
         proc = self.ctx.Process(
-            target=cognition_main, args=(cfg, ring, theirs, cstop, deadline), daemon=True
+            target=cognition_main, args=(cfg, ring, theirs, cstop, None), daemon=True
         )
         proc.start()
-        ms.cognition_stats = {}
         motion = threading.Thread(
             target=self._guard, args=(ms.motion_loop, conn, ring, mine), name="motion"
         )
         motion.start()
-        ms.stats.t_start = ms.t0
         try:
+            # The motion thread answers LoLA (standing) while cognition starts; the run's
+            # duration counts from cognition's first breath.
+            end_wait = time.monotonic() + self.p.startup_timeout_s
+            while not (ms.cognition_ready.is_set() or self.stop.is_set()):
+                if time.monotonic() > end_wait or not proc.is_alive():
+                    self.error = "cognition did not start in time"
+                    self.stop.set()
+                    break
+                ms.cognition_ready.wait(0.2)
+            ms.stats.t_start = time.monotonic()
+            deadline = None if duration_s is None else ms.stats.t_start + duration_s
             while not self.stop.is_set():
                 left = 0.5 if deadline is None else min(0.5, deadline - time.monotonic())
                 if left <= 0:
@@ -667,6 +689,7 @@ class KeeperRuntime:
                 if not proc.is_alive() and not self.stop.is_set():
                     self.stop.set()
         finally:
+            ms.stats.t_end = time.monotonic()
             cstop.set()
             proc.join(timeout=10.0)
             self.stop.set()
@@ -684,10 +707,11 @@ class KeeperRuntime:
             if proc.is_alive():
                 proc.terminate()
             conn.close()
-            ms.stats.t_end = time.monotonic()
             if ms.mcap is not None:
                 ms.mcap.close()
         self.cognition_stats = ms.cognition_stats
+        if ms.cognition_error is not None:
+            self.error = ms.cognition_error
         if self.error is None:
             self.error = getattr(self, "_thread_error", None)
         if self.error is not None:

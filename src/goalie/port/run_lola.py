@@ -51,6 +51,9 @@ def run_lola(args: argparse.Namespace) -> int:
 
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     print(f"goalie run: keeper on LoLA {args.socket}; Ctrl-C stops", file=sys.stderr, flush=True)
+    from goalie.bench.perf.shots import host_reference_ms
+
+    host_before = host_reference_ms(1)
     try:
         stats = rt.run(args.duration)
     except ConnectionError as e:
@@ -61,10 +64,14 @@ def run_lola(args: argparse.Namespace) -> int:
         for s, h in old.items():
             signal.signal(s, h)
     out = summary(stats)
+    out["host_ref_ms"] = {"before": host_before, "after": host_reference_ms(1)}
     cog = rt.cognition_stats
     secs = max(1e-9, out["duration_s"])
     out["cognition_cycles"] = int(cog.get("cognition_cycles", 0))
-    out["cognition_hz"] = out["cognition_cycles"] / secs
+    # From cognition's first frame (the process's start-up is not its rate).
+    active = cog.get("active_ms", 0) / 1000.0
+    out["cognition_hz"] = out["cognition_cycles"] / active if active > 0 else 0.0
+    out["cognition_startup_s"] = cog.get("startup_ms", 0) / 1000.0
     out["camera_timeouts"] = int(cog.get("camera_timeouts", 0))
     first, last = cog.get("tally_first"), cog.get("tally")
     if first and last:

@@ -1,0 +1,50 @@
+"""`goalie robot-sim` and `goalie run --backend lola` as a pair, in-process threads and their
+child processes, for a few seconds: LoLA cycles answered, camera frames through the socket,
+cognition running, placements followed, and the log replayed without a differing decision."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+import threading
+from pathlib import Path
+
+import pytest
+
+from goalie.config import Settings
+from goalie.log.mcap_log import LogLimits, McapLog
+from goalie.log.replay import replay
+from goalie.port.client import KeeperRuntime, RuntimeParams, summary
+from goalie.port.lola import encode_sensors
+from goalie.port.robot_sim import RobotSim
+from goalie.sim.session import load_world
+
+
+@pytest.mark.slow
+def test_pair_runs_and_replays() -> None:
+    with tempfile.TemporaryDirectory() as d:
+        sock = os.path.join(d, "robocup")
+        rs = RobotSim(load_world(Settings()), sock, seed=0, lower_camera_hz=5.0)
+        server = threading.Thread(target=rs.serve, kwargs={"duration_s": 60.0}, daemon=True)
+        server.start()
+        log_dir = Path(d) / "log"
+        meta = McapLog(log_dir, prefix="meta")
+        meta.put("/meta", 0, {"robot": None, "scenario": None, "set": [], "seed": 0})
+        meta.close()
+        rt = KeeperRuntime(
+            Settings(), sock, "auto", RuntimeParams(image_every=5), str(log_dir), LogLimits()
+        )
+        stats = rt.run(10.0)
+        rs.stop = True
+        server.join(timeout=10.0)
+        rs.close()
+        out = summary(stats)
+        assert out["lola_cycles"] > 50 and rs.stats.answered > 50
+        assert rs.stats.frames["upper"] > 0
+        assert int(rt.cognition_stats.get("cognition_cycles", 0)) >= 1
+        assert rt.cognition_stats.get("placements", 0) >= 1
+        assert not stats.rejected  # the simulated NAO sends only valid messages
+        assert len(encode_sensors(rs.sensors())) == 896
+        res = replay(log_dir)
+        assert res.cycles == rt.cognition_stats["cognition_cycles"]
+        assert res.differences == [] and not res.log_problems
