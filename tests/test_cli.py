@@ -30,8 +30,10 @@ def test_sim_writes_json(tmp_path):
     assert rc == 0
     d = json.loads(out.read_text())
     assert d["shots"] == 3
-    assert d["goals"] + d["saves"] + d["misses"] + d["timeouts"] == 3
-    assert 0.0 <= d["save_rate"] <= 1.0
+    # the benchmark's definitions: saves are kept-out on-target shots; threats add own goals
+    assert d["saves"] <= d["on_target"] <= 3
+    assert d["threats"] == d["on_target"] + d["own_goals"]
+    assert d["save_rate"] == (d["saves"] / d["threats"] if d["threats"] else 0.0)
 
 
 def test_missing_gl_backend_is_one_line_and_exit_2():

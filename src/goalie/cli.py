@@ -41,7 +41,7 @@ def _run_session(
     )
     from rich.table import Table
 
-    from goalie.sim.session import load_world, run_shots, summarize
+    from goalie.sim.session import baseline_outcomes, load_world, run_shots, summarize
     from goalie.sim.shots import random_shots
 
     console = Console(stderr=True)
@@ -70,18 +70,14 @@ def _run_session(
             on_cycle=grab if (render and out is not None) else None,
         )
     wall = time.perf_counter() - t0
-    summary = summarize(results)
+    summary = summarize(results, baseline_outcomes(world, shots))
     table = Table(
         title=f"goalie: {n} shots, seed {seed}, {'rendered' if render else 'not rendered'}"
     )
-    for k in ("shots", "goals", "saves", "misses", "timeouts", "save_rate"):
+    cols = ("shots", "on_target", "saves", "goals", "own_goals", "timeouts", "save_rate")
+    for k in cols:
         table.add_column(k, justify="right")
-    table.add_row(
-        *[
-            f"{summary[k]:.3f}" if k == "save_rate" else str(summary[k])
-            for k in ("shots", "goals", "saves", "misses", "timeouts", "save_rate")
-        ]
-    )
+    table.add_row(*[f"{summary[k]:.3f}" if k == "save_rate" else str(summary[k]) for k in cols])
     Console().print(table)
     console.print(f"wall time {wall:.1f} s ({n / wall:.2f} shots/s)")
     if out is not None:
@@ -134,18 +130,14 @@ def cmd_demo(args: argparse.Namespace) -> int:
             progress=lambda r: prog.update(task, advance=1),
         )
     ours = run.by_policy["ours"]
-    outcomes = [r.summary.outcome for r in ours]
     m = run.result["policies"]["ours"]
     summary = {
-        "shots": n,
-        "goals": outcomes.count("goal"),
-        "saves": m["saves"],
-        "misses": n - outcomes.count("goal") - m["saves"] - outcomes.count("timeout"),
-        "timeouts": outcomes.count("timeout"),
-        "save_rate": m["save_rate"],
-        "on_target": m["on_target"],
-        "policies": run.result["policies"],
+        k: m[k]
+        for k in ("shots", "on_target", "threats", "saves", "goals", "own_goals", "timeouts")
     }
+    summary["misses"] = sum(r.summary.outcome == "miss" for r in ours)
+    summary["save_rate"] = m["save_rate"]
+    summary["policies"] = run.result["policies"]
     table = Table(title=f"goalie demo: {n} standard shots, pixels tier, seed {args.seed}")
     for col in ("policy", "shots", "on target", "goals", "saves", "save rate", "false dives"):
         table.add_column(col, justify="right")

@@ -2,7 +2,16 @@ import math
 
 import pytest
 
-from goalie.bench.metrics import EpisodeSummary, policy_metrics, wilson_interval
+from goalie.bench.metrics import (
+    EpisodeSummary,
+    failures,
+    mcnemar_exact,
+    paired_p_values,
+    policy_metrics,
+    score,
+    wilson_interval,
+    wrong_side_dive,
+)
 from goalie.bench.suites import SUITES, make_suite
 
 
@@ -36,6 +45,59 @@ def test_policy_metrics_counts():
     # reaction: kick at 1.0; first defence motions at 1.2 and 1.5 on the on-target shots
     assert m["mean_reaction_s"] == pytest.approx(0.35)
     assert m["save_rate_ci"][0] < 2 / 3 < m["save_rate_ci"][1]
+
+
+def test_timeouts_are_not_saves_and_own_goals_count_against():
+    on_target = [True, True, False, False, False]
+    eps = [
+        _ep(0, "timeout"),  # on target, undecided: no save
+        _ep(1, "save"),
+        _ep(2, "goal"),  # would have missed: an own goal
+        _ep(3, "timeout"),  # off target: no effect on the save rate
+        _ep(4, "miss", [(1.3, "squat")]),  # a squat on a miss is a false dive too
+    ]
+    m = score(eps, on_target)
+    assert m["saves"] == 1 and m["timeouts"] == 2 and m["timeouts_on_target"] == 1
+    assert m["own_goals"] == 1 and m["threats"] == 3 and m["goals"] == 1
+    assert m["save_rate"] == pytest.approx(1 / 3)
+    assert m["false_dives"] == 1 and m["false_dive_rate"] == pytest.approx(1 / 3)
+    assert failures(eps, on_target) == [True, False, True, False, False]
+
+
+def test_wrong_side_dive():
+    keeper = [(1.0, -4.25, 0.0), (1.3, -4.25, 0.05)]
+    ball_right = [(1.0, -2.0, 0.0), (1.5, -4.0, -0.3), (1.6, -4.5, -0.35)]
+    ball_left = [(t, x, -y) for t, x, y in ball_right]
+    assert wrong_side_dive([(1.3, "dive_left")], keeper, ball_right)
+    assert not wrong_side_dive([(1.3, "dive_right")], keeper, ball_right)
+    assert not wrong_side_dive([(1.3, "dive_left")], keeper, ball_left)
+    assert not wrong_side_dive([(1.3, "plant")], keeper, ball_right)  # not a side dive
+    # within the margin of the keeper: not counted
+    near = [(1.0, -2.0, 0.0), (1.5, -4.5, 0.0)]
+    assert not wrong_side_dive([(1.3, "dive_left")], keeper, near)
+    # a ball that never reaches the keeper: undefined, not counted
+    assert not wrong_side_dive([(1.3, "dive_left")], keeper, [(1.0, -2.0, 0.0), (2.0, -3.0, 0)])
+
+
+def test_mcnemar_exact_known_values():
+    assert mcnemar_exact(0, 5) == pytest.approx(2 / 32)
+    assert mcnemar_exact(1, 9) == pytest.approx(2 * 11 / 1024)
+    assert mcnemar_exact(9, 1) == mcnemar_exact(1, 9)
+    assert mcnemar_exact(4, 4) == 1.0 and mcnemar_exact(0, 0) == 1.0
+    assert 0.0 <= mcnemar_exact(0, 1500) < 1e-300  # no overflow at large n
+    with pytest.raises(ValueError):
+        mcnemar_exact(-1, 2)
+
+
+def test_paired_p_values_use_only_discordant_shots():
+    a = [True] * 10 + [False] * 90
+    b = [False] * 10 + [False] * 90  # b saves the 10 shots a concedes, nothing else differs
+    c = list(a)
+    p = paired_p_values({"a": a, "b": b, "c": c})
+    assert p["a"]["b"] == p["b"]["a"] == pytest.approx(2 / 1024)
+    assert p["a"]["c"] == 1.0
+    with pytest.raises(ValueError):
+        paired_p_values({"a": a, "short": a[:5]})
 
 
 @pytest.mark.parametrize("name", sorted(SUITES))

@@ -39,7 +39,11 @@ def test_same_seed_same_results_on_every_backend(small_run):
 
 def test_result_document(small_run):
     r = small_run.result
-    assert set(r) == {"suite", "tier", "n", "seed", "policies"}
+    assert set(r) == {"suite", "tier", "n", "seed", "bound", "significance", "policies"}
+    assert r["bound"] is None and r["significance"] == 0.01
+    assert set(r["policies"]["ours"]["mcnemar_p"]) == {"stand"}
+    pol = r["policies"]
+    assert pol["ours"]["mcnemar_p"]["stand"] == pol["stand"]["mcnemar_p"]["ours"]
     m = r["policies"]["stand"]
     for k in (
         "shots",
@@ -93,3 +97,18 @@ def test_outputs_and_html_replay_in_chromium(small_run, tmp_path):
     assert f1 != f0  # the replay advances
     assert n_options >= 1
     json.dumps(small_run.result)
+
+
+def test_sim_summary_is_the_benchmarks_definition(small_run):
+    """`goalie sim` (session.summarize) and `bench shots` score the same episodes alike."""
+    from goalie.bench.suites import make_suite
+    from goalie.sim.session import baseline_outcomes, load_world, run_shots, summarize
+
+    world = load_world(SettingsSpec().build())
+    shots = make_suite("standard", world.field, 6, 5, world.sim_params.ball_deceleration_m_s2)
+    world = load_world(SettingsSpec().build(['agent.policy="ours"']))
+    s = summarize(run_shots(world, shots, render=False), baseline_outcomes(world, shots))
+    m = small_run.result["policies"]["ours"]
+    for k in ("shots", "on_target", "threats", "saves", "goals", "own_goals", "timeouts"):
+        assert s[k] == m[k], k
+    assert s["save_rate"] == m["save_rate"]

@@ -36,15 +36,19 @@ def crossing_of(rec: EpisodeRecord, goal_line_x: float) -> tuple[float, float]:
 
 
 def markdown_report(result: dict[str, Any]) -> str:
+    bound = result.get("bound")
+    alpha = result.get("significance", 0.01)
     lines = [
         f"# Save-rate benchmark: suite `{result['suite']}`, tier `{result['tier']}`",
         "",
-        f"{result['n']} shots, seed {result['seed']}; "
-        "on target = scores with no keeper on the field.",
+        f"{result['n']} shots, seed {result['seed']}; on target = scores with no keeper on the "
+        "field; threats = on target + own goals; save rate = saves / threats (timeouts are no "
+        "saves); false dive = a falling or blocking motion on a shot that would not score; "
+        f"oracle ratio = saves / saves of `{bound or '-'}`.",
         "",
-        "| policy | shots | on target | saves | save rate | 95 % CI | oracle ratio | false dives "
-        "| false-dive rate | mean reaction [s] |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| policy | shots | threats | saves | save rate | 95 % CI | oracle ratio | own goals "
+        "| timeouts | false dives | false-dive rate | wrong side | errors | mean reaction [s] |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
 
     def f(v: Any, d: int = 3) -> str:
@@ -53,10 +57,33 @@ def markdown_report(result: dict[str, Any]) -> str:
     for name, m in result["policies"].items():
         lo, hi = m["save_rate_ci"]
         lines.append(
-            f"| {name} | {m['shots']} | {m['on_target']} | {m['saves']} | {m['save_rate']:.3f} "
-            f"| [{lo:.3f}, {hi:.3f}] | {f(m['oracle_ratio'])} | {m['false_dives']} "
-            f"| {m['false_dive_rate']:.3f} | {f(m['mean_reaction_s'], 2)} |"
+            f"| {name} | {m['shots']} | {m['threats']} | {m['saves']} | {m['save_rate']:.3f} "
+            f"| [{lo:.3f}, {hi:.3f}] | {f(m['oracle_ratio'])} | {m['own_goals']} "
+            f"| {m['timeouts']} | {m['false_dives']} | {m['false_dive_rate']:.3f} "
+            f"| {m['wrong_side_dives']} | {m['errors']} | {f(m['mean_reaction_s'], 2)} |"
         )
+    names = list(result["policies"])
+    if len(names) > 1 and all("mcnemar_p" in m for m in result["policies"].values()):
+        lines += [
+            "",
+            f"Paired exact McNemar p (same shots; **bold** = significant at {alpha}; the sign "
+            "says whether the row's policy saved more (+) or fewer (−) than the column's):",
+            "",
+            "| | " + " | ".join(names) + " |",
+            "|---" * (len(names) + 1) + "|",
+        ]
+        for a in names:
+            cells = []
+            for b in names:
+                if a == b:
+                    cells.append("")
+                    continue
+                p = result["policies"][a]["mcnemar_p"][b]
+                d = result["policies"][a]["saves"] - result["policies"][b]["saves"]
+                sign = "+" if d > 0 else "−" if d < 0 else "="
+                txt = f"{sign}{p:.2g}"
+                cells.append(f"**{txt}**" if p < alpha else txt)
+            lines.append(f"| {a} | " + " | ".join(cells) + " |")
     lines += [
         "",
         "Plots: `save_rate.png`, `heatmap_origin.png`, `heatmap_crossing.png`, "
@@ -64,6 +91,13 @@ def markdown_report(result: dict[str, Any]) -> str:
         "",
     ]
     return "\n".join(lines)
+
+
+def significant_pairs(result: dict[str, Any], policy: str) -> dict[str, bool]:
+    """For each other policy: the paired difference is significant at the run's level."""
+    alpha = result.get("significance", 0.01)
+    row = result["policies"][policy].get("mcnemar_p", {})
+    return {b: p < alpha for b, p in row.items()}
 
 
 def plot_save_rates(result: dict[str, Any], path: Path) -> None:

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from goalie.bench.metrics import policy_metrics
+from goalie.bench.metrics import failures, paired_p_values, score, wrong_side_dive
 from goalie.bench.report import (
     crossing_of,
     html_page,
@@ -64,17 +64,49 @@ def run_benchmark(
     wall = time.perf_counter() - t0
     baseline = recs[:n]
     by_policy = {p: recs[n * (k + 1) : n * (k + 2)] for k, p in enumerate(policies)}
-    on_target = [r.summary.outcome == "goal" for r in baseline]
-    oracle_saves = None
-    metrics: dict[str, Any] = {}
-    if "oracle" in by_policy:
-        om = policy_metrics([r.summary for r in by_policy["oracle"]], on_target, None)
-        oracle_saves = int(om["saves"])  # type: ignore[call-overload]
-    for p, rs in by_policy.items():
-        metrics[p] = policy_metrics([r.summary for r in rs], on_target, oracle_saves)
+    result = score_run(suite, tier, n, seed, baseline, by_policy)
     sim_s = sum(r.sim_time_s for rs in by_policy.values() for r in rs)
-    result = {"suite": suite, "tier": tier, "n": n, "seed": seed, "policies": metrics}
     return BenchmarkRun(result, shots, baseline, by_policy, wall, sim_s)
+
+
+BOUND_POLICIES = ("hindsight", "oracle")
+"""`oracle_ratio` is against the first of these that ran."""
+
+
+def score_run(
+    suite: str,
+    tier: str,
+    n: int,
+    seed: int,
+    baseline: Sequence[EpisodeRecord],
+    by_policy: dict[str, list[EpisodeRecord]],
+) -> dict[str, Any]:
+    """The JSON document of a run: every policy's `score` against the baseline, the bound it
+    is compared with, and the paired McNemar p-values (`policies.<a>.mcnemar_p.<b>`)."""
+    on_target = [r.summary.outcome == "goal" for r in baseline]
+    bound = next((b for b in BOUND_POLICIES if b in by_policy), None)
+    bound_saves = None
+    if bound is not None:
+        bound_saves = int(score([r.summary for r in by_policy[bound]], on_target)["saves"])  # type: ignore[call-overload]
+    metrics: dict[str, Any] = {}
+    for p, rs in by_policy.items():
+        wrong = [
+            wrong_side_dive(r.summary.motions, r.keeper_track, baseline[r.summary.index].ball_track)
+            for r in rs
+        ]
+        metrics[p] = score([r.summary for r in rs], on_target, bound_saves, wrong)
+    fails = {p: failures([r.summary for r in rs], on_target) for p, rs in by_policy.items()}
+    for p, row in paired_p_values(fails).items():
+        metrics[p]["mcnemar_p"] = row
+    return {
+        "suite": suite,
+        "tier": tier,
+        "n": n,
+        "seed": seed,
+        "bound": bound,
+        "significance": 0.01,
+        "policies": metrics,
+    }
 
 
 def write_outputs(

@@ -66,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
     from goalie.cli import CliError, _settings
     from goalie.net.link import GameLink
     from goalie.net.params import GameControllerParams, check_address
-    from goalie.sim.session import KeeperSession, load_world
+    from goalie.sim.session import KeeperSession, baseline_outcomes, load_world, summarize
     from goalie.sim.shots import random_shots
 
     if not 0 <= args.team <= 255:
@@ -116,12 +116,14 @@ def run(args: argparse.Namespace) -> int:
         flush=True,
     )
     shots = 0
+    played: list[tuple[Any, Any]] = []
     try:
         batch = 0
         while not paced.stop:
             for shot in random_shots(world.field, 100, seed=args.seed * 1000 + batch):
                 r = session.run(shot, render=args.render)
                 shots += 1
+                played.append((shot, r))
                 log.info("shot %d: %s (game %s)", shots, r.outcome, link.game.state)
             batch += 1
     except _Stop:
@@ -130,6 +132,15 @@ def run(args: argparse.Namespace) -> int:
         for s, h in old.items():
             signal.signal(s, h)
         session.close()
+    if played:
+        # The benchmark's one definition of the save rate (each shot also run without keeper).
+        m = summarize([r for _, r in played], baseline_outcomes(world, [s for s, _ in played]))
+        print(
+            f"goalie run: saves {m['saves']} of {m['threats']} threats (save rate "
+            f"{m['save_rate']:.3f}; own goals {m['own_goals']}, timeouts {m['timeouts']})",
+            file=sys.stderr,
+            flush=True,
+        )
     tr = link.receiver.tracker
     dropped = dict(link.rejected)
     print(

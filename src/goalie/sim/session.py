@@ -101,18 +101,29 @@ def run_shots(
     return out
 
 
-def summarize(results: Sequence[EpisodeResult]) -> dict[str, float | int]:
-    n = len(results)
-    goals = sum(r.outcome == "goal" for r in results)
-    saves = sum(r.outcome == "save" for r in results)
-    misses = sum(r.outcome == "miss" for r in results)
-    timeouts = sum(r.outcome == "timeout" for r in results)
-    threats = goals + saves
-    return {
-        "shots": n,
-        "goals": goals,
-        "saves": saves,
-        "misses": misses,
-        "timeouts": timeouts,
-        "save_rate": saves / threats if threats else 0.0,
-    }
+def baseline_outcomes(world: World, shots: Sequence[ShotSpec]) -> list[str]:
+    """Each shot's outcome with no keeper on the field ('goal' = on target), as the benchmark
+    runs it."""
+    sim = Simulator(world.field, world.robot, world.sim_params, False)
+    try:
+        return [run_episode(sim, None, s, render=False).outcome for s in shots]
+    finally:
+        sim.close()
+
+
+def summarize(results: Sequence[EpisodeResult], baseline: Sequence[str]) -> dict[str, float | int]:
+    """The benchmark's metrics (`goalie.bench.metrics.score`, the one definition) of a run of
+    shots, with each shot's no-keeper outcome in `baseline`; plus the raw outcome counts."""
+    from goalie.bench.metrics import EpisodeSummary, score
+
+    eps = [
+        EpisodeSummary(i, "", r.outcome, r.touched, r.kick_time_s, tuple(r.motions))
+        for i, r in enumerate(results)
+    ]
+    m = score(eps, [b == "goal" for b in baseline])
+    keys = ("shots", "on_target", "threats", "saves", "goals", "own_goals", "timeouts")
+    out: dict[str, float | int] = {k: int(m[k]) for k in keys}  # type: ignore[call-overload]
+    out["misses"] = sum(r.outcome == "miss" for r in results)
+    out["save_rate"] = float(m["save_rate"])  # type: ignore[arg-type]
+    out["false_dives"] = int(m["false_dives"])  # type: ignore[call-overload]
+    return out

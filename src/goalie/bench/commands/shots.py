@@ -57,29 +57,36 @@ def run(args: argparse.Namespace) -> int:
     table = Table(title=f"suite {args.suite}, tier {args.tier}, n {args.n}, seed {args.seed}")
     for col in (
         "policy",
-        "on target",
+        "threats",
         "saves",
         "save rate",
         "95 % CI",
         "oracle ratio",
+        "own goals",
+        "timeouts",
         "false dives",
-        "false-dive rate",
+        "wrong side",
+        "errors",
         "reaction [s]",
     ):
         table.add_column(col, justify="right")
     for name, m in result.result["policies"].items():
         table.add_row(
             name,
-            str(m["on_target"]),
+            str(m["threats"]),
             str(m["saves"]),
             f"{m['save_rate']:.3f}",
             f"[{m['save_rate_ci'][0]:.2f}, {m['save_rate_ci'][1]:.2f}]",
             "–" if m["oracle_ratio"] is None else f"{m['oracle_ratio']:.3f}",
+            str(m["own_goals"]),
+            str(m["timeouts"]),
             str(m["false_dives"]),
-            f"{m['false_dive_rate']:.3f}",
+            str(m["wrong_side_dives"]),
+            str(m["errors"]),
             "–" if m["mean_reaction_s"] is None else f"{m['mean_reaction_s']:.2f}",
         )
     Console().print(table)
+    _print_significance(result.result, policies)
     episodes = total
     console.print(
         f"{episodes} episodes in {result.wall_s:.1f} s ({episodes / result.wall_s:.1f} episodes/s, "
@@ -97,6 +104,18 @@ def run(args: argparse.Namespace) -> int:
             f"wrote {len(files)} files under {out}" + (f" and {args.html}" if args.html else "")
         )
     return 0
+
+
+def _print_significance(result: dict[str, Any], policies: list[str]) -> None:
+    """One line per policy pair with `ours` (or the first policy): the paired p and whether it
+    is significant at the run's level."""
+    first = "ours" if "ours" in policies else policies[0]
+    alpha = result["significance"]
+    m = result["policies"][first]
+    for b, p in m.get("mcnemar_p", {}).items():
+        d = m["saves"] - result["policies"][b]["saves"]
+        verdict = "significant" if p < alpha else "not significant"
+        print(f"{first} vs {b}: {d:+d} saves, McNemar p {p:.3g} ({verdict} at {alpha})")
 
 
 def register(sub: Any, common: argparse.ArgumentParser) -> None:
