@@ -14,7 +14,7 @@ import numpy as np
 
 from goalie.behavior.defence_policy import DefencePolicy
 from goalie.behavior.keeper import Keeper, KeeperInputs, KeeperParams
-from goalie.behavior.policies import make_policy
+from goalie.behavior.policies import make_policy, truth_channel
 from goalie.config import Settings
 from goalie.fast_init import fast_init
 from goalie.geometry.field import FieldGeometry
@@ -111,6 +111,7 @@ class Agent:
             policy if policy is not None else make_policy(self.params.policy, settings, field)
         )
         self.behavior = Keeper(kp, field, robot, self.policy)
+        self._truth = truth_channel(self.policy)
         self.motion = MotionEngine(settings.load(MotionParams, MotionEngine.NAME), robot)
         self.reaches = load_motion_reaches(settings)
         self.rejected: Counter[str] = Counter()
@@ -126,6 +127,8 @@ class Agent:
 
     def cycle(self, frame: SensorFrame, game: GameState | None = None) -> CycleRecord:
         """One cognition cycle. `game` comes from the GameController (default: playing)."""
+        if self._truth is not None:  # the oracle policy's own line; no other policy has one
+            self._truth.put(frame.truth)
         percepts = self.perception.step(frame)
         for k, v in percepts.rejected.items():
             self.rejected[k] += v
@@ -150,7 +153,6 @@ class Agent:
                 game=game,
                 fallen=frame.fallen,
                 motions=self.reaches,
-                truth=frame.truth,
             )
         )
         self.motion.set_request(out.motion, out.head)

@@ -60,7 +60,6 @@ def make_inputs(
     sigma_m: float = 0.01,
     in_penalty_area: bool = True,
     shootout: bool = False,
-    truth: GroundTruth | None = None,
     percepts: Percepts | None = None,
     valid: bool = True,
     motions: tuple[MotionReach, ...] | None = None,
@@ -81,7 +80,6 @@ def make_inputs(
         motions=default_reaches() if motions is None else motions,
         in_own_penalty_area=in_penalty_area,
         penalty_shootout=shootout,
-        truth=truth,
     )
 
 

@@ -3,7 +3,6 @@ teams), the thesis §5.2.1.4, and the definitions of `ours`, `stand` and `oracle
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import pytest
@@ -11,7 +10,7 @@ from hypothesis import given
 from hypothesis import settings as hsettings
 from hypothesis import strategies as st
 
-from goalie.behavior.policies import POLICY_NAMES, make_policy
+from goalie.behavior.policies import POLICY_NAMES, make_policy, truth_channel
 from goalie.geometry.frames import Pose2D, RobotXY
 from goalie.representations.perception import BallPercept, Percepts, diag_cov
 from tests.behavior.policy_cases import KEEPER, make_inputs, truth_for
@@ -175,8 +174,12 @@ ORACLE = [
 
 @pytest.mark.parametrize(("truth", "extra", "expected"), ORACLE)
 def test_oracle_table(settings, field, truth, extra, expected):
-    inputs = make_inputs(settings, field, 1.0, 0.0, 0.0, 0.0, truth=truth_for(*truth), **extra)
-    d = make_policy("oracle", settings, field).decide(inputs)
+    inputs = make_inputs(settings, field, 1.0, 0.0, 0.0, 0.0, **extra)
+    oracle = make_policy("oracle", settings, field)
+    chan = truth_channel(oracle)
+    assert chan is not None
+    chan.put(truth_for(*truth))
+    d = oracle.decide(inputs)
     assert d.action == expected, d.reason
 
 
@@ -290,7 +293,11 @@ def test_policies_are_deterministic(settings, field):
         b = make_policy(name, settings, field)
         for case in [(0.7, 0.45, -1.8, 0.0), (1.5, 0.1, -1.0, 0.0), (0.2, 0.1, 0.0, 0.0)]:
             tr = truth_for(-4.25 + case[0], case[1], case[2], case[3])
-            i = make_inputs(settings, field, *case, truth=tr)
+            for pol in (a, b):
+                chan = truth_channel(pol)
+                if chan is not None:
+                    chan.put(tr)
+            i = make_inputs(settings, field, *case)
             assert a.decide(i) == b.decide(i)
 
 
@@ -308,8 +315,10 @@ def test_policies_never_raise_on_odd_input(settings, field, rows):
         perc = Percepts(t, (BallPercept(RobotXY(px, py), diag_cov(0.02, 0.02), 0.9),))
         vals = [v if math.isfinite(v) else 0.0 for v in (x, vx, vy)]
         i = make_inputs(settings, field, *vals, 0.0, time_s=t, percepts=perc)
-        i = dataclasses.replace(i, truth=truth_for(vals[0], vals[1], vals[2], 0.0))
         for p in pols:
+            chan = truth_channel(p)
+            if chan is not None:
+                chan.put(truth_for(vals[0], vals[1], vals[2], 0.0))
             d = p.decide(i)
             assert d.action in {
                 "none",

@@ -9,9 +9,10 @@ from typing import Protocol
 
 from goalie.representations.behavior import DefenceDecision
 from goalie.representations.modeling import BallModel, RobotPoseEstimate, ShotPrediction
-from goalie.representations.motion import MotionReach
+from goalie.representations.motion import MotionReach, MotionStatus
 from goalie.representations.perception import Percepts
-from goalie.representations.sensor import GroundTruth
+
+_STANDING = MotionStatus("stand", 0.0, True, False)
 
 
 @dataclass(frozen=True)
@@ -28,8 +29,8 @@ class DefenceInputs:
     """The defence motions available, with their reach over time."""
     in_own_penalty_area: bool
     penalty_shootout: bool = False
-    truth: GroundTruth | None = None
-    """Only for the `oracle` policy, in simulation."""
+    motion: MotionStatus = _STANDING
+    """The motion running now and since when (a policy's own lockouts between motions)."""
 
 
 class DefencePolicy(Protocol):

@@ -81,7 +81,6 @@ from goalie.representations.game import DEFAULT_PLAYING, GameState
 from goalie.representations.modeling import BallModel, RobotPoseEstimate, ShotPrediction
 from goalie.representations.motion import MotionReach, MotionStatus
 from goalie.representations.perception import Percepts
-from goalie.representations.sensor import GroundTruth
 
 
 @dataclass(frozen=True)
@@ -179,7 +178,6 @@ class KeeperInputs:
     fallen: bool = False
     """From the robot port (sensor frame)."""
     motions: tuple[MotionReach, ...] = ()
-    truth: GroundTruth | None = None
 
 
 @dataclass
@@ -292,7 +290,7 @@ class KeeperContext:
                     motions=i.motions,
                     in_own_penalty_area=self.keeper_in_area(),
                     penalty_shootout=i.game.game_phase == "penalty_shootout",
-                    truth=i.truth,
+                    motion=i.motion,
                 )
             )
             self.last_decision = self._decision

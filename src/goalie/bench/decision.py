@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from goalie.behavior.defence_policy import DefenceInputs
-from goalie.behavior.policies import make_policy
+from goalie.behavior.policies import make_policy, truth_channel
 from goalie.behavior.policies.common import covers, find
 from goalie.behavior.policies.default_reaches import default_reaches
 from goalie.config import Settings
@@ -143,8 +143,10 @@ def run_decision_bench(
             for t, (x, y, vx, vy), _rel, perc in frames:
                 ball = filt.step(BallFilterInputs(perc, Pose2D(0.0, 0.0, 0.0), est, t))
                 sp = pred.step(ball, est)
-                truth = GroundTruth(keeper, FieldXY(x, y), (vx, vy), r_ball)
-                d = pol.decide(DefenceInputs(t, ball, sp, est, perc, motions, True, False, truth))
+                chan = truth_channel(pol)
+                if chan is not None:  # the oracle only
+                    chan.put(GroundTruth(keeper, FieldXY(x, y), (vx, vy), r_ball))
+                d = pol.decide(DefenceInputs(t, ball, sp, est, perc, motions, True, False))
                 if d.action in BLOCKING and (commit is None or commit[0] in WALKS):
                     commit = (d.action, t, d.target_y_m)
                     break

@@ -4,9 +4,14 @@ the peer teams' rules `bhuman`, `hulks`, `naodevils`, `runswift` (from FACTS §5
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from goalie.behavior.defence_policy import DefencePolicy
 from goalie.config import Settings
 from goalie.geometry.field import FieldGeometry
+
+if TYPE_CHECKING:
+    from goalie.behavior.policies.oracle import TruthChannel
 
 POLICY_NAMES = ("ours", "thesis", "bhuman", "hulks", "naodevils", "runswift", "stand", "oracle")
 
@@ -49,4 +54,14 @@ def make_policy(name: str, settings: Settings, field: FieldGeometry) -> DefenceP
     raise ValueError(f"unknown defence policy '{name}' (known: {', '.join(POLICY_NAMES)})")
 
 
-__all__ = ["POLICY_NAMES", "make_policy"]
+def truth_channel(policy: DefencePolicy) -> TruthChannel | None:
+    """The oracle's truth channel, for the agent to fill; None for every other policy (a
+    subclass of the oracle or a plug-in included: only the exact oracle class gets truth)."""
+    from goalie.behavior.policies.oracle import OraclePolicy
+
+    if type(policy) is OraclePolicy:
+        return policy.truth
+    return None
+
+
+__all__ = ["POLICY_NAMES", "make_policy", "truth_channel"]

@@ -1,10 +1,14 @@
 """`oracle`: the upper bound for the given motions. It sees the true ball state (no delay, no
-noise: `DefenceInputs.truth`), rolls it forward with the friction model, and whenever the ball
+noise), rolls it forward with the friction model, and whenever the ball
 would score it picks the cheapest motion that surely blocks the ball where it passes the keeper's
 y axis (reach over time from `DefenceInputs.motions`, with `min_margin_m` to spare; else the
 block with the most margin; walking only when no block reaches). A blocking motion starts at
 the last moment that still covers the ball with `lead_s` to spare: a dive started seconds early
-lies on the ground or gets up again when the ball arrives."""
+lies on the ground or gets up again when the ball arrives.
+
+Truth reaches it by construction through its own `TruthChannel` (`self.truth`), which the
+agent fills each cycle only for this exact class (`policies.truth_channel`); `DefenceInputs`,
+what every other policy gets, has no truth in it."""
 
 from __future__ import annotations
 
@@ -17,6 +21,18 @@ from goalie.geometry.field import FieldGeometry
 from goalie.modeling.prediction import line_crossing
 from goalie.representations.behavior import DefenceDecision
 from goalie.representations.motion import MotionReach
+from goalie.representations.sensor import GroundTruth
+
+
+class TruthChannel:
+    """The simulator's truth for the oracle: the agent puts each cycle's `GroundTruth` (None
+    on a real robot) before the cycle runs; the oracle reads `latest`."""
+
+    def __init__(self) -> None:
+        self.latest: GroundTruth | None = None
+
+    def put(self, truth: GroundTruth | None) -> None:
+        self.latest = truth
 
 
 @dataclass(frozen=True)
@@ -41,13 +57,14 @@ class OraclePolicy:
     def __init__(self, params: OracleParams, field: FieldGeometry) -> None:
         self.params = params
         self.field = field
+        self.truth = TruthChannel()
 
     def reset(self) -> None:
         pass
 
     def decide(self, inputs: DefenceInputs) -> DefenceDecision:
         p = self.params
-        tr = inputs.truth
+        tr = self.truth.latest
         if tr is None:
             return DefenceDecision("none", reason="oracle: no truth")
         fx, fy = tr.ball_position.x, tr.ball_position.y
