@@ -3,6 +3,7 @@ teams), the thesis §5.2.1.4, and the definitions of `ours`, `stand` and `oracle
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import pytest
@@ -12,6 +13,7 @@ from hypothesis import strategies as st
 
 from goalie.behavior.policies import POLICY_NAMES, make_policy, truth_channel
 from goalie.geometry.frames import Pose2D, RobotXY
+from goalie.representations.motion import MotionStatus
 from goalie.representations.perception import BallPercept, Percepts, diag_cov
 from tests.behavior.policy_cases import KEEPER, make_inputs, truth_for
 
@@ -118,33 +120,94 @@ def test_naodevils_table(settings, field, ball, extra, expected):
     assert d.action == expected, d.reason
 
 
-def test_naodevils_block_interval(settings, field):
+def test_naodevils_lockout_between_block_motions_not_proposals(settings, field):
+    """FACTS §5: the interval runs between block *motions*; proposing does not start it."""
     pol = make_policy("naodevils", settings, field)
     case = (1.5, 0.1, -1.0, 0.0)
-    assert pol.decide(make_inputs(settings, field, *case, time_s=10.0)).action == "plant"
-    assert pol.decide(make_inputs(settings, field, *case, time_s=15.0)).action == "none"
-    assert pol.decide(make_inputs(settings, field, *case, time_s=18.1)).action == "plant"
+    # proposals every cycle (no motion started): never locked out
+    for k in range(5):
+        d = pol.decide(make_inputs(settings, field, *case, time_s=10.0 + k / 30))
+        assert d.action == "plant"
+    # the block motion starts at 10.2 s and runs: locked out until 17.2 s (7 s, the config)
+    running = MotionStatus("plant", 0.3, False, False)
+    i = dataclasses.replace(make_inputs(settings, field, *case, time_s=10.5), motion=running)
+    assert pol.decide(i).action == "none"
+    assert pol.decide(make_inputs(settings, field, *case, time_s=17.1)).action == "none"
+    assert pol.decide(make_inputs(settings, field, *case, time_s=17.3)).action == "plant"
+
+
+def test_naodevils_dive_needs_heading(settings, field):
+    pol = make_policy("naodevils", settings, field)
+    turned = Pose2D(-4.25, 0.0, math.radians(40))
+    d = pol.decide(make_inputs(settings, field, 1.5, 0.5, -1.0, 0.0, pose=turned))
+    assert d.action == "none" and "heading" in d.reason
 
 
 # --- rUNSWift (FACTS §5) ---------------------------------------------------------------------
+_APPROACH_X = 0.2 * (1.0 - 0.15 / math.hypot(0.2, 0.1))  # stops 0.15 m behind the ball
 RUNSWIFT = [
-    ((0.2, 0.1), KEEPER, "plant", None),  # centre dive: ball within 300 mm
-    ((0.2, 0.1), Pose2D(-4.25, 0.0, math.radians(45)), "walk_intercept", 0.1),  # heading
-    ((0.2, 0.1), Pose2D(-3.9, 0.0, 0.0), "walk_intercept", 0.1),  # 0.6 m off the line
-    ((1.0, 0.5), KEEPER, "walk_intercept", 0.5),  # < 1.5 m: approach
-    ((3.0, 2.0), KEEPER, "walk_intercept", 0.45),  # track y, 300 mm inside the posts
-    ((3.0, -0.2), KEEPER, "walk_intercept", -0.2),
+    ((0.2, 0.1), KEEPER, "plant", None, None),  # centre dive: ball within 300 mm
+    # no centre dive (heading 45 deg; 0.6 m off the line): the ball is near, approach it
+    ((0.2, 0.1), Pose2D(-4.25, 0.0, math.radians(45)), "walk_intercept", 0.1, _APPROACH_X),
+    ((0.2, 0.1), Pose2D(-3.9, 0.0, 0.0), "walk_intercept", 0.1, _APPROACH_X),
+    ((1.0, 0.5), KEEPER, "walk_intercept", 0.5, 1.0 - 0.15 / math.hypot(1.0, 0.5)),  # approach
+    # track y 300 mm inside the posts, 300 mm off the goal line (keeper at 250 mm: 50 mm ahead)
+    ((3.0, 2.0), KEEPER, "walk_intercept", 0.45, 0.05),
+    ((3.0, -0.2), KEEPER, "walk_intercept", -0.2, 0.05),
 ]
 
 
-@pytest.mark.parametrize(("ball", "pose", "expected", "target"), RUNSWIFT)
-def test_runswift_table(settings, field, ball, pose, expected, target):
+@pytest.mark.parametrize(("ball", "pose", "expected", "target", "target_x"), RUNSWIFT)
+def test_runswift_table(settings, field, ball, pose, expected, target, target_x):
     d = make_policy("runswift", settings, field).decide(
         make_inputs(settings, field, *ball, 0.0, 0.0, pose=pose)
     )
     assert d.action == expected, d.reason
     if target is not None:
         assert d.target_y_m == pytest.approx(target, abs=1e-6)
+    if target_x is not None:
+        assert d.target_x_m == pytest.approx(target_x, abs=1e-6)
+
+
+def test_runswift_approach_hysteresis_and_one_dive(settings, field):
+    pol = make_policy("runswift", settings, field)
+    d = pol.decide(make_inputs(settings, field, 1.4, 0.0, 0.0, 0.0))
+    assert "approach" in d.reason
+    d = pol.decide(make_inputs(settings, field, 1.8, 0.0, 0.0, 0.0))  # 1.5-2 m: still going
+    assert "approach" in d.reason
+    d = pol.decide(make_inputs(settings, field, 2.1, 0.0, 0.0, 0.0))  # beyond 2 m: back
+    assert "track" in d.reason
+    # one dive until the ball is cleared
+    diving = MotionStatus("plant", 0.2, False, True)
+    i = dataclasses.replace(make_inputs(settings, field, 0.2, 0.1, 0.0, 0.0), motion=diving)
+    pol.decide(i)
+    assert pol.decide(make_inputs(settings, field, 0.2, 0.1, 0.0, 0.0)).action != "plant"
+    pol.decide(make_inputs(settings, field, 2.5, 0.0, 0.0, 0.0))  # cleared
+    assert pol.decide(make_inputs(settings, field, 0.2, 0.1, 0.0, 0.0)).action == "plant"
+
+
+def test_hulks_penalty_keeper(settings, field):
+    pol = make_policy("hulks", settings, field)
+    still = make_inputs(settings, field, 3.0, 0.0, 0.0, 0.0, shootout=True)
+    assert pol.decide(still).action == "none"
+    # rolling at 1 m/s and already 0.1 m to the keeper's left of its spot: jump left
+    d = pol.decide(make_inputs(settings, field, 2.5, 0.1, -1.0, 0.0, shootout=True))
+    assert d.action == "dive_left"
+    pol.reset()
+    pol.decide(still)
+    d = pol.decide(make_inputs(settings, field, 2.5, 0.02, -1.0, 0.0, shootout=True))
+    assert d.action == "plant"  # within 0.04 m of the spot: centre jump
+
+
+def test_bhuman_penalty_keeper_and_post(settings, field):
+    pol = make_policy("bhuman", settings, field)
+    d = pol.decide(make_inputs(settings, field, 3.0, 0.3, -2.0, 0.0, shootout=True))
+    assert d.action == "dive_left"  # no prepare, time 1.6 s in 0.01-10.5 s
+    near = Pose2D(-4.3, -0.7, 0.0)  # 0.22 m from the right post
+    pol.reset()
+    pol.decide(make_inputs(settings, field, 1.0, 0.55, -1.8, 0.0, time_s=10.0, pose=near))
+    d = pol.decide(make_inputs(settings, field, 1.0, 0.55, -1.8, 0.0, time_s=10.1, pose=near))
+    assert d.action == "none" and "post" in d.reason
 
 
 # --- stand -----------------------------------------------------------------------------------
@@ -236,7 +299,7 @@ def test_ours_uncertainty_matters(settings, field):
 
 
 # --- thesis (§5.2.1.4) -----------------------------------------------------------------------
-def _feed(pol, settings, field, y_end, speed=1.5, frames=3, start=(2.0, 0.0)):
+def _feed(pol, settings, field, y_end, speed=1.5, frames=3, start=(2.0, 0.0), motions=None):
     """Percepts of a ball rolling from `start` (robot frame) towards (0, y_end), noise-free."""
     x0, y0 = start
     dx, dy = -x0, y_end - y0
@@ -247,7 +310,11 @@ def _feed(pol, settings, field, y_end, speed=1.5, frames=3, start=(2.0, 0.0)):
         s = speed * (k / 30.0)
         p = RobotXY(x0 + dx / n * s, y0 + dy / n * s)
         perc = Percepts(t, (BallPercept(p, diag_cov(0.01, 0.01), 0.9),))
-        d = pol.decide(make_inputs(settings, field, 1.0, 0.0, 0.0, 0.0, time_s=t, percepts=perc))
+        d = pol.decide(
+            make_inputs(
+                settings, field, 1.0, 0.0, 0.0, 0.0, time_s=t, percepts=perc, motions=motions
+            )
+        )
     return d
 
 
@@ -256,9 +323,22 @@ THESIS = [
     (0.3, 1.5, "plant"),  # medium range
     (0.5, 1.5, "dive_left"),  # long range
     (-0.5, 1.5, "dive_right"),
-    (1.5, 1.5, "dive_left"),  # beyond every reach: the dive towards it
+    (0.7, 1.5, "dive_left"),  # beyond every reach, inside the posts: the dive towards it
+    (1.5, 1.5, "none"),  # passes outside the posts: does not "collide with goal" (§5.2.1.4)
+    (-1.0, 1.5, "none"),
     (0.3, 0.5, "none"),  # stops after 0.42 m: does not reach
 ]
+
+
+def test_thesis_judges_reach_over_the_whole_curve(settings, field):
+    """A squat whose last sample is standing again still covers what it covered mid-way."""
+    from goalie.behavior.policies.default_reaches import default_reaches
+    from goalie.representations.motion import MotionReach
+
+    squat = MotionReach("squat", "both", (0.0, 0.35, 1.0), (0.06, 0.2, 0.06), 0.0, 1.2, 0.0, False)
+    motions = tuple(squat if m.name == "squat" else m for m in default_reaches())
+    pol = make_policy("thesis", settings, field)
+    assert _feed(pol, settings, field, 0.18, motions=motions).action == "squat"
 
 
 @pytest.mark.parametrize(("y_end", "speed", "expected"), THESIS)

@@ -602,9 +602,10 @@ def act_defending(c: KeeperContext, a: Act) -> None:
         gain = c.params.walk_gain_per_s
         tgt = c.target_position()
         eth = wrap_angle(tgt.theta - c.me.theta)
+        vx = gain * d.target_x_m if math.isfinite(d.target_x_m) else 0.0
         c.motion = MotionRequest(
             "sidestep" if d.action == "sidestep" else "walk",
-            WalkRequest(0.0, gain * d.target_y_m, c.params.turn_gain_per_s * eth),
+            WalkRequest(vx, gain * d.target_y_m, c.params.turn_gain_per_s * eth),
         )
         a.skill(d.action)
     else:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -66,3 +67,6 @@ class DefenceDecision:
     """Robot-frame lateral target (metres) for 'sidestep' / 'walk_intercept'."""
     reason: str = ""
     """Short human-readable why, for traces and reports."""
+    target_x_m: float = math.nan
+    """Robot-frame forward target (metres) for 'walk_intercept'; NaN keeps the keeper's own
+    distance from the goal (its positioning)."""

@@ -5,7 +5,16 @@ Jump rules: ball closer than `jump_max_distance_m`, in front, approaching faster
 `jump_min_approach_m_s`; crossing of the keeper's y axis y_int = y - x vy / vx (straight line);
 |y_int| <= `stance_radius_m` -> wide stance (our `plant`, FACTS §4); up to `jump_radius_m` -> jump
 to that side. Otherwise walk to intercept when the ball is within `intercept_max_distance_m`,
-faster than `intercept_min_speed_m_s`, and the intercept point within `intercept_max_offset_m`."""
+faster than `intercept_min_speed_m_s`, and the intercept point within `intercept_max_offset_m`.
+
+Penalty shoot-out (FACTS §5 details, penalty_shot_direction_estimation.rs): once the ball rolls
+towards the goal at `shootout_min_speed_m_s` or more, jump to the side it has moved to if it
+has moved sideways more than `shootout_side_m` from its spot, else a centre jump (our `plant`).
+
+Checked against FACTS §5 line by line. Where our body forces a deviation: the HULKs' jump is a
+0.4 s keyframe covering 0.25-0.5 m and their wide stance covers up to 0.25 m (FACTS §4); ours
+are our motion files' dives and `plant` (the `@own-body` profile plays them at their timing).
+A centre jump is our `plant` too."""
 
 from __future__ import annotations
 
@@ -28,6 +37,10 @@ class HulksParams:
     intercept_max_distance_m: float
     intercept_min_speed_m_s: float
     intercept_max_offset_m: float
+    shootout_min_speed_m_s: float
+    """Penalty keeper: triggers when the ball's field vx <= -this, m/s."""
+    shootout_side_m: float
+    """Penalty keeper: sideways movement from the spot that picks a side jump, metres."""
 
 
 class HulksPolicy:
@@ -35,15 +48,18 @@ class HulksPolicy:
 
     def __init__(self, params: HulksParams) -> None:
         self.params = params
+        self.reset()
 
     def reset(self) -> None:
-        pass
+        self.spot_y = math.nan
 
     def decide(self, inputs: DefenceInputs) -> DefenceDecision:
         p = self.params
         b = inputs.ball
         if not b.valid:
             return DefenceDecision("none", reason="hulks: no ball")
+        if inputs.penalty_shootout:
+            return self.penalty_keeper(inputs)
         x, y = b.position.x, b.position.y
         vx, vy = b.velocity
         d = math.hypot(x, y)
@@ -69,3 +85,18 @@ class HulksPolicy:
         ):
             return DefenceDecision("walk_intercept", target_y_m=y_int, reason="hulks: intercept")
         return DefenceDecision("none", reason="hulks: nothing to do")
+
+    def penalty_keeper(self, inputs: DefenceInputs) -> DefenceDecision:
+        p = self.params
+        b = inputs.ball
+        fvx = b.field_velocity[0]
+        if fvx > -p.shootout_min_speed_m_s:  # still on its spot (or rolling slowly)
+            self.spot_y = b.field_position.y
+        if not fvx <= -p.shootout_min_speed_m_s:
+            return DefenceDecision("none", reason="hulks: penalty keeper waits")
+        moved = b.field_position.y - self.spot_y
+        if abs(moved) > p.shootout_side_m:
+            # field +y is the keeper's left when it faces the field
+            side = side_dive(moved if abs(inputs.pose.pose.theta) < math.pi / 2 else -moved)
+            return DefenceDecision(side, target_y_m=b.position.y, reason="hulks: penalty jump")
+        return DefenceDecision("plant", reason="hulks: penalty centre jump")
