@@ -114,8 +114,21 @@ class Agent:
         self._truth = truth_channel(self.policy)
         self.motion = MotionEngine(settings.load(MotionParams, MotionEngine.NAME), robot)
         self.reaches = load_motion_reaches(settings)
+        team = getattr(self.policy, "own_body_team", None)
+        if isinstance(team, str):  # a peer's `@own-body` profile: its team's motion timings
+            self._own_body(team)
         self.rejected: Counter[str] = Counter()
         self.last: CycleRecord | None = None
+
+    def _own_body(self, team: str) -> None:
+        from goalie.behavior.policies.own_body import scale_motion, scale_reach, time_scales
+
+        k = time_scales(team, self.reaches)
+        motions = {
+            n: scale_motion(m, k[n]) if n in k else m for n, m in self.motion.motions.items()
+        }
+        self.motion = MotionEngine(self.motion.params, self.robot, motions)
+        self.reaches = tuple(scale_reach(r, k[r.name]) if r.name in k else r for r in self.reaches)
 
     def reset(self, start_pose: Pose2D) -> None:
         self.perception.reset()

@@ -1,11 +1,21 @@
-"""The seam between behaviour and the defence decision (issue 5 fills it with `ours`, `thesis`,
-the peer teams' rules, `stand` and `oracle`). Behaviour calls `decide` every cycle while it
-defends; the policy never moves the robot itself."""
+"""The seam between behaviour and the defence decision: the `DefencePolicy` interface.
+
+Behaviour calls `decide` every cycle (30 Hz) while it defends; the policy never moves the robot
+itself: it names an action, and the keeper runs it (a blocking motion only for a ball in play
+with the keeper inside its penalty area, whatever the policy says). The built-in policies
+(`goalie.behavior.policies`) and a team's own plug-in (`goalie bench shots --policy
+package.module:Class`, see README "Your own policy") implement the same interface.
+
+Frames and units: the robot frame has x forward, y left (metres, m/s) from the keeper's feet;
+the field frame has its origin at the centre spot, x towards the opponent goal (the own goal
+line is at x = -4.5 m on the SPL field). Times are seconds on the simulation clock; angles
+radians. A policy gets no simulator truth (only the built-in `oracle` has a separate channel to
+it); NaN and inf can occur in the inputs (an unseen ball, a ball that will not arrive)."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Protocol, runtime_checkable
 
 from goalie.representations.behavior import DefenceDecision
 from goalie.representations.modeling import BallModel, RobotPoseEstimate, ShotPrediction
@@ -20,20 +30,42 @@ class DefenceInputs:
     """Everything a policy may look at in one cycle."""
 
     time_s: float
+    """Now, seconds."""
     ball: BallModel
+    """The filtered ball: robot-frame position (m) and velocity (m/s), field-frame position
+    and velocity, `time_last_seen_s`, `valid` (seen recently enough to act on)."""
     shot: ShotPrediction
+    """The shot prediction: goal-line crossing (field y, m; time, s; std), the crossing of the
+    keeper's y axis (`keeper_crossing_y_m`, robot frame; `time_to_keeper_s`), goal probability
+    if the keeper does nothing (0..1)."""
     pose: RobotPoseEstimate
+    """The keeper's own pose estimate (field frame: m, m, rad) and its covariance."""
     percepts: Percepts
-    """This cycle's raw percepts (the thesis policy works on them directly)."""
+    """This cycle's raw percepts (robot-frame ball candidates with covariance, landmarks)."""
     motions: tuple[MotionReach, ...]
-    """The defence motions available, with their reach over time."""
+    """The defence motions available, with their reach over time (`MotionReach.reach_at`:
+    metres on the motion's side `t` seconds after its start, ball radius not included)."""
     in_own_penalty_area: bool
+    """The keeper may dive (only inside its own penalty area)."""
     penalty_shootout: bool = False
+    """The game is in a penalty shoot-out."""
     motion: MotionStatus = _STANDING
-    """The motion running now and since when (a policy's own lockouts between motions)."""
+    """The motion running now (`active` name, `phase_s` seconds since it started, `fallen`)."""
 
 
+@runtime_checkable
 class DefencePolicy(Protocol):
+    """A defence decision rule.
+
+    - `name`: a short label for reports.
+    - `reset()`: called before every episode (shot); forget all memory.
+    - `decide(inputs)`: called every cycle while defending; returns a `DefenceDecision`:
+      `action` one of "none", "dive_left", "dive_right" (fall to that side), "plant" (sit down
+      with the legs spread, medium range), "squat" (short range, no fall), "sidestep" /
+      "walk_intercept" (walk to `target_y_m`, robot-frame metres; `walk_intercept` may also set
+      `target_x_m`), plus a free-text `reason`. Must not raise; must be fast (well under a
+      millisecond: it runs 30 times a simulated second)."""
+
     name: str
 
     def reset(self) -> None: ...

@@ -85,7 +85,11 @@ def run_task(task: EpisodeTask) -> EpisodeRecord:
     else:
         r = s.run(task.shot, render=task.tier == "pixels")
         name = task.policy
-    summ = EpisodeSummary(task.index, name, r.outcome, r.touched, r.kick_time_s, tuple(r.motions))
+    errors = getattr(s, "agent", None) and getattr(s.agent.policy, "episode_errors", None)
+    error = f"{errors[0]} ({len(errors)} cycles)" if errors else ""
+    summ = EpisodeSummary(
+        task.index, name, r.outcome, r.touched, r.kick_time_s, tuple(r.motions), error
+    )
     end = r.ball_track[-1][0] if r.ball_track else 0.0
     return EpisodeRecord(summ, r.ball_track, r.keeper_track, r.predicted_crossing, end)
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -33,9 +34,9 @@ def run(args: argparse.Namespace) -> int:
     if args.tier not in ("features", "pixels"):
         raise CliError(f"unknown tier '{args.tier}' (features or pixels)")
     policies = [p.strip() for p in args.policy.split(",") if p.strip()]
-    unknown = [p for p in policies if p not in ALL_POLICIES]
-    if unknown or not policies:
-        raise CliError(f"unknown policy {unknown} (known: {', '.join(ALL_POLICIES)})")
+    if not policies:
+        raise CliError(f"no policy given (known: {', '.join(ALL_POLICIES)})")
+    check_policies(policies, _settings(args))
     if args.n <= 0:
         raise CliError("--n must be positive")
     workers = args.workers or default_workers()
@@ -87,6 +88,14 @@ def run(args: argparse.Namespace) -> int:
         )
     Console().print(table)
     _print_significance(result.result, policies)
+    for name, rs in result.by_policy.items():
+        bad = [r.summary.error for r in rs if r.summary.error]
+        if bad:
+            print(
+                f"goalie: policy '{name}' raised or returned garbage in {len(bad)} of "
+                f"{len(rs)} episodes (counted as its errors; first: {bad[0]})",
+                file=sys.stderr,
+            )
     episodes = total
     console.print(
         f"{episodes} episodes in {result.wall_s:.1f} s ({episodes / result.wall_s:.1f} episodes/s, "
@@ -104,6 +113,23 @@ def run(args: argparse.Namespace) -> int:
             f"wrote {len(files)} files under {out}" + (f" and {args.html}" if args.html else "")
         )
     return 0
+
+
+def check_policies(policies: list[str], settings: Any) -> None:
+    """Build each policy once in this process: an unknown name or a plug-in that cannot be
+    loaded is one CliError line naming it, before any work."""
+    from goalie.behavior.policies import make_policy
+    from goalie.cli import CliError
+    from goalie.sim.session import load_world
+
+    field = load_world(settings).field
+    for name in policies:
+        if name in ("hindsight",):
+            continue
+        try:
+            make_policy(name, settings, field)
+        except ValueError as e:
+            raise CliError(str(e)) from None
 
 
 def _print_significance(result: dict[str, Any], policies: list[str]) -> None:
@@ -133,7 +159,8 @@ def register(sub: Any, common: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--policy",
         default="ours,thesis,bhuman,hulks,naodevils,runswift,stand,oracle",
-        help="comma-separated policies",
+        help="comma-separated policies: built-in names, <peer>@own-body, hindsight, or a "
+        "team's own package.module:Class",
     )
     p.add_argument("--workers", type=int, default=0, help="worker processes (default: all cores)")
     p.add_argument(
