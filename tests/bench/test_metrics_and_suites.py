@@ -127,3 +127,46 @@ def test_standard_suite_shape(field):
 def test_penalty_suite_from_the_mark(field):
     for s in make_suite("penalty", field, 10, 0, 0.3):
         assert s.origin == field.penalty_mark(own=True)
+
+
+def test_long_suite_shape(field):
+    shots = make_suite("long", field, 300, 0, 0.3)
+    gx = field.own_goal_line_x
+    d = [s.origin.x - gx for s in shots]
+    assert min(d) >= 4.5 and max(d) <= 9.0
+    for s in shots:  # fast enough to reach the line (friction model) unless capped at 3.5
+        dist = math.hypot(s.target.x - s.origin.x, s.target.y - s.origin.y)
+        assert s.speed_m_s**2 / (2 * 0.3) >= dist or s.speed_m_s == pytest.approx(3.5)
+
+
+def test_shootout_suite_is_the_penalty_shootout(field):
+    shots = make_suite("shootout", field, 100, 0, 0.3)
+    for s in shots:
+        assert s.origin == field.penalty_mark(own=True) and s.penalty_shootout
+        assert abs(s.keeper_start.x - field.own_goal_line_x) < 0.1  # on the goal line
+        assert 2.0 <= s.rest_s <= 6.0 and 1.2 <= s.speed_m_s <= 1.8
+    assert len({round(s.rest_s, 3) for s in shots}) > 50  # the striker's timing varies
+
+
+def test_dribble_suite_pushes_then_shoots_from_1_to_2_5_m(field):
+    gx = field.own_goal_line_x
+    for s in make_suite("dribble", field, 100, 0, 0.3):
+        times = [t for t, _, _ in s.pushes]
+        assert times and times == sorted(set(times))
+        x = s.origin.x
+        for _, vx, vy in s.pushes:
+            x += vx * math.hypot(vx, vy) / (2 * 0.3)  # where the friction model stops it
+        assert 1.0 - 1e-6 <= x - gx <= 2.5 + 0.15 + 1e-6
+        assert s.rest_s > s.pushes[-1][0]
+
+
+def test_rebound_suite_half_posts_half_robots(field):
+    shots = make_suite("rebound", field, 100, 0, 0.3)
+    robots = [s for s in shots if s.obstacle is not None]
+    assert len(robots) == 50
+    for s in robots:
+        assert 0.9 <= s.obstacle[0] - field.own_goal_line_x <= 1.6
+    for s in shots:
+        if s.obstacle is None:  # aimed at a post, within its radius plus the ball's
+            near = abs(abs(s.target.y) - field.goal_post_y)
+            assert near <= field.post_radius + field.ball_radius

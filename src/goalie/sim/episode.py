@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Protocol
 
 import numpy as np
@@ -13,10 +13,11 @@ from numpy.typing import NDArray
 
 from goalie.agent import Agent, CycleRecord
 from goalie.geometry.frames import Pose2D
-from goalie.representations.game import GameState
+from goalie.representations.game import DEFAULT_PLAYING, GameState
 from goalie.representations.motion import BodyCommand
 from goalie.representations.sensor import CameraFrame, JointAngles, SensorFrame
 from goalie.representations.team import Teammate
+from goalie.sim.obstacle import place_obstacle
 from goalie.sim.referee import Outcome, Referee
 from goalie.sim.shots import ShotSpec
 from goalie.sim.simulator import Simulator, SlipNoise
@@ -141,6 +142,7 @@ def run_episode(
         sim.reset(shot.origin, shot.keeper_start, agent.initial_posture())
     else:
         sim.reset(shot.origin, None, None)
+    place_obstacle(sim.model, sim.data, shot.obstacle)
     ref = Referee(sim.field, p.ball_deceleration_m_s2, p.rest_speed_m_s, p.rest_time_s)
     dt = p.physics_dt_s
     kick_step = round(shot.rest_s / dt)
@@ -158,6 +160,8 @@ def run_episode(
         rec: CycleRecord | None = None
         if agent is not None:
             game, mates = link.begin_cycle(sim.time) if link is not None else (None, ())
+            if shot.penalty_shootout:
+                game = replace(game or DEFAULT_PLAYING, game_phase="penalty_shootout")
             frame = port.sensor_frame(render, game_state=game, teammates=mates)
             res.frames_rendered += int(render)
             rec = agent.cycle(frame)
@@ -176,8 +180,15 @@ def run_episode(
         kb = sim.base_pose
         res.keeper_track.append((sim.time, kb.x, kb.y))
         for _ in range(ticks_per_cycle):
+            for t_push, vx, vy in shot.pushes:  # a dribble's small kicks
+                if step <= round(t_push / dt) < step + motion_steps:
+                    sim.kick(vx, vy)
             if step <= kick_step < step + motion_steps:
-                sim.kick(*shot.velocity)
+                if shot.pushes:  # aimed from where the dribble left the ball
+                    bx, by, _ = sim.ball_position().tolist()
+                    sim.kick(*shot.velocity_from(bx, by))
+                else:
+                    sim.kick(*shot.velocity)
                 ref.kicked = True
             if agent is not None:
                 port.apply(agent.motion_tick(motion_dt))

@@ -21,7 +21,10 @@ class ShotSpec:
     origin: where the ball rests (field frame, metres); target: where it is aimed (field frame,
     usually on the goal line); speed_m_s: initial rolling speed; rest_s: seconds the ball rests
     before the kick; seed: every random draw of the episode derives from it; keeper_start: the
-    keeper's pose at the start."""
+    keeper's pose at the start; pushes: small kicks before the shot, (seconds from the episode
+    start, vx, vy in m/s), a dribble (the shot is then aimed from where the ball is at the
+    kick); obstacle: field xy of a robot-sized obstacle the ball can deflect off (None: none);
+    penalty_shootout: the game is in a penalty shoot-out."""
 
     origin: FieldXY
     target: FieldXY
@@ -29,6 +32,17 @@ class ShotSpec:
     rest_s: float
     seed: int
     keeper_start: Pose2D = DEFAULT_KEEPER_START
+    pushes: tuple[tuple[float, float, float], ...] = ()
+    obstacle: tuple[float, float] | None = None
+    penalty_shootout: bool = False
+
+    def velocity_from(self, x: float, y: float) -> tuple[float, float]:
+        """The shot's velocity aimed from (x, y) at the target (a dribbled ball's kick)."""
+        dx, dy = self.target.x - x, self.target.y - y
+        n = math.hypot(dx, dy)
+        if n < 1e-9:
+            return self.velocity
+        return dx / n * self.speed_m_s, dy / n * self.speed_m_s
 
     @property
     def direction(self) -> tuple[float, float]:

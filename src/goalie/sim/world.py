@@ -14,6 +14,7 @@ import numpy as np
 from goalie.geometry.field import FieldGeometry
 from goalie.geometry.kinematics import KEEPER_JOINTS, NaoDimensions
 from goalie.geometry.transforms import rot_y
+from goalie.sim.obstacle import obstacle_mjcf
 from goalie.sim.params import SimParams
 
 _WHITE = "0.95 0.95 0.95 1"
@@ -234,6 +235,7 @@ def build_mjcf(
             friction="{_v(params.ball_sliding_friction, 0.005, mu_r)}"
             solref="{_v(*params.ball_restitution_solref)}"/>
     </body>{keeper}
+    {obstacle_mjcf()}
   </worldbody>
   <equality>
     {equality}
