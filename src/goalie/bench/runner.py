@@ -53,6 +53,8 @@ class EpisodeRecord:
 
 
 _SESSIONS: dict[tuple[Any, ...], Any] = {}
+HINDSIGHT = "hindsight"
+"""The upper bound (bench/hindsight.py): not a policy the agent runs, a search per shot."""
 
 
 def _session(task: EpisodeTask) -> Any:
@@ -61,7 +63,9 @@ def _session(task: EpisodeTask) -> Any:
 
     key = (task.settings, task.policy, task.tier)
     if key not in _SESSIONS:
-        extra = [f'agent.policy="{task.policy}"'] if task.policy else []
+        # hindsight re-simulates a standing keeper's episode (bench/hindsight.py)
+        policy = "stand" if task.policy == HINDSIGHT else task.policy
+        extra = [f'agent.policy="{policy}"'] if policy else []
         world = load_world(task.settings.build(extra))
         if task.policy is None:
             _SESSIONS[key] = (world, Simulator(world.field, world.robot, world.sim_params, False))
@@ -83,7 +87,12 @@ def run_task(task: EpisodeTask) -> EpisodeRecord:
         r = run_episode(sim, None, task.shot, render=False)
         name = "none"
     else:
-        r = s.run(task.shot, render=task.tier == "pixels")
+        if task.policy == HINDSIGHT:
+            from goalie.bench.hindsight import hindsight_episode
+
+            r = hindsight_episode(task.shot, s)
+        else:
+            r = s.run(task.shot, render=task.tier == "pixels")
         name = task.policy
     errors = getattr(s, "agent", None) and getattr(s.agent.policy, "episode_errors", None)
     error = f"{errors[0]} ({len(errors)} cycles)" if errors else ""

@@ -159,8 +159,8 @@ def register(sub: Any, common: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--policy",
         default="ours,thesis,bhuman,hulks,naodevils,runswift,stand,oracle",
-        help="comma-separated policies: built-in names, <peer>@own-body, hindsight, or a "
-        "team's own package.module:Class",
+        help="comma-separated policies: built-in names, <peer>@own-body, hindsight (the upper "
+        "bound, features tier), or a team's own package.module:Class",
     )
     p.add_argument("--workers", type=int, default=0, help="worker processes (default: all cores)")
     p.add_argument(
