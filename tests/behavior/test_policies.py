@@ -409,3 +409,13 @@ def test_policies_never_raise_on_odd_input(settings, field, rows):
                 "sidestep",
                 "walk_intercept",
             }
+
+
+def test_naodevils_lockout_from_the_keepers_save_start(settings, field):
+    """The keeper does not ask the policy while it dives; its save start still locks out."""
+    pol = make_policy("naodevils", settings, field)
+    case = (1.5, 0.1, -1.0, 0.0)
+    i = dataclasses.replace(make_inputs(settings, field, *case, time_s=14.0), last_save_s=10.0)
+    assert pol.decide(i).action == "none" and "interval" in pol.decide(i).reason
+    i = dataclasses.replace(make_inputs(settings, field, *case, time_s=17.1), last_save_s=10.0)
+    assert pol.decide(i).action == "plant"

@@ -4,7 +4,7 @@ Behaviour calls `decide` every cycle (30 Hz) while it defends; the policy never 
 itself: it names an action, and the keeper runs it (a blocking motion only for a ball in play
 with the keeper inside its penalty area, whatever the policy says). The built-in policies
 (`goalie.behavior.policies`) and a team's own plug-in (`goalie bench shots --policy
-package.module:Class`, see README "Your own policy") implement the same interface.
+package.module:Class`, see the README's save-rate benchmark section) implement the same interface.
 
 Frames and units: the robot frame has x forward, y left (metres, m/s) from the keeper's feet;
 the field frame has its origin at the centre spot, x towards the opponent goal (the own goal
@@ -14,6 +14,7 @@ it); NaN and inf can occur in the inputs (an unseen ball, a ball that will not a
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
@@ -51,6 +52,9 @@ class DefenceInputs:
     """The game is in a penalty shoot-out."""
     motion: MotionStatus = _STANDING
     """The motion running now (`active` name, `phase_s` seconds since it started, `fallen`)."""
+    last_save_s: float = -math.inf
+    """When the keeper last started a defence motion on a policy's decision (seconds on the
+    same clock as `time_s`; -inf if never): a policy's lockouts between motions."""
 
 
 @runtime_checkable

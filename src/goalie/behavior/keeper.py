@@ -201,6 +201,8 @@ class KeeperContext:
     head_skill: str = "look_ahead"
     """The head-control skill that set `head` (recorded last in the trace)."""
     save_motion: MotionKind = "stand"
+    last_save_s: float = -math.inf
+    """When the keeper last started a defence motion (a policy's lockouts), seconds."""
     _decision: DefenceDecision | None = None
     last_decision: DefenceDecision = dc_field(default_factory=lambda: DefenceDecision("none"))
 
@@ -291,6 +293,7 @@ class KeeperContext:
                     in_own_penalty_area=self.keeper_in_area(),
                     penalty_shootout=i.game.game_phase == "penalty_shootout",
                     motion=i.motion,
+                    last_save_s=self.last_save_s,
                 )
             )
             self.last_decision = self._decision
@@ -480,6 +483,7 @@ def shot_incoming(c: KeeperContext, _: Timing) -> bool:
     d = c.decision()
     if d.action in DEFENCE_MOTIONS:
         c.save_motion = d.action
+        c.last_save_s = c.t
         return True
     return False
 
@@ -794,6 +798,7 @@ def penalty_shot(c: KeeperContext, t: Timing) -> bool:
     act = "squat" if d.action == "plant" else d.action
     if act in ("dive_left", "dive_right", "squat"):
         c.save_motion = act
+        c.last_save_s = c.t
         return True
     return False
 
@@ -960,6 +965,7 @@ class Keeper:
         self.ball_tracked_since_s = math.inf
         self._last_fresh_ball: FieldXY | None = None
         self.save_motion: MotionKind = "stand"
+        self.last_save_s = -math.inf
         self.last_trace: tuple[ActivationRecord, ...] = ()
         self.last_decision = DefenceDecision("none")
 
@@ -1029,6 +1035,7 @@ class Keeper:
             self.ball_tracked_since_s,
         )
         ctx.save_motion = self.save_motion
+        ctx.last_save_s = self.last_save_s
         ctx.ball_memory_speed_m_s = self.ball_memory_speed_m_s
         trace = self.engine.execute(ctx, inp.time_s)
         # Head control runs beside the body's skill (B-Human's HeadControl): its skill closes
@@ -1036,5 +1043,6 @@ class Keeper:
         depth = max((r.depth for r in trace if r.kind == "option"), default=0) + 1
         self.last_trace = (*trace, ActivationRecord(depth, "skill", ctx.head_skill))
         self.save_motion = ctx.save_motion
+        self.last_save_s = ctx.last_save_s
         self.last_decision = ctx.last_decision
         return BehaviorOutput(ctx.motion, ctx.head, trace_strings(self.last_trace))

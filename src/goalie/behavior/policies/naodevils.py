@@ -8,7 +8,8 @@ crossing of the keeper's axis up to `block_radius_m` (`block_radius_shootout_m` 
 shoot-out) -> block (our `plant`, medium range, FACTS §4), beyond -> dive to that side (a dive
 also needs the keeper's heading within `dive_max_heading_rad` of straight ahead); at least
 `min_block_interval_s` between two block *motions*: the lockout starts when a block or dive
-motion actually starts (seen in `DefenceInputs.motion`), not when the rule merely proposes one,
+motion actually starts (`DefenceInputs.last_save_s`, the keeper's start of a defence motion, or
+a running one in `DefenceInputs.motion`), not when the rule merely proposes one,
 so the proposal that starts the motion is not locked out by itself.
 
 Checked against FACTS §5 and its "Details checked later" (those stand where they differ): the
@@ -64,6 +65,8 @@ class NaoDevilsPolicy:
 
     def decide(self, inputs: DefenceInputs) -> DefenceDecision:
         p = self.params
+        # the keeper started a block motion (not merely a proposal of this rule)
+        self.last_block_s = max(self.last_block_s, inputs.last_save_s)
         m = inputs.motion
         if m.active in BLOCK_MOTIONS:
             self.last_block_s = max(self.last_block_s, inputs.time_s - m.phase_s)

@@ -54,11 +54,12 @@ class RunswiftPolicy:
     def reset(self) -> None:
         self.approaching = False
         self.dived = False
+        self.cleared_s = -math.inf
 
     def decide(self, inputs: DefenceInputs) -> DefenceDecision:
         p = self.params
         b = inputs.ball
-        if inputs.motion.active == "plant":
+        if inputs.motion.active == "plant" or inputs.last_save_s > self.cleared_s:
             self.dived = True
         if not b.valid:
             return DefenceDecision("none", reason="runswift: no ball")
@@ -68,6 +69,7 @@ class RunswiftPolicy:
         dist = b.position.distance
         if dist > p.return_distance_m:
             self.dived = False  # the ball is cleared: the next dive is allowed
+            self.cleared_s = inputs.time_s
         if (
             not self.dived
             and me.x - gx <= p.dive_max_line_distance_m

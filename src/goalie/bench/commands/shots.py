@@ -148,7 +148,11 @@ def register(sub: Any, common: argparse.ArgumentParser) -> None:
     p = sub.add_parser(
         "shots", parents=[common], help="save rate of defence policies on shot suites"
     )
-    p.add_argument("--suite", default="standard", help="penalty, standard, hard, no-threat")
+    p.add_argument(
+        "--suite",
+        default="standard",
+        help="penalty, standard, hard, no-threat, long, rebound, shootout, dribble",
+    )
     p.add_argument("--n", type=int, default=100, help="shots in the suite")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument(
