@@ -16,7 +16,7 @@ from goalie.behavior.defence_policy import DefencePolicy
 from goalie.behavior.keeper import Keeper, KeeperInputs, KeeperParams
 from goalie.behavior.penalty_keeper import PenaltyKeeperParams
 from goalie.behavior.penalty_striker import PenaltyStrikerParams
-from goalie.behavior.policies import make_policy
+from goalie.behavior.policies import make_policy, truth_channel
 from goalie.config import Settings
 from goalie.fast_init import fast_init
 from goalie.geometry.field import FieldGeometry
@@ -120,10 +120,24 @@ class Agent:
             settings.load(PenaltyKeeperParams, "penalty_keeper"),
             settings.load(PenaltyStrikerParams, "penalty_striker"),
         )
+        self._truth = truth_channel(self.policy)
         self.motion = MotionEngine(settings.load(MotionParams, MotionEngine.NAME), robot)
         self.reaches = load_motion_reaches(settings)
+        team = getattr(self.policy, "own_body_team", None)
+        if isinstance(team, str):  # a peer's `@own-body` profile: its team's motion timings
+            self._own_body(team)
         self.rejected: Counter[str] = Counter()
         self.last: CycleRecord | None = None
+
+    def _own_body(self, team: str) -> None:
+        from goalie.behavior.policies.own_body import scale_motion, scale_reach, time_scales
+
+        k = time_scales(team, self.reaches)
+        motions = {
+            n: scale_motion(m, k[n]) if n in k else m for n, m in self.motion.motions.items()
+        }
+        self.motion = MotionEngine(self.motion.params, self.robot, motions)
+        self.reaches = tuple(scale_reach(r, k[r.name]) if r.name in k else r for r in self.reaches)
 
     def reset(self, start_pose: Pose2D) -> None:
         self.perception.reset()
@@ -139,6 +153,8 @@ class Agent:
         """One cognition cycle. `game` comes from the GameController (default: playing);
         `motion`: the motion layer's state when it runs elsewhere (the robot port's motion
         thread), else this agent's own engine's."""
+        if self._truth is not None:  # the oracle policy's own line; no other policy has one
+            self._truth.put(frame.truth)
         percepts = self.perception.step(frame)
         for k, v in percepts.rejected.items():
             self.rejected[k] += v
@@ -163,7 +179,6 @@ class Agent:
                 game=game,
                 fallen=frame.fallen,
                 motions=self.reaches,
-                truth=frame.truth,
             )
         )
         self.motion.set_request(out.motion, out.head)

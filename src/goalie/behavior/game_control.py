@@ -81,6 +81,7 @@ def penalty_shot(c: KeeperContext, _: Timing) -> bool:
     if act == "none":
         return False
     c.save_motion = act
+    c.last_save_s = c.t
     return True
 
 

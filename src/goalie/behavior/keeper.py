@@ -90,7 +90,6 @@ from goalie.representations.game import DEFAULT_PLAYING, GameState
 from goalie.representations.modeling import BallModel, RobotPoseEstimate, ShotPrediction
 from goalie.representations.motion import MotionReach, MotionStatus
 from goalie.representations.perception import Percepts
-from goalie.representations.sensor import GroundTruth
 
 
 @dataclass(frozen=True)
@@ -191,7 +190,6 @@ class KeeperInputs:
     fallen: bool = False
     """From the robot port (sensor frame)."""
     motions: tuple[MotionReach, ...] = ()
-    truth: GroundTruth | None = None
 
 
 @dataclass
@@ -215,6 +213,8 @@ class KeeperContext:
     head_skill: str = "look_ahead"
     """The head-control skill that set `head` (recorded last in the trace)."""
     save_motion: MotionKind = "stand"
+    last_save_s: float = -math.inf
+    """When the keeper last started a defence motion (a policy's lockouts), seconds."""
     _decision: DefenceDecision | None = None
     last_decision: DefenceDecision = dc_field(default_factory=lambda: DefenceDecision("none"))
     penalty: PenaltyKeeperParams = dc_field(default_factory=lambda: _default_penalty()[0])
@@ -314,7 +314,8 @@ class KeeperContext:
                     motions=i.motions,
                     in_own_penalty_area=self.keeper_in_area(),
                     penalty_shootout=i.game.game_phase == "penalty_shootout",
-                    truth=i.truth,
+                    motion=i.motion,
+                    last_save_s=self.last_save_s,
                 )
             )
             self.last_decision = self._decision
@@ -559,6 +560,7 @@ def shot_incoming(c: KeeperContext, _: Timing) -> bool:
     d = c.decision()
     if d.action in DEFENCE_MOTIONS:
         c.save_motion = d.action
+        c.last_save_s = c.t
         return True
     return False
 
@@ -681,9 +683,10 @@ def act_defending(c: KeeperContext, a: Act) -> None:
         gain = c.params.walk_gain_per_s
         tgt = c.target_position()
         eth = wrap_angle(tgt.theta - c.me.theta)
+        vx = gain * d.target_x_m if math.isfinite(d.target_x_m) else 0.0
         c.motion = MotionRequest(
             "sidestep" if d.action == "sidestep" else "walk",
-            WalkRequest(0.0, gain * d.target_y_m, c.params.turn_gain_per_s * eth),
+            WalkRequest(vx, gain * d.target_y_m, c.params.turn_gain_per_s * eth),
         )
         a.skill(d.action)
     else:
@@ -911,6 +914,7 @@ class Keeper:
         self.ball_tracked_since_s = math.inf
         self._last_fresh_ball: FieldXY | None = None
         self.save_motion: MotionKind = "stand"
+        self.last_save_s = -math.inf
         self.last_trace: tuple[ActivationRecord, ...] = ()
         self.last_decision = DefenceDecision("none")
 
@@ -981,6 +985,7 @@ class Keeper:
         )
         ctx.save_motion = self.save_motion
         ctx.penalty, ctx.striker = self.penalty_params, self.striker_params
+        ctx.last_save_s = self.last_save_s
         ctx.ball_memory_speed_m_s = self.ball_memory_speed_m_s
         trace = self.engine.execute(ctx, inp.time_s)
         # Head control runs beside the body's skill (B-Human's HeadControl): its skill closes
@@ -988,5 +993,6 @@ class Keeper:
         depth = max((r.depth for r in trace if r.kind == "option"), default=0) + 1
         self.last_trace = (*trace, ActivationRecord(depth, "skill", ctx.head_skill))
         self.save_motion = ctx.save_motion
+        self.last_save_s = ctx.last_save_s
         self.last_decision = ctx.last_decision
         return BehaviorOutput(ctx.motion, ctx.head, trace_strings(self.last_trace))

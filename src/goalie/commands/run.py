@@ -94,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
     from goalie.net.params import GameControllerParams, check_address
     from goalie.net.sockets import BindError
     from goalie.sim.game_shots import plan_shot
-    from goalie.sim.session import KeeperSession, load_world
+    from goalie.sim.session import KeeperSession, baseline_outcomes, load_world, summarize
     from goalie.sim.shots import DEFAULT_KEEPER_START
 
     if args.backend == "lola":
@@ -153,6 +153,7 @@ def run(args: argparse.Namespace) -> int:
     shots = 0
     rng = np.random.default_rng(args.seed)
     keeper = DEFAULT_KEEPER_START
+    played: list[tuple[Any, Any]] = []
     try:
         n = 0
         while not paced.stop:
@@ -180,6 +181,7 @@ def run(args: argparse.Namespace) -> int:
                 _, bx, by = r.ball_track[-1]
                 log.info("shot %d: our shoot-out kick, ball at (%.2f, %.2f)", shots, bx, by)
             else:
+                played.append((shot, r))
                 log.info("shot %d (%s): %s (game %s)", shots, kind, r.outcome, link.game.state)
     except _Stop:
         pass
@@ -187,6 +189,15 @@ def run(args: argparse.Namespace) -> int:
         for s, h in old.items():
             signal.signal(s, h)
         session.close()
+    if played:
+        # The benchmark's one definition of the save rate (each shot also run without keeper).
+        m = summarize([r for _, r in played], baseline_outcomes(world, [s for s, _ in played]))
+        print(
+            f"goalie run: saves {m['saves']} of {m['threats']} threats (save rate "
+            f"{m['save_rate']:.3f}; own goals {m['own_goals']}, timeouts {m['timeouts']})",
+            file=sys.stderr,
+            flush=True,
+        )
     tr = link.receiver.tracker
     dropped = dict(link.rejected)
     print(

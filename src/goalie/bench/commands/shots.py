@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -33,9 +34,9 @@ def run(args: argparse.Namespace) -> int:
     if args.tier not in ("features", "pixels"):
         raise CliError(f"unknown tier '{args.tier}' (features or pixels)")
     policies = [p.strip() for p in args.policy.split(",") if p.strip()]
-    unknown = [p for p in policies if p not in ALL_POLICIES]
-    if unknown or not policies:
-        raise CliError(f"unknown policy {unknown} (known: {', '.join(ALL_POLICIES)})")
+    if not policies:
+        raise CliError(f"no policy given (known: {', '.join(ALL_POLICIES)})")
+    check_policies(policies, _settings(args))
     if args.n <= 0:
         raise CliError("--n must be positive")
     workers = args.workers or default_workers()
@@ -57,29 +58,44 @@ def run(args: argparse.Namespace) -> int:
     table = Table(title=f"suite {args.suite}, tier {args.tier}, n {args.n}, seed {args.seed}")
     for col in (
         "policy",
-        "on target",
+        "threats",
         "saves",
         "save rate",
         "95 % CI",
         "oracle ratio",
+        "own goals",
+        "timeouts",
         "false dives",
-        "false-dive rate",
+        "wrong side",
+        "errors",
         "reaction [s]",
     ):
         table.add_column(col, justify="right")
     for name, m in result.result["policies"].items():
         table.add_row(
             name,
-            str(m["on_target"]),
+            str(m["threats"]),
             str(m["saves"]),
             f"{m['save_rate']:.3f}",
             f"[{m['save_rate_ci'][0]:.2f}, {m['save_rate_ci'][1]:.2f}]",
             "–" if m["oracle_ratio"] is None else f"{m['oracle_ratio']:.3f}",
+            str(m["own_goals"]),
+            str(m["timeouts"]),
             str(m["false_dives"]),
-            f"{m['false_dive_rate']:.3f}",
+            str(m["wrong_side_dives"]),
+            str(m["errors"]),
             "–" if m["mean_reaction_s"] is None else f"{m['mean_reaction_s']:.2f}",
         )
     Console().print(table)
+    _print_significance(result.result, policies)
+    for name, rs in result.by_policy.items():
+        bad = [r.summary.error for r in rs if r.summary.error]
+        if bad:
+            print(
+                f"goalie: policy '{name}' raised or returned garbage in {len(bad)} of "
+                f"{len(rs)} episodes (counted as its errors; first: {bad[0]})",
+                file=sys.stderr,
+            )
     episodes = total
     console.print(
         f"{episodes} episodes in {result.wall_s:.1f} s ({episodes / result.wall_s:.1f} episodes/s, "
@@ -99,11 +115,44 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def check_policies(policies: list[str], settings: Any) -> None:
+    """Build each policy once in this process: an unknown name or a plug-in that cannot be
+    loaded is one CliError line naming it, before any work."""
+    from goalie.behavior.policies import make_policy
+    from goalie.cli import CliError
+    from goalie.sim.session import load_world
+
+    field = load_world(settings).field
+    for name in policies:
+        if name in ("hindsight",):
+            continue
+        try:
+            make_policy(name, settings, field)
+        except ValueError as e:
+            raise CliError(str(e)) from None
+
+
+def _print_significance(result: dict[str, Any], policies: list[str]) -> None:
+    """One line per policy pair with `ours` (or the first policy): the paired p and whether it
+    is significant at the run's level."""
+    first = "ours" if "ours" in policies else policies[0]
+    alpha = result["significance"]
+    m = result["policies"][first]
+    for b, p in m.get("mcnemar_p", {}).items():
+        d = m["saves"] - result["policies"][b]["saves"]
+        verdict = "significant" if p < alpha else "not significant"
+        print(f"{first} vs {b}: {d:+d} saves, McNemar p {p:.3g} ({verdict} at {alpha})")
+
+
 def register(sub: Any, common: argparse.ArgumentParser) -> None:
     p = sub.add_parser(
         "shots", parents=[common], help="save rate of defence policies on shot suites"
     )
-    p.add_argument("--suite", default="standard", help="penalty, standard, hard, no-threat")
+    p.add_argument(
+        "--suite",
+        default="standard",
+        help="penalty, standard, hard, no-threat, long, rebound, shootout, dribble",
+    )
     p.add_argument("--n", type=int, default=100, help="shots in the suite")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument(
@@ -114,7 +163,8 @@ def register(sub: Any, common: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--policy",
         default="ours,thesis,bhuman,hulks,naodevils,runswift,stand,oracle",
-        help="comma-separated policies",
+        help="comma-separated policies: built-in names, <peer>@own-body, hindsight (the upper "
+        "bound, features tier), or a team's own package.module:Class",
     )
     p.add_argument("--workers", type=int, default=0, help="worker processes (default: all cores)")
     p.add_argument(
