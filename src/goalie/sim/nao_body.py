@@ -1,0 +1,417 @@
+"""The dynamic NAO V6 body: MJCF generated from the body data (`geometry/data/nao_v6.toml` via
+`goalie.geometry.nao_model`), and `NaoBody`, the robot side of it at run time (joint commands
+in, sensors out), as LoLA would be.
+
+- 26 hinges (25 LoLA joints plus RHipYawPitch, tied to LHipYawPitch by a joint equality as the
+  one shared motor ties them); the base is a free joint: nothing holds the torso up but the legs.
+- Link masses, CoMs and inertias shifted from the joint origin to the CoM (FACTS-NAO §1.1).
+- Collision shapes: capsules for the limbs, a box for the torso, a sphere for the head, the sole's
+  box for each foot (FACTS-NAO §1.5, §1.6). No self-collision (the legs may pass through each
+  other in the widest stances; the robot's shells would stop them).
+- 25 position actuators in LoLA order, ctrlrange = the joint limits, forcerange = the motor's
+  torque; the gain is the motor class's kp times the joint's stiffness 0..1; commands are slewed
+  at the motor's no-load speed.
+- Sensors: gyro and accelerometer at the IMU, four touch sensors under each sole at the FSRs.
+
+Names: bodies are the link names with the torso called "torso"; joints and actuators the LoLA
+names; the free joint "keeper_root"; cameras "head_cam" (upper) and "lower_cam"."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from goalie.geometry.kinematics import CameraMount, NaoDimensions
+from goalie.geometry.nao_joints import LOLA_JOINTS
+from goalie.geometry.nao_model import LinkSpec, NaoModel
+from goalie.geometry.transforms import rot_y
+from goalie.representations.sensor import FootPressure, ImuReading
+
+FSR_NAMES = ("FL", "FR", "RL", "RR")
+"""The four sensors of a foot in LoLA order (front-left, front-right, rear-left, rear-right)."""
+
+GRAVITY_MPS2 = 9.81
+
+
+def _f(v: float) -> str:
+    return f"{v:.6g}"
+
+
+def _v(*vals: float) -> str:
+    return " ".join(_f(v) for v in vals)
+
+
+def _camera_xyaxes(tilt_rad: float) -> str:
+    # MuJoCo cameras look along their -z with y up; in the head frame (x forward, y left, z up)
+    # that is x_cam = -y_head, y_cam = z_head, tilted down about y_head by the mount's tilt.
+    r = rot_y(tilt_rad) @ np.array([[0.0, 0.0, -1.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    return _v(*r[:, 0], *r[:, 1])
+
+
+def _camera(name: str, c: CameraMount) -> str:
+    return (
+        f'<camera name="{name}" pos="{_v(*c.offset_m)}" xyaxes="{_camera_xyaxes(c.tilt_rad)}" '
+        f'fovy="{_f(math.degrees(c.vfov_rad))}"/>'
+    )
+
+
+def _geoms(link: LinkSpec, model: NaoModel) -> list[str]:
+    """Collision shapes of a link (FACTS-NAO §1.6, simplified to capsules where it allows)."""
+    n = link.name
+    side = 1.0 if n.startswith("L") else -1.0
+    if n == "torso":
+        return ['<geom name="torso_geom" type="box" size="0.05 0.06 0.095" pos="0 0 0.02"/>']
+    if n == "Head":
+        return ['<geom name="head_geom" type="sphere" size="0.062" pos="0 0 0.055"/>']
+    if n.endswith("Biceps"):
+        return ['<geom type="capsule" size="0.025" fromto="-0.01 0 0 0.085 0 0"/>']
+    if n.endswith("ForeArm"):
+        return ['<geom type="capsule" size="0.023" fromto="0 0 0 0.05 0 0"/>']
+    if n.endswith("Wrist"):
+        return ['<geom type="box" size="0.04 0.025 0.025" pos="0.04 0 0"/>']
+    if n.endswith("Hip"):
+        return ['<geom type="sphere" size="0.045" pos="0 0 -0.01"/>']
+    if n.endswith("Thigh"):
+        return ['<geom type="capsule" size="0.035" fromto="0 0 -0.015 0 0 -0.085"/>']
+    if n.endswith("Tibia"):
+        return ['<geom type="capsule" size="0.033" fromto="0 0 -0.015 0 0 -0.088"/>']
+    if n.endswith("Foot"):
+        f = model.foot
+        half_x = (f.front_m + f.back_m) / 2
+        cx = (f.front_m - f.back_m) / 2
+        half_y = (f.inner_m + f.outer_m) / 2
+        cy = side * (f.outer_m - f.inner_m) / 2
+        hz = f.sole_thickness_m / 2
+        return [
+            f'<geom name="{n}_sole" type="box" class="nao_sole" size="{_v(half_x, half_y, hz)}" '
+            f'pos="{_v(cx, cy, -f.height_m + hz)}"/>',
+            *_fsr_sites(n[0], model),
+        ]
+    return []
+
+
+def _fsr_sites(side: str, model: NaoModel) -> list[str]:
+    """Four boxes, one per sensor, tiling the sole around the sensors' centre and reaching a
+    little past its edges and below it: a touch sensor sums the contact forces inside."""
+    f = model.foot
+    pts = f.fsr_left_m if side == "L" else f.fsr_right_m
+    sy = 1.0 if side == "L" else -1.0
+    x_split = (pts[0][0] + pts[2][0]) / 2
+    y_split = sum(p[1] for p in pts) / 4
+    x0, x1 = -f.back_m - 0.01, f.front_m + 0.01
+    outer, inner = sy * (f.outer_m + 0.01), -sy * (f.inner_m + 0.01)
+    y_left, y_right = max(outer, inner), min(outer, inner)
+    out = []
+    for name, (px, py) in zip(FSR_NAMES, pts, strict=True):
+        xa, xb = (x_split, x1) if px > x_split else (x0, x_split)
+        ya, yb = (y_split, y_left) if py > y_split else (y_right, y_split)
+        out.append(
+            f'<site name="{side}Fsr{name}" type="box" group="4" '
+            f'pos="{_v((xa + xb) / 2, (ya + yb) / 2, -f.height_m)}" '
+            f'size="{_v((xb - xa) / 2, (yb - ya) / 2, 0.008)}"/>'
+        )
+    return out
+
+
+def _body(link: LinkSpec, model: NaoModel, dims: NaoDimensions, children: str) -> str:
+    xx, yy, zz, xy, xz, yz = link.inertia_com()
+    inertial = (
+        f'<inertial pos="{_v(*link.com_m)}" mass="{_f(link.mass_kg)}" '
+        f'fullinertia="{_v(xx, yy, zz, xy, xz, yz)}"/>'
+    )
+    inner = [inertial, *_geoms(link, model)]
+    if link.name == "torso":
+        inner.insert(0, '<freejoint name="keeper_root"/>')
+        inner.append(f'<site name="imu" pos="{_v(*model.imu_pos_m)}" size="0.005"/>')
+    else:
+        m = model.motors[link.motor]
+        inner.insert(
+            0,
+            f'<joint name="{link.joint}" type="hinge" axis="{_v(*link.axis)}" '
+            f'range="{_v(link.lower_rad, link.upper_rad)}" damping="{_f(m.damping_nms_per_rad)}" '
+            f'armature="{_f(m.armature_kgm2)}"/>',
+        )
+    if link.name == "Head":
+        inner += [_camera("head_cam", dims.upper_camera), _camera("lower_cam", dims.lower_camera)]
+    pos = "" if link.name == "torso" else f' pos="{_v(*link.pos_m)}"'
+    body = "\n".join(inner) + children
+    return f'\n<body name="{link.name}"{pos} childclass="nao">\n{body}\n</body>'
+
+
+@dataclass(frozen=True)
+class BodyMjcf:
+    """The pieces of MJCF the body adds to a world."""
+
+    default: str
+    """`<default>` classes (inside the world's <default>)."""
+    body: str
+    """The body tree (inside <worldbody>), the torso at `torso_pos`."""
+    equality: str
+    actuators: str
+    sensors: str
+
+
+def body_mjcf(
+    model: NaoModel,
+    dims: NaoDimensions,
+    torso_pos: tuple[float, float, float] = (0.0, 0.0, 0.32),
+    sole_friction: float = 1.0,
+) -> BodyMjcf:
+    """The MJCF of the body. Geoms are contype 1, conaffinity 2: they collide with anything
+    whose conaffinity has bit 1 (the carpet, the goals, the ball) but not with each other."""
+    children: dict[str, list[LinkSpec]] = {}
+    for link in model.links[1:]:
+        children.setdefault(link.parent, []).append(link)
+
+    def tree(link: LinkSpec) -> str:
+        return _body(link, model, dims, "".join(tree(c) for c in children.get(link.name, [])))
+
+    torso = tree(model.links[0]).replace(
+        '<body name="torso" childclass="nao">',
+        f'<body name="torso" pos="{_v(*torso_pos)}" childclass="nao">',
+        1,
+    )
+    default = f"""
+    <default class="nao">
+      <geom contype="1" conaffinity="2" condim="3" friction="0.7 0.005 0.0001"
+            solref="0.01 1" material="robot" group="1"/>
+      <site rgba="0.9 0.2 0.2 0.3"/>
+      <default class="nao_sole">
+        <geom friction="{_f(sole_friction)} 0.005 0.0001" condim="3" material="robot_dark"/>
+      </default>
+    </default>"""
+    acts = []
+    for j in LOLA_JOINTS:
+        link = model.joint(j)
+        m = model.motors[link.motor]
+        acts.append(
+            f'<position name="{j}" joint="{j}" kp="{_f(m.kp_nm_per_rad)}" '
+            f'ctrlrange="{_v(link.lower_rad, link.upper_rad)}" '
+            f'forcerange="{_v(-link.effort_nm, link.effort_nm)}"/>'
+        )
+    sensors = ['<gyro name="imu_gyro" site="imu"/>', '<accelerometer name="imu_acc" site="imu"/>']
+    for side in "LR":
+        sensors += [f'<touch name="{side}Fsr{n}" site="{side}Fsr{n}"/>' for n in FSR_NAMES]
+    equality = (
+        '<joint name="hip_yaw_pitch_coupling" joint1="RHipYawPitch" joint2="LHipYawPitch" '
+        'polycoef="0 1 0 0 0" solref="0.005 1"/>'
+    )
+    return BodyMjcf(default, torso, equality, "\n".join(acts), "\n".join(sensors))
+
+
+def standalone_mjcf(
+    model: NaoModel, dims: NaoDimensions, timestep_s: float, floor_friction: float = 1.0
+) -> str:
+    """The body alone on a flat carpet, for the motion bench and the tests."""
+    b = body_mjcf(model, dims)
+    return f"""<mujoco model="nao_v6">
+  <compiler angle="radian" balanceinertia="true"/>
+  <option timestep="{_f(timestep_s)}" integrator="implicitfast" cone="pyramidal"/>
+  <asset>
+    <material name="robot" rgba="0.85 0.85 0.88 1"/>
+    <material name="robot_dark" rgba="0.3 0.35 0.6 1"/>
+    <material name="carpet" rgba="0.18 0.52 0.2 1"/>
+  </asset>
+  <default>{b.default}
+  </default>
+  <worldbody>
+    <light directional="true" pos="0 0 5" dir="0 0 -1"/>
+    <geom name="carpet" type="plane" size="10 10 0.1" material="carpet" contype="0"
+          conaffinity="1" friction="{_f(floor_friction)} 0.005 0.0001"/>
+    {b.body}
+  </worldbody>
+  <equality>{b.equality}</equality>
+  <actuator>{b.actuators}</actuator>
+  <sensor>{b.sensors}</sensor>
+</mujoco>
+"""
+
+
+# --- run time ---------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class SensorNoise:
+    """Standard deviations of the sensor noise (FACTS-NAO §4 has no datasheet values; these
+    are of the order the teams' filters assume)."""
+
+    encoder_rad: float = 0.002
+    gyro_radps: float = 0.01
+    accel_mps2: float = 0.05
+    angle_rad: float = 0.005
+    fsr_kg: float = 0.02
+
+
+class NaoBody:
+    """The body inside a MuJoCo model/data pair, seen as LoLA sees it: 25 position targets and
+    stiffnesses in, encoders, IMU and FSRs out.
+
+    A target past a joint's limit is clamped to it and counted (`clamped`); targets are slewed
+    at the motor's no-load speed; stiffness scales the servo gain."""
+
+    def __init__(self, mj_model: object, mj_data: object, model: NaoModel) -> None:
+        import mujoco
+
+        self.m = mj_model
+        self.d = mj_data
+        self.model = model
+        m = mj_model
+        self._mj = mujoco
+        self.act = np.array([m.actuator(j).id for j in LOLA_JOINTS], dtype=np.intp)  # type: ignore[attr-defined]
+        self.qadr = np.array(
+            [int(m.joint(j).qposadr[0]) for j in LOLA_JOINTS],  # type: ignore[attr-defined]
+            dtype=np.intp,
+        )
+        self.vadr = np.array(
+            [int(m.joint(j).dofadr[0]) for j in LOLA_JOINTS],  # type: ignore[attr-defined]
+            dtype=np.intp,
+        )
+        self.rhyp_qadr = int(m.joint("RHipYawPitch").qposadr[0])  # type: ignore[attr-defined]
+        self.root_qadr = int(m.joint("keeper_root").qposadr[0])  # type: ignore[attr-defined]
+        self.root_vadr = int(m.joint("keeper_root").dofadr[0])  # type: ignore[attr-defined]
+        self.torso = int(m.body("torso").id)  # type: ignore[attr-defined]
+        self.imu_site = int(m.site("imu").id)  # type: ignore[attr-defined]
+        lim = model.limits()
+        self.lower = np.array([lim[j][0] for j in LOLA_JOINTS])
+        self.upper = np.array([lim[j][1] for j in LOLA_JOINTS])
+        self.speed = np.array([model.joint(j).velocity_radps for j in LOLA_JOINTS])
+        self.kp = np.array([model.motors[model.joint(j).motor].kp_nm_per_rad for j in LOLA_JOINTS])
+        self._sens = {}
+        for name in ("imu_gyro", "imu_acc", *(f"{s}Fsr{n}" for s in "LR" for n in FSR_NAMES)):
+            s = m.sensor(name)  # type: ignore[attr-defined]
+            self._sens[name] = int(s.adr[0])
+        self._fsr_adr = np.array(
+            [self._sens[f"{s}Fsr{n}"] for s in "LR" for n in FSR_NAMES], dtype=np.intp
+        )
+        self.target = np.zeros(len(LOLA_JOINTS))
+        self.stiffness = np.ones(len(LOLA_JOINTS))
+        self.clamped = 0
+        """How many joint targets past a limit were clamped (counted per joint and command)."""
+        self.set_stiffness(self.stiffness)
+
+    # --- commands -------------------------------------------------------------------------
+    def set_stiffness(self, stiffness: NDArray[np.float64]) -> None:
+        """Stiffness 0..1 per joint (LoLA order): the servo gain is kp times it."""
+        s = np.clip(np.asarray(stiffness, float), 0.0, 1.0)
+        if np.array_equal(s, self.stiffness) and hasattr(self, "_gain_set"):
+            return
+        self._gain_set = True
+        self.stiffness = s
+        g = self.kp * s
+        m = self.m
+        m.actuator_gainprm[self.act, 0] = g  # type: ignore[attr-defined]
+        m.actuator_biasprm[self.act, 1] = -g  # type: ignore[attr-defined]
+
+    def command(
+        self, targets: NDArray[np.float64], stiffness: NDArray[np.float64], dt_s: float
+    ) -> None:
+        """Targets (rad, LoLA order) and stiffness for the next `dt_s`: clamped to the limits
+        (counted), moved towards at most at the motor's speed."""
+        t = np.asarray(targets, float)
+        bad = ~np.isfinite(t)
+        if bad.any():  # a NaN target is never sent: hold the previous one
+            t = np.where(bad, self.target, t)
+            self.clamped += int(bad.sum())
+        c = np.clip(t, self.lower, self.upper)
+        self.clamped += int(np.count_nonzero(c != t))
+        step = self.speed * dt_s
+        self.target = self.target + np.clip(c - self.target, -step, step)
+        self.d.ctrl[self.act] = self.target  # type: ignore[attr-defined]
+        self.set_stiffness(stiffness)
+
+    def place(
+        self,
+        angles: NDArray[np.float64],
+        xy_yaw: tuple[float, float, float] = (0.0, 0.0, 0.0),
+        stiffness: float = 1.0,
+    ) -> None:
+        """Teleport: the joints at `angles` (clamped), standing on the ground at (x, y, yaw),
+        at rest; the targets are the angles."""
+        mujoco = self._mj
+        a = np.clip(np.asarray(angles, float), self.lower, self.upper)
+        d = self.d
+        d.qpos[self.qadr] = a  # type: ignore[attr-defined]
+        d.qpos[self.rhyp_qadr] = a[7]  # type: ignore[attr-defined]
+        r = self.root_qadr
+        x, y, yaw = xy_yaw
+        d.qpos[r : r + 7] = [x, y, 1.0, math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]  # type: ignore[attr-defined]
+        d.qvel[:] = 0.0  # type: ignore[attr-defined]
+        mujoco.mj_kinematics(self.m, d)
+        # drop the body so that its lowest geom touches the ground
+        low = math.inf
+        for g in range(self.m.ngeom):  # type: ignore[attr-defined]
+            if int(self.m.geom_bodyid[g]) == 0:  # type: ignore[attr-defined]
+                continue
+            low = min(low, _geom_bottom(self.m, d, g))
+        d.qpos[r + 2] -= low - 0.0005  # type: ignore[attr-defined]
+        self.target = a.copy()
+        d.ctrl[self.act] = a  # type: ignore[attr-defined]
+        self.set_stiffness(np.full(len(LOLA_JOINTS), stiffness))
+        mujoco.mj_forward(self.m, d)
+
+    # --- sensors --------------------------------------------------------------------------
+    def joint_positions(
+        self, rng: np.random.Generator | None, noise: SensorNoise
+    ) -> NDArray[np.float64]:
+        """Encoders, rad, LoLA order (with noise when `rng` is given)."""
+        q = np.array(self.d.qpos[self.qadr])  # type: ignore[attr-defined]
+        if rng is not None:
+            q = q + rng.normal(0.0, noise.encoder_rad, q.shape)
+        return q
+
+    def imu(self, rng: np.random.Generator | None, noise: SensorNoise) -> ImuReading:
+        """Gyro (rad/s) and accelerometer (m/s^2, +g up at rest) in the torso frame, and the
+        board's roll/pitch (here the true attitude plus noise)."""
+        sd = self.d.sensordata  # type: ignore[attr-defined]
+        g0, a0 = self._sens["imu_gyro"], self._sens["imu_acc"]
+        gyro = np.array(sd[g0 : g0 + 3])
+        acc = np.array(sd[a0 : a0 + 3])
+        r = np.array(self.d.site_xmat[self.imu_site]).reshape(3, 3)  # type: ignore[attr-defined]
+        up = r.T @ np.array([0.0, 0.0, 1.0])  # world z in the torso frame
+        roll = math.atan2(float(up[1]), float(up[2]))
+        pitch = math.atan2(-float(up[0]), math.hypot(float(up[1]), float(up[2])))
+        ang = np.array([roll, pitch])
+        if rng is not None:
+            gyro = gyro + rng.normal(0.0, noise.gyro_radps, 3)
+            acc = acc + rng.normal(0.0, noise.accel_mps2, 3)
+            ang = ang + rng.normal(0.0, noise.angle_rad, 2)
+        return ImuReading(
+            (float(gyro[0]), float(gyro[1]), float(gyro[2])),
+            (float(acc[0]), float(acc[1]), float(acc[2])),
+            (float(ang[0]), float(ang[1])),
+        )
+
+    def fsr(self, rng: np.random.Generator | None, noise: SensorNoise) -> FootPressure:
+        """The eight FSRs, kg (the normal force under each sensor's quarter of the sole / g)."""
+        v = np.array(self.d.sensordata[self._fsr_adr]) / GRAVITY_MPS2  # type: ignore[attr-defined]
+        if rng is not None:
+            v = np.maximum(0.0, v + rng.normal(0.0, noise.fsr_kg, v.shape))
+        f = [float(x) for x in v]
+        return FootPressure((f[0], f[1], f[2], f[3]), (f[4], f[5], f[6], f[7]))
+
+    # --- truth (simulator side only) ---------------------------------------------------------
+    def torso_pose(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Torso rotation (3x3) and origin (m), world frame."""
+        t = self.torso
+        return (
+            np.array(self.d.xmat[t]).reshape(3, 3),  # type: ignore[attr-defined]
+            np.array(self.d.xpos[t]),  # type: ignore[attr-defined]
+        )
+
+
+def _geom_bottom(m: object, d: object, g: int) -> float:
+    """Lowest world z of a geom (boxes by their corners, spheres and capsules by their axis)."""
+    size = m.geom_size[g]  # type: ignore[attr-defined]
+    pos = np.array(d.geom_xpos[g])  # type: ignore[attr-defined]
+    rot = np.array(d.geom_xmat[g]).reshape(3, 3)  # type: ignore[attr-defined]
+    typ = int(m.geom_type[g])  # type: ignore[attr-defined]
+    if typ == 6:  # box
+        return float(pos[2] - np.abs(rot[2, :]) @ size)
+    if typ == 2:  # sphere
+        return float(pos[2] - size[0])
+    if typ == 3:  # capsule: half-length along local z
+        return float(pos[2] - abs(rot[2, 2]) * size[1] - size[0])
+    return float(pos[2])

@@ -1,0 +1,138 @@
+"""The dynamic NAO V6 body: the data, the generated MJCF, and that it stands on its own legs."""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from goalie.geometry.kinematics import NaoDimensions
+from goalie.geometry.nao_joints import LOLA_JOINT_INDEX, LOLA_JOINTS
+from goalie.geometry.nao_model import NaoModelError, load_nao_model, parse_model
+from goalie.sim.nao_body import NaoBody, SensorNoise, standalone_mjcf
+
+DT = 1.0 / 300.0
+
+
+def stand_angles() -> np.ndarray:
+    """B-Human's stand (FACTS-NAO §5.3) with the arms hanging."""
+    q = np.zeros(25)
+    for s in "LR":
+        q[LOLA_JOINT_INDEX[f"{s}HipPitch"]] = math.radians(-20.05)
+        q[LOLA_JOINT_INDEX[f"{s}KneePitch"]] = math.radians(48.03)
+        q[LOLA_JOINT_INDEX[f"{s}AnklePitch"]] = math.radians(-27.98)
+        q[LOLA_JOINT_INDEX[f"{s}ShoulderPitch"]] = math.radians(90.0)
+    q[LOLA_JOINT_INDEX["LShoulderRoll"]] = 0.15
+    q[LOLA_JOINT_INDEX["RShoulderRoll"]] = -0.15
+    q[LOLA_JOINT_INDEX["LElbowRoll"]] = -0.4
+    q[LOLA_JOINT_INDEX["RElbowRoll"]] = 0.4
+    return q
+
+
+@pytest.fixture(scope="module")
+def world(nao: NaoDimensions) -> tuple[mujoco.MjModel, mujoco.MjData, NaoBody]:
+    nm = load_nao_model()
+    m = mujoco.MjModel.from_xml_string(standalone_mjcf(nm, nao, DT))
+    d = mujoco.MjData(m)
+    return m, d, NaoBody(m, d, nm)
+
+
+def test_mass_and_inertia_shift() -> None:
+    nm = load_nao_model()
+    assert nm.total_mass_kg == pytest.approx(5.35943, abs=1e-4)  # B-Human's sum (FACTS-NAO §1.1)
+    # the parallel-axis shift reproduces the URDF's inertias about the CoM (FACTS-NAO §1.1)
+    thigh = nm.joint("LHipPitch").inertia_com()
+    assert thigh[0] == pytest.approx(5.098e-4, rel=0.03)
+    assert thigh[1] == pytest.approx(4.654e-4, rel=0.03)
+    tibia = nm.joint("LKneePitch").inertia_com()
+    assert tibia[0] == pytest.approx(4.462e-4, rel=0.03)
+    torso = nm.links[0].inertia_com()
+    assert torso[0] == pytest.approx(5.062e-3 - 1.04956 * 0.04342**2, rel=0.03)
+
+
+def test_model_joints_limits_and_coupling(
+    world: tuple[mujoco.MjModel, mujoco.MjData, NaoBody],
+) -> None:
+    m, _, _ = world
+    assert m.nu == 25
+    assert [m.actuator(i).name for i in range(m.nu)] == list(LOLA_JOINTS)
+    assert m.njnt == 27  # 26 hinges and the free base
+    assert m.jnt_type[m.joint("keeper_root").id] == mujoco.mjtJoint.mjJNT_FREE
+    assert m.body_mass.sum() == pytest.approx(5.35943, abs=1e-4)
+    assert np.allclose(m.jnt_range[m.joint("LKneePitch").id], [-0.0923, 2.1125])
+    assert np.allclose(m.jnt_range[m.joint("RHipRoll").id], [-0.7905, 0.3794])
+    assert np.allclose(m.actuator_forcerange[m.actuator("LKneePitch").id], [-3.023, 3.023])
+    eq = m.eq("hip_yaw_pitch_coupling")
+    assert m.eq_type[eq.id] == mujoco.mjtEq.mjEQ_JOINT
+    assert m.nsensor == 2 + 8
+    # no mocap, no weld: nothing holds the torso but the legs
+    assert m.nmocap == 0
+
+
+def test_stands_five_seconds_and_sensors(
+    world: tuple[mujoco.MjModel, mujoco.MjData, NaoBody],
+) -> None:
+    m, d, body = world
+    mujoco.mj_resetData(m, d)
+    q = stand_angles()
+    body.place(q)
+    z0 = body.torso_pose()[1][2]
+    assert z0 == pytest.approx(0.315, abs=0.01)
+    hyp_l, hyp_r = m.joint("LHipYawPitch").qposadr[0], m.joint("RHipYawPitch").qposadr[0]
+    q_cmd = q.copy()
+    q_cmd[LOLA_JOINT_INDEX["LHipYawPitch"]] = -0.1
+    for _ in range(int(5.0 / DT)):
+        body.command(q_cmd, np.ones(25), DT)
+        mujoco.mj_step(m, d)
+    rot, pos = body.torso_pose()
+    assert pos[2] == pytest.approx(z0, abs=0.02)
+    assert rot[2, 2] > 0.98
+    assert d.qpos[hyp_r] == pytest.approx(d.qpos[hyp_l], abs=0.01)  # one motor for both
+    assert d.qpos[hyp_l] == pytest.approx(-0.1, abs=0.03)
+    fsr = body.fsr(None, SensorNoise())
+    assert sum(fsr.left_kg) + sum(fsr.right_kg) == pytest.approx(5.36, rel=0.05)
+    assert min(fsr.left_kg + fsr.right_kg) > 0.2  # standing flat: every sensor loaded
+    imu = body.imu(None, SensorNoise())
+    assert imu.accel_mps2[2] == pytest.approx(9.81, abs=0.3)
+    assert all(abs(g) < 0.05 for g in imu.gyro_radps)
+    rng = np.random.default_rng(1)
+    enc = body.joint_positions(rng, SensorNoise())
+    assert np.max(np.abs(enc - body.joint_positions(None, SensorNoise()))) < 0.02
+
+
+def test_limp_body_collapses(world: tuple[mujoco.MjModel, mujoco.MjData, NaoBody]) -> None:
+    m, d, body = world
+    mujoco.mj_resetData(m, d)
+    body.place(stand_angles())
+    for _ in range(int(1.5 / DT)):
+        body.command(stand_angles(), np.zeros(25), DT)
+        mujoco.mj_step(m, d)
+    assert body.torso_pose()[1][2] < 0.2
+
+
+def test_command_clamped_counted_and_slewed(
+    world: tuple[mujoco.MjModel, mujoco.MjData, NaoBody],
+) -> None:
+    m, d, body = world
+    mujoco.mj_resetData(m, d)
+    body.place(stand_angles())
+    before = body.clamped
+    q = stand_angles()
+    q[LOLA_JOINT_INDEX["LKneePitch"]] = 3.0  # past 2.1125
+    q[LOLA_JOINT_INDEX["HeadYaw"]] = math.nan
+    body.command(q, np.ones(25), 0.01)
+    assert body.clamped - before == 2
+    k = LOLA_JOINT_INDEX["LKneePitch"]
+    # one 10 ms command moves the target by at most the motor's speed (6.4 rad/s) * 10 ms
+    assert body.target[k] == pytest.approx(stand_angles()[k] + 0.0640239, abs=1e-6)
+    for _ in range(100):
+        body.command(q, np.ones(25), 0.01)
+    assert body.target[k] == pytest.approx(2.1125)
+    assert np.isfinite(body.target).all()
+
+
+def test_bad_model_data_is_refused() -> None:
+    with pytest.raises(NaoModelError, match="unknown key 'colour'"):
+        parse_model({"colour": 1}, "x.toml")
