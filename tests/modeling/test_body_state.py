@@ -68,7 +68,7 @@ def test_camera_pose_and_tilt_match_the_simulated_body(nao: NaoDimensions) -> No
         body.command(q, np.ones(25), DT)
         mujoco.mj_step(m, d)
         roll, pitch = est.update(body.imu(rng, SensorNoise()), DT)
-    rot, pos = body.torso_pose()
+    rot, _ = body.torso_pose()
     true_pitch = math.atan2(-rot[2, 0], rot[2, 2])
     assert pitch == pytest.approx(true_pitch, abs=0.02)
     assert roll == pytest.approx(0.0, abs=0.02)
