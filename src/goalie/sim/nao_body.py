@@ -327,9 +327,11 @@ class NaoBody:
         angles: NDArray[np.float64],
         xy_yaw: tuple[float, float, float] = (0.0, 0.0, 0.0),
         stiffness: float = 1.0,
+        pitch_rad: float = 0.0,
     ) -> None:
-        """Teleport: the joints at `angles` (clamped), standing on the ground at (x, y, yaw),
-        at rest; the targets are the angles."""
+        """Teleport: the joints at `angles` (clamped), the torso at heading yaw and pitched by
+        `pitch_rad` (pi/2: lying on the front), its lowest point on the ground at (x, y), at
+        rest; the targets are the angles."""
         mujoco = self._mj
         a = np.clip(np.asarray(angles, float), self.lower, self.upper)
         d = self.d
@@ -337,7 +339,10 @@ class NaoBody:
         d.qpos[self.rhyp_qadr] = a[7]  # type: ignore[attr-defined]
         r = self.root_qadr
         x, y, yaw = xy_yaw
-        d.qpos[r : r + 7] = [x, y, 1.0, math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]  # type: ignore[attr-defined]
+        cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
+        cp, sp = math.cos(pitch_rad / 2), math.sin(pitch_rad / 2)
+        quat = [cy * cp, -sy * sp, cy * sp, sy * cp]  # yaw, then pitch about the body's y
+        d.qpos[r : r + 7] = [x, y, 1.0, *quat]  # type: ignore[attr-defined]
         d.qvel[:] = 0.0  # type: ignore[attr-defined]
         mujoco.mj_kinematics(self.m, d)
         # drop the body so that its lowest geom touches the ground

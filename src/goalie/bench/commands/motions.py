@@ -1,0 +1,74 @@
+"""`goalie bench motions --json PATH [--runs N] [--seed S] [--only NAME ...]`: every joint-space
+motion on the dynamic NAO body under physics (see `goalie.bench.motions`)."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+
+def run(args: argparse.Namespace) -> int:
+    from rich.console import Console
+    from rich.table import Table
+
+    from goalie.bench.motions import run_motion_bench
+    from goalie.bench.output import progress_bar, write_json
+    from goalie.cli import CliError, _settings
+    from goalie.motion.joint_motion import load_joint_motions
+
+    if args.runs < 1:
+        raise CliError("--runs must be at least 1")
+    names = load_joint_motions()
+    for n in args.only or ():
+        if n not in names:
+            raise CliError(f"--only: unknown motion {n!r} (known: {', '.join(sorted(names))})")
+    settings = _settings(args)
+    console = Console(stderr=True)
+    count = len(args.only) if args.only else len(names)
+    with progress_bar("motions", console) as prog:
+        task = prog.add_task("runs", total=args.runs * count)
+        result = run_motion_bench(
+            settings,
+            args.runs,
+            args.seed,
+            tuple(args.only or ()),
+            progress=lambda _n: prog.update(task, advance=1),
+        )
+    table = Table(title=f"goalie bench motions: {args.runs} runs each, seed {args.seed}")
+    for c in ("motion", "reach@0.5s (m)", "final reach (m)", "to ground (s)", "success", "dur (s)"):
+        table.add_column(c, justify="right" if c != "motion" else "left")
+    motions = result["motions"]
+    assert isinstance(motions, dict)
+    for name, d in motions.items():
+        g = d["time_to_ground_s"]
+        table.add_row(
+            name,
+            f"{d['reach_m_at_0_5s']:.3f}",
+            f"{d['reach_m'][-1][1]:.3f}",
+            "-" if g is None else f"{g:.2f}",
+            f"{d['success_rate']:.0%}",
+            f"{d['duration_s']:.2f}",
+        )
+    walk = result.get("walk")
+    Console().print(table)
+    if isinstance(walk, dict):
+        console.print(
+            "walk: "
+            + ", ".join(
+                f"{k} {v:.3f}" if isinstance(v, float) else f"{k} {v}" for k, v in walk.items()
+            )
+        )
+    if args.json:
+        write_json(args.json, result)
+    return 0
+
+
+def register(sub: Any, common: argparse.ArgumentParser) -> None:
+    p = sub.add_parser(
+        "motions", parents=[common], help="motions and walk on the dynamic NAO body (physics)"
+    )
+    p.add_argument("--runs", type=int, default=20, help="runs per motion")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--only", nargs="+", help="only these motions")
+    p.add_argument("--json", help="write the figures here")
+    p.set_defaults(func=run)

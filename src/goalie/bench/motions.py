@@ -1,0 +1,298 @@
+"""`goalie bench motions`: every joint-space motion played on the dynamic NAO body under physics,
+many times with seeded small disturbances (a push on the torso, joint offsets, carpet friction),
+and the figures the defence needs: the reach at ball height over time, time to the ground,
+success rate, duration; and the walk's speeds and falls.
+
+The body stands alone on a flat carpet (sim/nao_body.py `standalone_mjcf`); the motion is
+played at the motion rate from the measured joints at its start, as the keeper plays it."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from goalie.config import Settings
+from goalie.geometry.field import FieldDimensions
+from goalie.geometry.kinematics import NaoDimensions
+from goalie.geometry.nao_joints import LOLA_JOINTS
+from goalie.geometry.nao_model import load_nao_model
+from goalie.motion.joint_motion import JointMotion, JointMotionPlayer, load_joint_motions
+from goalie.sim.nao_body import NaoBody, SensorNoise, standalone_mjcf
+from goalie.sim.params import SimParams
+
+REACH_SAMPLE_S = 0.02
+"""Spacing of the reach samples, seconds."""
+DIVE_REACH_TARGET_M = 0.6
+"""A dive succeeds when its reach at ball height is this by 0.5 s (issue 15)."""
+GET_UP_LIMIT_S = 5.0
+
+
+@dataclass
+class RunResult:
+    """One run of one motion."""
+
+    reach: list[tuple[float, float]]
+    """(t s, reach m) at ball height on the motion's side."""
+    time_to_ground_s: float
+    success: bool
+    duration_s: float
+    clamped: int
+
+
+@dataclass
+class Disturbance:
+    """The seeded small disturbances of one run."""
+
+    push_mps: tuple[float, float]
+    """Torso velocity added at the start (x, y), m/s."""
+    joint_offsets_rad: NDArray[np.float64]
+    friction: float
+
+
+def draw_disturbance(rng: np.random.Generator) -> Disturbance:
+    return Disturbance(
+        (float(rng.normal(0, 0.03)), float(rng.normal(0, 0.03))),
+        rng.normal(0.0, 0.01, len(LOLA_JOINTS)),
+        float(rng.uniform(0.8, 1.2)),
+    )
+
+
+class MotionWorld:
+    """The body alone on a carpet, and the runs of motions on it."""
+
+    def __init__(self, settings: Settings) -> None:
+        self.params = settings.load(SimParams, "sim")
+        self.dims = settings.load(NaoDimensions, "robot")
+        self.ball_d = settings.load(FieldDimensions, "field").ball_diameter_m
+        self.nao = load_nao_model()
+        self.dt = self.params.physics_dt_s
+        self.steps_per_tick = self.params.motion_steps
+        self.m = mujoco.MjModel.from_xml_string(standalone_mjcf(self.nao, self.dims, self.dt))
+        self.d = mujoco.MjData(self.m)
+        self.body = NaoBody(self.m, self.d, self.nao)
+        self.motions = load_joint_motions()
+        self.stand = JointMotionPlayer(self.motions["stand"], np.zeros(len(LOLA_JOINTS))).at(1e9)[0]
+        self._geoms = [g for g in range(self.m.ngeom) if int(self.m.geom_bodyid[g]) != 0]
+        self._floor_geom = self.m.geom("carpet").id
+
+    # --- state ---------------------------------------------------------------------------
+    def reset(self, dist: Disturbance, lying: str = "", settle_s: float = 0.3) -> None:
+        mujoco.mj_resetData(self.m, self.d)
+        self.m.geom_friction[self._floor_geom, 0] = dist.friction
+        q = self.stand + dist.joint_offsets_rad
+        pitch = {"": 0.0, "front": math.pi / 2, "back": -math.pi / 2}[lying]
+        if lying:
+            q = self.lying_pose(lying) + dist.joint_offsets_rad
+        self.body.place(q, pitch_rad=pitch)
+        self.run_still(q, settle_s if not lying else 1.0)
+        v = self.body.root_vadr
+        self.d.qvel[v] += dist.push_mps[0]
+        self.d.qvel[v + 1] += dist.push_mps[1]
+
+    def lying_pose(self, side: str) -> NDArray[np.float64]:
+        q = self.stand.copy()
+        idx = {n: i for i, n in enumerate(LOLA_JOINTS)}
+        for s in "LR":
+            q[idx[f"{s}HipPitch"]] = 0.0
+            q[idx[f"{s}KneePitch"]] = 0.0
+            q[idx[f"{s}AnklePitch"]] = 0.0
+            q[idx[f"{s}ShoulderPitch"]] = 1.5 if side == "front" else 1.6
+        return q
+
+    def run_still(self, q: NDArray[np.float64], seconds: float) -> None:
+        n = round(seconds / (self.dt * self.steps_per_tick))
+        s = np.ones(len(LOLA_JOINTS))
+        for _ in range(n):
+            self.body.command(q, s, self.dt * self.steps_per_tick)
+            mujoco.mj_step(self.m, self.d, self.steps_per_tick)
+
+    def torso_up_height(self) -> tuple[float, float]:
+        rot, pos = self.body.torso_pose()
+        return float(rot[2, 2]), float(pos[2])
+
+    def fallen(self) -> bool:
+        up, h = self.torso_up_height()
+        return up < 0.7 or h < 0.16
+
+    def upright(self) -> bool:
+        up, h = self.torso_up_height()
+        return up > 0.9 and h > 0.26
+
+    def robot_frame(self) -> tuple[float, float, float]:
+        """(x, y, yaw) of the robot frame now: under the ankles' midpoint, the torso's heading."""
+        la = self.d.xpos[self.m.body("LFoot").id]
+        ra = self.d.xpos[self.m.body("RFoot").id]
+        rot, _ = self.body.torso_pose()
+        return (
+            float(la[0] + ra[0]) / 2,
+            float(la[1] + ra[1]) / 2,
+            math.atan2(float(rot[1, 0]), float(rot[0, 0])),
+        )
+
+    def reach(self, frame: tuple[float, float, float], side: str) -> float:
+        """How far out from the robot frame's x axis, on `side`, the body parts low enough to
+        stop a rolling ball (lowest point below the ball's diameter) extend, metres."""
+        m, d = self.m, self.d
+        fx, fy, yaw = frame
+        c, s = math.cos(yaw), math.sin(yaw)
+        best = 0.0
+        for g in self._geoms:
+            size = m.geom_size[g]
+            pos = d.geom_xpos[g]
+            rot = d.geom_xmat[g].reshape(3, 3)
+            typ = int(m.geom_type[g])
+            if typ == mujoco.mjtGeom.mjGEOM_BOX:
+                signs = np.array([[a, b, e] for a in (-1, 1) for b in (-1, 1) for e in (-1, 1)])
+                pts = pos + (signs * size) @ rot.T
+                rad = np.zeros(len(pts))
+            elif typ == mujoco.mjtGeom.mjGEOM_CAPSULE:
+                ax = rot[:, 2] * size[1]
+                pts = np.array([pos - ax, pos, pos + ax])
+                rad = np.full(3, size[0])
+            else:
+                pts = np.array([pos])
+                rad = np.array([size[0]])
+            low = pts[:, 2] - rad < self.ball_d
+            if not low.any():
+                continue
+            p, r = pts[low], rad[low]
+            y = -s * (p[:, 0] - fx) + c * (p[:, 1] - fy)
+            if side == "left":
+                v = float(np.max(y + r))
+            elif side == "right":
+                v = float(np.max(-y + r))
+            else:
+                v = float(np.max(np.abs(y) + r))
+            best = max(best, v)
+        return best
+
+    # --- runs ----------------------------------------------------------------------------
+    def play(
+        self,
+        motion: JointMotion,
+        seconds: float,
+        on_tick: Callable[[float], None] | None = None,
+    ) -> int:
+        """Play `motion` from the measured joints for `seconds` (past its end it holds the last
+        keyframe); returns the number of targets clamped."""
+        body = self.body
+        before = body.clamped
+        player = JointMotionPlayer(motion, body.joint_positions(None, _NO_NOISE))
+        tick = self.dt * self.steps_per_tick
+        t = 0.0
+        for _ in range(round(seconds / tick)):
+            q, s = player.at(t)
+            body.command(q, s, tick)
+            mujoco.mj_step(self.m, self.d, self.steps_per_tick)
+            t += tick
+            if on_tick is not None:
+                on_tick(t)
+        return body.clamped - before
+
+    def run(self, name: str, rng: np.random.Generator) -> RunResult:
+        motion = self.motions[name]
+        dist = draw_disturbance(rng)
+        lying = {"get_up_front": "front", "get_up_back": "back"}.get(name, "")
+        self.reset(dist, lying)
+        frame = self.robot_frame()
+        reach: list[tuple[float, float]] = []
+        ground = [math.inf]
+        fell = [False]
+        tipped = [False]
+        upright_since = [math.inf]
+        next_sample = [0.0]
+
+        def tick(t: float) -> None:
+            if t + 1e-9 >= next_sample[0]:
+                reach.append((round(next_sample[0], 4), self.reach(frame, motion.side)))
+                next_sample[0] += REACH_SAMPLE_S
+            if self.torso_up_height()[0] < 0.6:
+                tipped[0] = True
+            if self.fallen():
+                fell[0] = True
+                ground[0] = min(ground[0], t)
+            if self.upright():
+                upright_since[0] = min(upright_since[0], t)
+            else:
+                upright_since[0] = math.inf
+
+        horizon = motion.duration_s + 0.5
+        if lying:
+            horizon = GET_UP_LIMIT_S
+        clamped = self.play(motion, horizon, tick)
+        r05 = _reach_at(reach, 0.5)
+        if name.startswith("dive"):
+            success = r05 >= DIVE_REACH_TARGET_M and fell[0]
+        elif lying:
+            success = upright_since[0] <= GET_UP_LIMIT_S - 0.5  # up, and stays up 0.5 s
+        elif motion.falls:
+            success = fell[0]
+        else:  # stays on its feet (a plant kneels low, but must not tip over)
+            success = not tipped[0]
+        return RunResult(reach, ground[0], success, motion.duration_s, clamped)
+
+
+_NO_NOISE = SensorNoise()
+
+
+def _reach_at(reach: list[tuple[float, float]], t: float) -> float:
+    best = 0.0
+    for ts, r in reach:
+        if ts <= t + 1e-9:
+            best = max(best, r)
+    return best
+
+
+@dataclass
+class MotionFigures:
+    runs: int = 0
+    successes: int = 0
+    reach: list[list[float]] = field(default_factory=list)
+    ground: list[float] = field(default_factory=list)
+    clamped: int = 0
+    duration_s: float = 0.0
+
+
+def run_motion_bench(
+    settings: Settings,
+    runs: int,
+    seed: int,
+    only: tuple[str, ...] = (),
+    progress: Callable[[str], None] | None = None,
+) -> dict[str, object]:
+    """Every motion (or those in `only`) `runs` times; the JSON of `goalie bench motions`."""
+    world = MotionWorld(settings)
+    names = [n for n in sorted(world.motions) if not only or n in only]
+    out: dict[str, object] = {}
+    for k, name in enumerate(names):
+        rng = np.random.default_rng([seed, k])
+        fig = MotionFigures(duration_s=world.motions[name].duration_s)
+        for _ in range(runs):
+            r = world.run(name, rng)
+            fig.runs += 1
+            fig.successes += int(r.success)
+            fig.reach.append([v for _, v in r.reach])
+            fig.ground.append(r.time_to_ground_s)
+            fig.clamped += r.clamped
+            if progress is not None:
+                progress(name)
+        times = [round(i * REACH_SAMPLE_S, 4) for i in range(min(len(x) for x in fig.reach))]
+        # the reach a defence can count on: the 10th percentile over the runs at each time
+        p10 = [float(np.percentile([x[i] for x in fig.reach], 10)) for i in range(len(times))]
+        mono = list(np.maximum.accumulate(p10)) if world.motions[name].falls else p10
+        ground = [g for g in fig.ground if math.isfinite(g)]
+        out[name] = {
+            "reach_m": [[t, round(float(v), 4)] for t, v in zip(times, mono, strict=True)],
+            "reach_m_at_0_5s": round(_reach_at(list(zip(times, mono, strict=True)), 0.5), 4),
+            "time_to_ground_s": float(np.median(ground)) if ground else None,
+            "success_rate": fig.successes / fig.runs,
+            "duration_s": fig.duration_s,
+            "runs": fig.runs,
+            "clamped_targets": fig.clamped,
+        }
+    return {"motions": out, "runs": runs, "seed": seed, "reach_sample_s": REACH_SAMPLE_S}

@@ -1,0 +1,28 @@
+"""`goalie bench motions` on the dynamic body: a few runs, figures that mean something."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from goalie.bench.motions import MotionWorld, run_motion_bench
+from goalie.config import Settings
+
+
+def test_stand_holds_and_dive_reaches_out(settings: Settings) -> None:
+    out = run_motion_bench(settings, 1, 0, ("stand", "dive_left"))
+    m = out["motions"]
+    assert isinstance(m, dict)
+    assert m["stand"]["success_rate"] == 1.0
+    assert m["stand"]["reach_m_at_0_5s"] < 0.15  # standing: the feet only
+    dive = m["dive_left"]
+    assert dive["time_to_ground_s"] < 0.8
+    assert dive["reach_m"][-1][1] > 0.5  # lying, arms over the head
+    times = [t for t, _ in dive["reach_m"]]
+    assert times == sorted(times) and times[0] == 0.0
+
+
+def test_runs_are_seeded(settings: Settings) -> None:
+    w = MotionWorld(settings)
+    a = w.run("squat", np.random.default_rng(4))
+    b = w.run("squat", np.random.default_rng(4))
+    assert a.reach == b.reach
