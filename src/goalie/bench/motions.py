@@ -22,6 +22,7 @@ from goalie.geometry.kinematics import NaoDimensions
 from goalie.geometry.nao_joints import LOLA_JOINTS
 from goalie.geometry.nao_model import load_nao_model
 from goalie.motion.joint_motion import JointMotion, JointMotionPlayer, load_joint_motions
+from goalie.motion.walk import Walk, WalkParams
 from goalie.sim.nao_body import NaoBody, SensorNoise, standalone_mjcf
 from goalie.sim.params import SimParams
 
@@ -295,4 +296,123 @@ def run_motion_bench(
             "runs": fig.runs,
             "clamped_targets": fig.clamped,
         }
-    return {"motions": out, "runs": runs, "seed": seed, "reach_sample_s": REACH_SAMPLE_S}
+    result: dict[str, object] = {
+        "motions": out,
+        "runs": runs,
+        "seed": seed,
+        "reach_sample_s": REACH_SAMPLE_S,
+    }
+    if not only or "walk" in only:
+        result["walk"] = run_walk_bench(world, runs, seed, progress)
+    return result
+
+
+@dataclass(frozen=True)
+class WalkRun:
+    """One walk: the speeds reached after the first second (m/s, rad/s), falls, distance."""
+
+    vx: float
+    vy: float
+    vtheta: float
+    falls: int
+    distance_m: float
+
+
+def walk_once(
+    world: MotionWorld,
+    request: tuple[float, float, float],
+    seconds: float,
+    rng: np.random.Generator,
+    push_every_s: float = 2.0,
+    push_mps: float = 0.08,
+    params: WalkParams | None = None,
+) -> WalkRun:
+    """Walk with `request` for `seconds` from the stand, pushed on the torso every
+    `push_every_s` (a random horizontal velocity change of about `push_mps`); a fall is
+    counted, and the body is stood up again where it lies to continue."""
+    noise = SensorNoise()
+    world.reset(draw_disturbance(rng))
+    params = params if params is not None else WalkParams()
+    walk = Walk(world.nao, params)
+    tick = world.dt * world.steps_per_tick
+    q = world.stand.copy()
+    q0, _ = walk.tick(tick, None, None, q)
+    world.run_still(q0, 0.4)
+    walk.request(*request)
+    start = world.robot_frame()
+    at1 = start
+    yaw_total, yaw_at1, last_yaw = 0.0, 0.0, start[2]
+    falls = 0
+    dist = 0.0
+    prev = start
+    n = round(seconds / tick)
+    push_ticks = max(1, round(push_every_s / tick))
+    one_s = round(1.0 / tick)
+    for i in range(1, n + 1):
+        if i % push_ticks == 0:
+            a = rng.uniform(0, 2 * math.pi)
+            v = world.body.root_vadr
+            world.d.qvel[v] += push_mps * math.cos(a)
+            world.d.qvel[v + 1] += push_mps * math.sin(a)
+        qq, _ = walk.tick(tick, world.body.fsr(rng, noise), world.body.imu(rng, noise), q)
+        world.body.command(qq, np.ones(len(LOLA_JOINTS)), tick)
+        mujoco.mj_step(world.m, world.d, world.steps_per_tick)
+        f = world.robot_frame()
+        yaw_total += (f[2] - last_yaw + math.pi) % (2 * math.pi) - math.pi
+        last_yaw = f[2]
+        dist += math.hypot(f[0] - prev[0], f[1] - prev[1])
+        prev = f
+        if i == one_s:
+            at1, yaw_at1 = f, yaw_total
+        if world.fallen():
+            falls += 1
+            x, y, yaw = f
+            world.body.place(world.stand, (x, y, yaw))
+            walk = Walk(world.nao, params)
+            walk.request(*request)
+            prev = world.robot_frame()
+            last_yaw = prev[2]
+    end = world.robot_frame()
+    t = seconds - 1.0
+    c, s_ = math.cos(start[2]), math.sin(start[2])
+    dx, dy = end[0] - at1[0], end[1] - at1[1]
+    return WalkRun(
+        (c * dx + s_ * dy) / t, (-s_ * dx + c * dy) / t, (yaw_total - yaw_at1) / t, falls, dist
+    )
+
+
+def run_walk_bench(
+    world: MotionWorld, runs: int, seed: int, progress: Callable[[str], None] | None = None
+) -> dict[str, float]:
+    """The walk at its top speed forward, sideways (left and right) and turning, with small
+    seeded pushes; falls per 100 m over all of it."""
+    p = WalkParams()
+    rng = np.random.default_rng([seed, 999])
+    seconds = 6.0
+    fwd, side, turn = [], [], []
+    falls, dist = 0, 0.0
+    for k in range(max(1, runs // 4)):
+        for req in (
+            (p.max_forward_mps, 0.0, 0.0),
+            (0.0, p.max_sideways_mps * (1 if k % 2 == 0 else -1), 0.0),
+            (0.0, 0.0, p.max_turn_radps * (1 if k % 2 == 0 else -1)),
+        ):
+            r = walk_once(world, req, seconds, rng)
+            falls += r.falls
+            dist += r.distance_m
+            if req[0]:
+                fwd.append(r.vx)
+            elif req[1]:
+                side.append(abs(r.vy))
+            else:
+                turn.append(abs(r.vtheta))
+            if progress is not None:
+                progress("walk")
+    return {
+        "forward_mps": float(np.mean(fwd)),
+        "sideways_mps": float(np.mean(side)),
+        "turn_radps": float(np.mean(turn)),
+        "falls_per_100m": falls / max(dist, 1e-9) * 100.0,
+        "falls": float(falls),
+        "distance_m": dist,
+    }

@@ -20,13 +20,14 @@ def run(args: argparse.Namespace) -> int:
         raise CliError("--runs must be at least 1")
     names = load_joint_motions()
     for n in args.only or ():
-        if n not in names:
+        if n not in names and n != "walk":
             raise CliError(f"--only: unknown motion {n!r} (known: {', '.join(sorted(names))})")
     settings = _settings(args)
     console = Console(stderr=True)
-    count = len(args.only) if args.only else len(names)
+    count = len([n for n in args.only or names if n != "walk"])
+    walks = 3 * max(1, args.runs // 4) if not args.only or "walk" in args.only else 0
     with progress_bar("motions", console) as prog:
-        task = prog.add_task("runs", total=args.runs * count)
+        task = prog.add_task("runs", total=args.runs * count + walks)
         result = run_motion_bench(
             settings,
             args.runs,

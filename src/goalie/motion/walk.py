@@ -1,0 +1,211 @@
+"""An omnidirectional walk for the dynamic NAO body, Walk2014-style (FACTS-NAO §6): steps of
+about 0.25 s, the support foot switched by the foot sensors, gyro feedback to the ankles, a
+lateral sway over the support foot, feet planned in the hip frame and turned into joint angles by
+the leg's inverse kinematics. Turning uses the one HipYawPitch motor, opened on one step and
+closed on the next as the NAO teams do.
+
+Keeper side: it reads `FootPressure` and `ImuReading` only and gives 25 joint targets (LoLA
+order; head and arms left as given) and its own odometry (what it commanded)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from goalie.geometry.nao_joints import LOLA_JOINT_INDEX as J
+from goalie.geometry.nao_model import NaoModel
+from goalie.representations.sensor import FootPressure, ImuReading
+
+THIGH_M = 0.1
+TIBIA_M = 0.1029
+
+
+@dataclass(frozen=True)
+class WalkParams:
+    """The walk's shape (metres, seconds, radians)."""
+
+    step_s: float = 0.25
+    """Nominal step duration (B-Human 0.25 s, HULKs 0.26 s)."""
+    hip_height_m: float = 0.225
+    """Hip joints above the soles while walking (B-Human 230-240 mm)."""
+    foot_lift_m: float = 0.018
+    sway_m: float = 0.012
+    """Lateral shift of the hips towards the support foot at mid-step."""
+    max_forward_mps: float = 0.18
+    """Requested top speed (the body measures faster: about 0.24 m/s, goalie bench motions)."""
+    max_sideways_mps: float = 0.16
+    max_turn_radps: float = 0.9
+    accel_mps2: float = 0.3
+    turn_accel_radps2: float = 1.5
+    gyro_pitch_gain: float = 0.05
+    """Ankle pitch correction per rad/s of torso pitch rate (B-Human and HULKs: 0.05)."""
+    gyro_roll_gain: float = 0.05
+    switch_pressure: float = 0.4
+    """The swing foot takes over when it carries this share of the weight after mid-step."""
+    torso_lean_rad: float = 0.06
+    """Forward lean of the torso while walking."""
+
+
+def leg_ik(
+    x: float, y: float, z: float, lean_rad: float = 0.0
+) -> tuple[float, float, float, float, float]:
+    """Hip roll, hip pitch, knee, ankle pitch, ankle roll (rad) that put the ankle at (x, y, z)
+    from the hip joint (torso frame, metres) with the sole parallel to the torso's xy plane,
+    tilted back by `lean_rad` (so the sole stays flat when the torso leans forward by it)."""
+    roll = math.atan2(y, -z)
+    d = math.hypot(y, z)
+    length = min(math.hypot(x, d), THIGH_M + TIBIA_M - 1e-4)
+    a, b = THIGH_M, TIBIA_M
+    knee = math.pi - math.acos(max(-1.0, min(1.0, (a * a + b * b - length * length) / (2 * a * b))))
+    alpha = math.acos(max(-1.0, min(1.0, (a * a + length * length - b * b) / (2 * a * length))))
+    hip_pitch = -(math.atan2(x, d) + alpha) - lean_rad
+    ankle_pitch = -(hip_pitch + knee) - lean_rad
+    return roll, hip_pitch, knee, ankle_pitch, -roll
+
+
+def _smooth(s: float) -> float:
+    s = min(1.0, max(0.0, s))
+    return s * s * (3.0 - 2.0 * s)
+
+
+class Walk:
+    """The walking engine. `request` sets the target speeds; `tick` advances one motion tick."""
+
+    def __init__(self, model: NaoModel, params: WalkParams = WalkParams()) -> None:
+        self.p = params
+        self.foot_h = model.foot.height_m
+        self.target = (0.0, 0.0, 0.0)
+        self.speed = [0.0, 0.0, 0.0]
+        self.phase = 0.0
+        self.left_support = True
+        """Which foot carries the body during the current step."""
+        self.active = False
+        self._x = [0.0, 0.0]  # left, right foot x from the hip at the step start
+        self._y = [0.0, 0.0]  # lateral offsets beyond the nominal
+        self._yaw = 0.0  # HipYawPitch opening at the step start
+        self._step_from = ([0.0, 0.0], [0.0, 0.0], 0.0)
+        self._step_to = ([0.0, 0.0], [0.0, 0.0], 0.0)
+        self._gyro = [0.0, 0.0]
+        self.steps = 0
+
+    def request(self, vx: float, vy: float, vtheta: float) -> None:
+        """Walk at (vx, vy) m/s and vtheta rad/s (clipped); all zero: stop after the step."""
+        p = self.p
+        self.target = (
+            max(-p.max_forward_mps * 0.6, min(p.max_forward_mps, vx)),
+            max(-p.max_sideways_mps, min(p.max_sideways_mps, vy)),
+            max(-p.max_turn_radps, min(p.max_turn_radps, vtheta)),
+        )
+        if any(self.target):
+            self.active = True
+
+    def _plan_step(self) -> None:
+        """Where the feet go during the step that starts now (left support: the right swings)."""
+        p = self.p
+        vx, vy, vt = self.speed
+        dx, dy = vx * p.step_s, vy * p.step_s
+        sw = 1 if self.left_support else 0  # index of the swinging foot (0 left, 1 right)
+        st = 1 - sw
+        x0, y0 = list(self._x), list(self._y)
+        x1, y1 = [0.0, 0.0], [0.0, 0.0]
+        # forward: the swing foot goes ahead by half the step, the support foot back by half
+        x1[sw], x1[st] = dx / 2, -dx / 2
+        # sideways: the foot on the side of motion opens on its swing, closes on the next
+        moving_left = dy > 0
+        lead = 0 if moving_left else 1
+        if sw == lead:
+            y1[sw] = abs(dy) * (1 if lead == 0 else -1)
+            y1[st] = -y1[sw]
+        # turning: open HipYawPitch on the step of the foot on the turning side
+        turning_left = vt > 0
+        lead_t = 0 if turning_left else 1
+        yaw1 = -abs(vt) * p.step_s * math.sqrt(2) if sw == lead_t else 0.0
+        self._step_from = (x0, y0, self._yaw)
+        self._step_to = (x1, y1, yaw1)
+
+    def tick(
+        self,
+        dt_s: float,
+        fsr: FootPressure | None,
+        imu: ImuReading | None,
+        q: NDArray[np.float64],
+    ) -> tuple[NDArray[np.float64], tuple[float, float, float]]:
+        """One tick: the leg joints written into a copy of `q` (LoLA order, rad), and the
+        odometry (dx, dy, dtheta) the walk commanded in this tick (robot frame)."""
+        p = self.p
+        for i in range(3):
+            a = (p.accel_mps2 if i < 2 else p.turn_accel_radps2) * dt_s
+            self.speed[i] += max(-a, min(a, self.target[i] - self.speed[i]))
+        if self.active and self.phase == 0.0:
+            self._plan_step()
+        if self.active:
+            self.phase += dt_s / p.step_s
+            swing_load = 0.0
+            if fsr is not None:
+                left, right = sum(fsr.left_kg), sum(fsr.right_kg)
+                total = left + right
+                if total > 0.5:
+                    swing_load = (right if self.left_support else left) / total
+            if self.phase >= 1.0 or (self.phase > 0.6 and swing_load > p.switch_pressure):
+                self._finish_step()
+        x, y, yaw, lift_l, lift_r, sway = self._feet()
+        out = np.array(q, float)
+        if imu is not None:
+            self._gyro[0] = 0.6 * self._gyro[0] + 0.4 * imu.gyro_radps[0]
+            self._gyro[1] = 0.6 * self._gyro[1] + 0.4 * imu.gyro_radps[1]
+        ap = p.gyro_pitch_gain * self._gyro[1]
+        ar = p.gyro_roll_gain * self._gyro[0]
+        lean = p.torso_lean_rad
+        zh = -(p.hip_height_m - self.foot_h)
+        # HipYawPitch pitches the legs too (axis (0, 1, -1)/sqrt2): take it out of the hip pitch
+        hyp_pitch = yaw / math.sqrt(2)
+        for side, k in (("L", 0), ("R", 1)):
+            lift = lift_l if k == 0 else lift_r
+            hr, hp, kn, apt, arl = leg_ik(x[k], y[k] - sway, zh + lift, lean)
+            out[J[f"{side}HipRoll"]] = hr
+            out[J[f"{side}HipPitch"]] = hp - hyp_pitch
+            out[J[f"{side}KneePitch"]] = kn
+            out[J[f"{side}AnklePitch"]] = apt + ap
+            out[J[f"{side}AnkleRoll"]] = arl + ar
+        out[J["LHipYawPitch"]] = yaw
+        # arms: a little out, swinging against the legs
+        swing = 0.0 if not self.active else 0.25 * (x[1] - x[0]) / 0.05
+        out[J["LShoulderPitch"]] = math.radians(90.0) + swing
+        out[J["RShoulderPitch"]] = math.radians(90.0) - swing
+        out[J["LShoulderRoll"]] = 0.15
+        out[J["RShoulderRoll"]] = -0.15
+        vx, vy, vt = self.speed if self.active else (0.0, 0.0, 0.0)
+        return out, (vx * dt_s, vy * dt_s, vt * dt_s)
+
+    def _finish_step(self) -> None:
+        x1, y1, yaw1 = self._step_to
+        self._x, self._y, self._yaw = list(x1), list(y1), yaw1
+        self.phase = 0.0
+        self.left_support = not self.left_support
+        self.steps += 1
+        still = not any(self.target) and max(abs(v) for v in self.speed) < 1e-3
+        if still and not any(self._x) and not any(self._y) and self._yaw == 0.0:
+            self.active = False
+
+    def _feet(self) -> tuple[list[float], list[float], float, float, float, float]:
+        """Ankle x and y offsets from the hips (left, right), the HipYawPitch angle, the lift of
+        each foot and the sway of the hips (+: towards the left foot)."""
+        p = self.p
+        nominal = [0.0, 0.0]
+        if not self.active:
+            return [0.0, 0.0], nominal, 0.0, 0.0, 0.0, 0.0
+        (x0, y0, yaw0), (x1, y1, yaw1) = self._step_from, self._step_to
+        s = _smooth(self.phase)
+        x = [x0[i] + s * (x1[i] - x0[i]) for i in range(2)]
+        y = [nominal[i] + y0[i] + s * (y1[i] - y0[i]) for i in range(2)]
+        yaw = yaw0 + s * (yaw1 - yaw0)
+        lift = p.foot_lift_m * math.sin(math.pi * min(1.0, self.phase))
+        lift_l = lift if not self.left_support else 0.0
+        lift_r = lift if self.left_support else 0.0
+        sway = (
+            p.sway_m * math.sin(math.pi * min(1.0, self.phase)) * (1 if self.left_support else -1)
+        )
+        return x, y, yaw, lift_l, lift_r, sway

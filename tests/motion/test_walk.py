@@ -1,0 +1,42 @@
+"""The walk on the dynamic body: it moves as requested and stays up; the leg IK is exact."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from goalie.bench.motions import MotionWorld, walk_once
+from goalie.config import Settings
+from goalie.motion.walk import THIGH_M, TIBIA_M, leg_ik
+
+
+def test_leg_ik_reaches_the_target_with_a_flat_foot() -> None:
+    for x, y, z in ((0.0, 0.0, -0.18), (0.03, 0.02, -0.17), (-0.02, -0.03, -0.19)):
+        roll, hp, knee, ap, ar = leg_ik(x, y, z)
+        # forward kinematics in the rolled leg plane
+        kx = -THIGH_M * math.sin(hp)
+        kz = -THIGH_M * math.cos(hp)
+        ax = kx - TIBIA_M * math.sin(hp + knee)
+        az = kz - TIBIA_M * math.cos(hp + knee)
+        assert ax == pytest.approx(x, abs=1e-6)
+        assert az * math.cos(roll) == pytest.approx(z, abs=1e-6)
+        assert -az * math.sin(roll) == pytest.approx(y, abs=1e-6)
+        assert hp + knee + ap == pytest.approx(0.0, abs=1e-9)
+        assert ar == -roll
+    # the stand's legs: B-Human's -20/48/-28 deg at 0.23 m from hip to sole
+    _, hp, knee, ap, _ = leg_ik(0.0137, 0.0, -(0.2299 - 0.04519))
+    assert math.degrees(knee) == pytest.approx(48.0, abs=1.0)
+
+
+@pytest.mark.slow
+def test_walks_forward_sideways_and_turns(settings: Settings) -> None:
+    w = MotionWorld(settings)
+    rng = np.random.default_rng(0)
+    fwd = walk_once(w, (0.18, 0.0, 0.0), 3.0, rng, push_mps=0.0)
+    assert fwd.falls == 0 and fwd.vx > 0.12 and abs(fwd.vy) < 0.05
+    side = walk_once(w, (0.0, -0.12, 0.0), 3.0, rng, push_mps=0.0)
+    assert side.falls == 0 and side.vy < -0.07
+    turn = walk_once(w, (0.0, 0.0, 0.6), 3.0, rng, push_mps=0.0)
+    assert turn.falls == 0 and turn.vtheta > 0.35
