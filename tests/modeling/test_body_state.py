@@ -43,16 +43,18 @@ def test_tilt_from_accel_and_states() -> None:
     r, p = tilt_from_accel((-g * math.sin(0.3), 0.0, g * math.cos(0.3)))
     assert p == pytest.approx(0.3) and r == pytest.approx(0.0)
     tp = TiltParams()
-    up = ImuReading((0.0, 0.0, 0.0), (0.0, 0.0, g), (0.0, 0.0))
-    assert body_state(up, 0.0, 0.0, tp) == "upright"
-    back = ImuReading((0.0, 0.0, 0.0), (g, 0.0, 0.5), (0.0, -1.5))
-    assert body_state(back, 0.0, -1.5, tp) == "fallen_back"
-    front = ImuReading((0.0, 0.0, 0.0), (-g, 0.0, 0.5), (0.0, 1.5))
-    assert body_state(front, 0.0, 1.5, tp) == "fallen_front"
-    side = ImuReading((0.0, 0.0, 0.0), (0.0, -g, 0.3), (1.5, 0.0))
-    assert is_fallen(body_state(side, 1.5, 0.0, tp))
-    tipping = ImuReading((0.0, 0.0, 0.0), (-5.0, 0.0, 8.0), (0.0, 0.7))
-    assert body_state(tipping, 0.0, 0.7, tp) == "falling"
+    assert body_state((0.0, 0.0, g), 0.0, 0.0, tp) == "upright"
+    assert body_state((g, 0.0, 0.5), 0.0, -1.5, tp) == "fallen_back"
+    assert body_state((-g, 0.0, 0.5), 0.0, 1.5, tp) == "fallen_front"
+    assert is_fallen(body_state((0.0, -g, 0.3), 1.5, 0.0, tp))
+    assert body_state((-5.0, 0.0, 8.0), 0.0, 0.7, tp) == "falling"
+    # a jolt of the accelerometer while upright is not a fall
+    assert body_state((-7.0, 0.8, 5.0), 0.0, 0.1, tp) == "upright"
+    est = TiltEstimator()
+    for _ in range(5):
+        est.update(ImuReading((0.0, 0.0, 0.0), (0.0, 0.0, g), (0.0, 0.0)), 0.01)
+    est.update(ImuReading((0.0, 0.0, 0.0), (-7.0, 0.8, 5.0), (0.0, 0.0)), 0.01)
+    assert est.accel_lp[0] > -1.0  # low-passed
 
 
 def test_camera_pose_and_tilt_match_the_simulated_body(nao: NaoDimensions) -> None:

@@ -36,6 +36,10 @@ class TiltParams:
     """Falling when |roll| exceeds this."""
     upright_rad: float = 0.35
     """Upright when roll and pitch are both within this."""
+    accel_lowpass: float = 0.05
+    """Low-pass factor of the accelerometer per update for the fallen test (HULKs 0.05)."""
+    fallen_tilt_rad: float = 0.9
+    """Fallen also needs the estimated roll or pitch past this."""
 
 
 def tilt_from_accel(accel_mps2: tuple[float, float, float]) -> tuple[float, float]:
@@ -52,18 +56,28 @@ class TiltEstimator:
         self.p = params
         self.roll = 0.0
         self.pitch = 0.0
+        self.accel_lp = (0.0, 0.0, GRAVITY_MPS2)
+        """The specific force low-passed (HULKs: factor 0.05 per cycle), m/s^2."""
         self._started = False
 
     def update(self, imu: ImuReading, dt_s: float) -> tuple[float, float]:
+        f = self.p.accel_lowpass
+        self.accel_lp = (
+            self.accel_lp[0] + f * (imu.accel_mps2[0] - self.accel_lp[0]),
+            self.accel_lp[1] + f * (imu.accel_mps2[1] - self.accel_lp[1]),
+            self.accel_lp[2] + f * (imu.accel_mps2[2] - self.accel_lp[2]),
+        )
         ar, ap = tilt_from_accel(imu.accel_mps2)
+        norm = math.sqrt(sum(a * a for a in imu.accel_mps2))
+        resting = abs(norm - GRAVITY_MPS2) < 2.0  # else the accelerometer sees more than g
         if not self._started:
-            self.roll, self.pitch, self._started = ar, ap, True
-            return ar, ap
+            if resting:
+                self.roll, self.pitch, self._started = ar, ap, True
+            return self.roll, self.pitch
         gx, gy, _ = imu.gyro_radps
         r = self.roll + gx * dt_s
         p = self.pitch + gy * dt_s
-        norm = math.sqrt(sum(a * a for a in imu.accel_mps2))
-        w = self.p.gyro_weight if abs(norm - GRAVITY_MPS2) < 2.0 else 1.0
+        w = self.p.gyro_weight if resting else 1.0
         self.roll = w * r + (1 - w) * ar
         self.pitch = w * p + (1 - w) * ap
         return self.roll, self.pitch
@@ -73,14 +87,18 @@ BodyState = str
 """'upright', 'falling', 'fallen_front', 'fallen_back', 'fallen_side' or 'tilted'."""
 
 
-def body_state(imu: ImuReading, roll: float, pitch: float, params: TiltParams) -> BodyState:
-    """What the IMU says about the body (HULKs' fall state rules, FACTS-NAO §4)."""
-    ax, ay, az = imu.accel_mps2
+def body_state(
+    accel_mps2: tuple[float, float, float], roll: float, pitch: float, params: TiltParams
+) -> BodyState:
+    """What the IMU says about the body (HULKs' fall state rules, FACTS-NAO §4), from the
+    low-passed specific force and the estimated tilt."""
+    ax, ay, az = accel_mps2
     g = GRAVITY_MPS2
     lim2 = params.fallen_accel_mps2**2
+    tilted = max(abs(roll), abs(pitch)) > params.fallen_tilt_rad
 
     def near(x: float, y: float) -> bool:  # the specific force within the limit of (x, y, 0)
-        return (ax - x) ** 2 + (ay - y) ** 2 + az * az < lim2
+        return tilted and (ax - x) ** 2 + (ay - y) ** 2 + az * az < lim2
 
     if near(g, 0.0):
         return "fallen_back"  # the ground pushes along +x: lying on the back

@@ -122,9 +122,16 @@ class MotionEngine:
 
     def _command(self, delta: Pose2D, pose: BodyPose, head: dict[str, float] | None) -> BodyCommand:
         key = (pose, self.head_yaw, self.head_pitch)
-        if not head and delta is _ZERO and key == self._joints_key and self._still is not None:
+        still = self._still
+        if (
+            not head
+            and delta is _ZERO
+            and key == self._joints_key
+            and still is not None
+            and still.motion == self.active
+        ):
             # Nothing moves: the same command as before (the port can skip it).
-            return self._still
+            return still
         if head or key != self._joints_key:
             joints = [("head_yaw", self.head_yaw), ("head_pitch", self.head_pitch)]
             if head:
@@ -137,7 +144,12 @@ class MotionEngine:
             self._joints = tuple(joints)
             self._joints_key = None if head else key
         cmd = BodyCommand(
-            delta, pose.torso_offset_m, pose.torso_roll_rad, pose.torso_pitch_rad, self._joints
+            delta,
+            pose.torso_offset_m,
+            pose.torso_roll_rad,
+            pose.torso_pitch_rad,
+            self._joints,
+            self.active,
         )
         self._still = cmd if delta is _ZERO and self._joints_key is not None else None
         return cmd

@@ -94,11 +94,19 @@ class Walk:
     def request(self, vx: float, vy: float, vtheta: float) -> None:
         """Walk at (vx, vy) m/s and vtheta rad/s (clipped); all zero: stop after the step."""
         p = self.p
-        self.target = (
-            max(-p.max_forward_mps * 0.6, min(p.max_forward_mps, vx)),
-            max(-p.max_sideways_mps, min(p.max_sideways_mps, vy)),
-            max(-p.max_turn_radps, min(p.max_turn_radps, vtheta)),
+        if not (math.isfinite(vx) and math.isfinite(vy) and math.isfinite(vtheta)):
+            vx = vy = vtheta = 0.0  # bad input: stop
+        vx = max(-p.max_forward_mps * 0.6, min(p.max_forward_mps, vx))
+        vy = max(-p.max_sideways_mps, min(p.max_sideways_mps, vy))
+        vtheta = max(-p.max_turn_radps, min(p.max_turn_radps, vtheta))
+        # combined: inside the ellipsoid of the three limits (each alone can reach its own)
+        r = math.sqrt(
+            (vx / p.max_forward_mps) ** 2
+            + (vy / p.max_sideways_mps) ** 2
+            + (vtheta / p.max_turn_radps) ** 2
         )
+        k = 1.0 / r if r > 1.0 else 1.0
+        self.target = (vx * k, vy * k, vtheta * k)
         if any(self.target):
             self.active = True
 
@@ -156,8 +164,11 @@ class Walk:
         if imu is not None:
             self._gyro[0] = 0.6 * self._gyro[0] + 0.4 * imu.gyro_radps[0]
             self._gyro[1] = 0.6 * self._gyro[1] + 0.4 * imu.gyro_radps[1]
-        ap = p.gyro_pitch_gain * self._gyro[1]
-        ar = p.gyro_roll_gain * self._gyro[0]
+        # feedback while stepping only: standing, the stiff ankles hold better without it
+        # (with it the standing body rocks, measured)
+        on = 1.0 if self.active else 0.0
+        ap = on * p.gyro_pitch_gain * self._gyro[1]
+        ar = on * p.gyro_roll_gain * self._gyro[0]
         lean = p.torso_lean_rad
         zh = -(p.hip_height_m - self.foot_h)
         # HipYawPitch pitches the legs too (axis (0, 1, -1)/sqrt2): take it out of the hip pitch

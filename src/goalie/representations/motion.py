@@ -27,6 +27,9 @@ class BodyCommand:
     """Positive leans forward."""
     joints: tuple[tuple[str, float], ...]
     """Joint position targets by name, radians."""
+    motion: str = ""
+    """The motion that produced it ('stand', 'walk', 'dive_left', ...): a body that plays its
+    motions in joint space (the simulator's dynamic NAO) starts them by this name."""
 
 
 @fast_init

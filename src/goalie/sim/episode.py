@@ -80,6 +80,9 @@ class SimPort:
     def fallen(self) -> bool:
         """The body is on the ground: torso tilted more than ~45 deg or its origin below 16 cm
         (standing: 0.32 m; squatting: 0.19 m; sitting after a plant: 0.11 m)."""
+        est = self.sim.imu_fallen()
+        if est is not None:  # a body with an IMU tells it itself
+            return est
         up_z, height = self.sim.torso_up_and_height()
         return up_z < 0.7 or height < 0.16
 
@@ -93,6 +96,7 @@ class SimPort:
         sim = self.sim
         cam = sim.camera_model()
         image = CameraFrame(sim.render(), cam, sim.time) if render else None
+        joints, imu, fsr = sim.body_sensors()
         return SensorFrame(
             time_s=sim.time,
             joints=JointAngles(sim.joint_angle("head_yaw"), sim.joint_angle("head_pitch")),
@@ -104,6 +108,9 @@ class SimPort:
             truth=sim.truth(),
             game_state=game_state,
             teammates=teammates,
+            joint_positions_rad=joints,
+            imu=imu,
+            fsr=fsr,
         )
 
 

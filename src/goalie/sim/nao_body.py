@@ -176,7 +176,7 @@ def body_mjcf(
     )
     default = f"""
     <default class="nao">
-      <geom contype="1" conaffinity="2" condim="3" friction="0.7 0.005 0.0001"
+      <geom contype="1" conaffinity="2" condim="3" priority="1" friction="0.7 0.005 0.0001"
             solref="0.01 1" material="robot" group="1"/>
       <site rgba="0.9 0.2 0.2 0.3"/>
       <default class="nao_sole">
@@ -274,6 +274,13 @@ class NaoBody:
         self.root_vadr = int(m.joint("keeper_root").dofadr[0])  # type: ignore[attr-defined]
         self.torso = int(m.body("torso").id)  # type: ignore[attr-defined]
         self.imu_site = int(m.site("imu").id)  # type: ignore[attr-defined]
+        root = m.body_rootid  # type: ignore[attr-defined]
+        self.geoms = [
+            g
+            for g in range(m.ngeom)  # type: ignore[attr-defined]
+            if int(root[int(m.geom_bodyid[g])]) == self.torso  # type: ignore[attr-defined]
+        ]
+        """The body's own geoms."""
         lim = model.limits()
         self.lower = np.array([lim[j][0] for j in LOLA_JOINTS])
         self.upper = np.array([lim[j][1] for j in LOLA_JOINTS])
@@ -346,11 +353,7 @@ class NaoBody:
         d.qvel[:] = 0.0  # type: ignore[attr-defined]
         mujoco.mj_kinematics(self.m, d)
         # drop the body so that its lowest geom touches the ground
-        low = math.inf
-        for g in range(self.m.ngeom):  # type: ignore[attr-defined]
-            if int(self.m.geom_bodyid[g]) == 0:  # type: ignore[attr-defined]
-                continue
-            low = min(low, _geom_bottom(self.m, d, g))
+        low = min(_geom_bottom(self.m, d, g) for g in self.geoms)
         d.qpos[r + 2] -= low - 0.0005  # type: ignore[attr-defined]
         self.target = a.copy()
         d.ctrl[self.act] = a  # type: ignore[attr-defined]

@@ -19,7 +19,7 @@ from goalie.geometry.frames import FieldXY, Pose2D, wrap_angle
 from goalie.geometry.kinematics import BODY_FROM_OPTICAL, KEEPER_JOINTS, NaoDimensions
 from goalie.geometry.transforms import Transform3, quat_zxy
 from goalie.representations.motion import BodyCommand
-from goalie.representations.sensor import GroundTruth
+from goalie.representations.sensor import FootPressure, GroundTruth, ImuReading
 from goalie.sim.errors import RenderUnavailable
 from goalie.sim.params import SimParams
 from goalie.sim.world import build_mjcf
@@ -78,6 +78,20 @@ class SlipNoise:
 class Simulator:
     """One MuJoCo world with a ball and (optionally) the keeper."""
 
+    def __new__(
+        cls,
+        field: FieldGeometry,
+        robot: NaoDimensions,
+        params: SimParams,
+        with_keeper: bool = True,
+    ) -> Simulator:
+        # sim.body = "dynamic": the keeper is the dynamic NAO (sim/dynamic_keeper.py)
+        if cls is Simulator and with_keeper and params.body == "dynamic":
+            from goalie.sim.dynamic_keeper import DynamicSimulator
+
+            return super().__new__(DynamicSimulator)
+        return super().__new__(cls)
+
     def __init__(
         self,
         field: FieldGeometry,
@@ -89,7 +103,7 @@ class Simulator:
         self.robot = robot
         self.params = params
         self.with_keeper = with_keeper
-        self.model = mujoco.MjModel.from_xml_string(build_mjcf(field, robot, params, with_keeper))
+        self.model = mujoco.MjModel.from_xml_string(self._mjcf())
         self.data = mujoco.MjData(self.model)
         m = self.model
         self._dt = float(m.opt.timestep)
@@ -105,7 +119,6 @@ class Simulator:
         if with_keeper:
             torso = m.body("torso").id
             self._torso_body = torso
-            self._mocap = int(m.body_mocapid[m.body("keeper_target").id])
             self._keeper_geoms = frozenset(
                 g for g in range(m.ngeom) if self._is_descendant(int(m.geom_bodyid[g]), torso)
             )
@@ -113,8 +126,7 @@ class Simulator:
             self._contact_radius_m = self._keeper_reach_m() + float(
                 np.linalg.norm(m.geom_pos[bg]) + m.geom_rbound[bg] + m.geom_margin[bg]
             )
-            self._act = {j: m.actuator(j).id for j in KEEPER_JOINTS}
-            self._joint_qadr = {j: int(m.joint(j).qposadr[0]) for j in KEEPER_JOINTS}
+            self._setup_actuators()
             self._cam = m.camera("head_cam").id
             self._lower_cam = m.camera("lower_cam").id
             self._root_qadr = int(m.joint("keeper_root").qposadr[0])
@@ -127,6 +139,25 @@ class Simulator:
         )
         lc = robot.lower_camera
         self.lower_intrinsics = CameraIntrinsics.from_fov(lc.width, lc.height, lc.vfov_rad)
+
+    def _mjcf(self) -> str:
+        return build_mjcf(self.field, self.robot, self.params, self.with_keeper)
+
+    def _setup_actuators(self) -> None:
+        m = self.model
+        self._mocap = int(m.body_mocapid[m.body("keeper_target").id])
+        self._act = {j: m.actuator(j).id for j in KEEPER_JOINTS}
+        self._joint_qadr = {j: int(m.joint(j).qposadr[0]) for j in KEEPER_JOINTS}
+
+    def body_sensors(
+        self,
+    ) -> tuple[tuple[float, ...] | None, ImuReading | None, FootPressure | None]:
+        """Joint encoders (25, LoLA order), IMU and foot sensors; None on the kinematic body."""
+        return None, None, None
+
+    def imu_fallen(self) -> bool | None:
+        """Fallen as the body's own IMU tells it; None on the kinematic body (no IMU)."""
+        return None
 
     def _keeper_reach_m(self) -> float:
         """An upper bound, whatever the joint angles, of how far any point of the keeper's

@@ -1,0 +1,130 @@
+"""The motion layer of a body driven in joint space (the simulator's dynamic NAO, a real NAO):
+turns the motion engine's `BodyCommand` (its motion name, walk motion and head angles) and the
+body's sensors into 25 joint targets and stiffnesses, as LoLA takes them.
+
+- A joint-space motion (`motion/data/joint/`) of the command's motion name starts when the name
+  changes to it, from the measured joints, and plays to its end ('get_up' picks get_up_front or
+  get_up_back from the IMU, where those files exist).
+- Standing and walking: the walk (`motion/walk.py`) at the speed the command's base motion gives.
+- A fall detected from the IMU outside a motion that falls: `fall_protect`.
+- The head follows the command's head angles unless the playing motion moves it."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from goalie.geometry.nao_joints import LOLA_JOINT_INDEX, LOLA_JOINTS
+from goalie.geometry.nao_model import NaoModel
+from goalie.modeling.body_state import TiltEstimator, body_state
+from goalie.motion.joint_motion import JointMotion, JointMotionPlayer, load_joint_motions
+from goalie.motion.walk import Walk, WalkParams
+from goalie.representations.motion import BodyCommand
+from goalie.representations.sensor import FootPressure, ImuReading
+
+_HEAD = {"head_yaw": "HeadYaw", "head_pitch": "HeadPitch"}
+
+
+class JointController:
+    """One body's joint-space motion layer."""
+
+    def __init__(
+        self,
+        model: NaoModel,
+        motions: dict[str, JointMotion] | None = None,
+        walk: WalkParams | None = None,
+    ) -> None:
+        self.model = model
+        self.motions = motions if motions is not None else load_joint_motions()
+        self.walk_params = walk if walk is not None else WalkParams()
+        stand = JointMotionPlayer(self.motions["stand"], np.zeros(len(LOLA_JOINTS))).at(1e9)[0]
+        self.stand = stand
+        self.reset()
+        # the walk's standing pose (legs as the walk holds them, arms as the stand's)
+        self.stand = self.walk.tick(0.0, None, None, stand)[0]
+
+    def reset(self) -> None:
+        self.walk = Walk(self.model, self.walk_params)
+        self.tilt = TiltEstimator()
+        self.player: JointMotionPlayer | None = None
+        self.playing = ""
+        self.t = 0.0
+        self.last_name = ""
+        self.down = False
+        """A motion that falls has been played (the body lies until a get-up)."""
+        self.state = "upright"
+        self._falling_ticks = 0
+        self.protections = 0
+        """How many times fall protection started."""
+
+    def _start(self, name: str, measured: NDArray[np.float64]) -> None:
+        m = self.motions[name]
+        self.player = JointMotionPlayer(m, measured)
+        self.playing, self.t = name, 0.0
+        self.down = m.falls
+        self.walk = Walk(self.model, self.walk_params)
+
+    def tick(
+        self,
+        cmd: BodyCommand,
+        dt_s: float,
+        measured: NDArray[np.float64],
+        imu: ImuReading | None,
+        fsr: FootPressure | None,
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Targets (rad) and stiffness (0..1) for the next `dt_s`, LoLA order."""
+        if imu is not None:
+            roll, pitch = self.tilt.update(imu, dt_s)
+            self.state = body_state(self.tilt.accel_lp, roll, pitch, self.tilt.p)
+        name = cmd.motion
+        if name != self.last_name:
+            self.last_name = name
+            if name == "get_up":
+                side = "get_up_back" if self.state == "fallen_back" else "get_up_front"
+                if side in self.motions:
+                    self._start(side, measured)
+            elif name in self.motions and name not in ("stand", "walk"):
+                self._start(name, measured)
+        falling = self.state == "falling" or self.state.startswith("fallen")
+        # a fall is a fall when the IMU says so for a few ticks in a row (not one bad reading)
+        self._falling_ticks = self._falling_ticks + 1 if falling else 0
+        if (
+            self._falling_ticks >= 3
+            and self.player is None
+            and not self.down
+            and "fall_protect" in self.motions
+        ):
+            self.protections += 1
+            self._start("fall_protect", measured)
+        head = {_HEAD[n]: v for n, v in cmd.joints if n in _HEAD}
+        if self.player is not None:
+            q, s = self.player.at(self.t)
+            self.t += dt_s
+            if self.t >= self.player.duration_s and not self.down:
+                self.player, self.playing = None, ""
+            q = q.copy()
+            moves_head = any(
+                j in ("HeadYaw", "HeadPitch") for k in self.player_keyframes() for j, _ in k
+            )
+            if not moves_head:
+                for j, v in head.items():
+                    q[LOLA_JOINT_INDEX[j]] = v
+            return q, s
+        if self.down:
+            return measured, np.zeros(len(LOLA_JOINTS))
+        d = cmd.base_delta
+        if dt_s > 0:
+            self.walk.request(d.x / dt_s, d.y / dt_s, d.theta / dt_s)
+        q, _ = self.walk.tick(dt_s, fsr, imu, self.stand)
+        for j, v in head.items():
+            q[LOLA_JOINT_INDEX[j]] = v
+        s = np.ones(len(LOLA_JOINTS))
+        for j in LOLA_JOINTS:
+            if "Shoulder" in j or "Elbow" in j or "Wrist" in j or "Hand" in j:
+                s[LOLA_JOINT_INDEX[j]] = 0.6
+        return q, s
+
+    def player_keyframes(self) -> list[tuple[tuple[str, float], ...]]:
+        if not self.playing:
+            return []
+        return [k.angles for k in self.motions[self.playing].keyframes]

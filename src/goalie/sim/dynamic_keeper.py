@@ -1,0 +1,129 @@
+"""The simulator with the dynamic NAO as the keeper (`sim.body = "dynamic"`): the world of
+`sim/world.py` without its kinematic keeper, plus the body of `sim/nao_body.py`. The keeper's
+`BodyCommand`s go through the joint-space motion layer (`motion/joint_engine.py`: joint
+motions by name, the walk, fall protection) to the 25 position servos, as on the robot; the
+robot frame (`base_pose`) is where the feet really are, not where the commands said."""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+
+from goalie.geometry.field import FieldGeometry
+from goalie.geometry.frames import Pose2D
+from goalie.geometry.kinematics import NaoDimensions
+from goalie.geometry.nao_joints import LOLA_JOINT_INDEX
+from goalie.geometry.nao_model import load_nao_model
+from goalie.modeling.body_state import is_fallen
+from goalie.motion.joint_engine import JointController
+from goalie.representations.motion import BodyCommand
+from goalie.representations.sensor import FootPressure, ImuReading
+from goalie.sim.nao_body import NaoBody, SensorNoise, body_mjcf
+from goalie.sim.params import SimParams
+from goalie.sim.simulator import Simulator, SlipNoise
+from goalie.sim.world import build_mjcf
+
+_KEEPER_TO_LOLA = {"head_yaw": "HeadYaw", "head_pitch": "HeadPitch"}
+
+
+def dynamic_world_mjcf(field: FieldGeometry, dims: NaoDimensions, params: SimParams) -> str:
+    """The world without the kinematic keeper, with the dynamic NAO inserted."""
+    xml = build_mjcf(field, dims, params, with_keeper=False)
+    b = body_mjcf(load_nao_model(), dims, torso_pos=(-field.half_length, 0.0, 0.32))
+    parts = {
+        "<compiler ": '<compiler balanceinertia="true" ',
+        "<default>": "<default>" + b.default,
+        "</worldbody>": b.body + "\n  </worldbody>",
+        "<equality>": "<equality>\n    " + b.equality,
+        "<actuator>": "<actuator>\n    " + b.actuators,
+        "</mujoco>": "  <sensor>\n    " + b.sensors + "\n  </sensor>\n</mujoco>",
+    }
+    for tag, new in parts.items():
+        if tag not in xml:
+            raise ValueError(f"the world's MJCF has no {tag!r} to put the dynamic body in")
+        xml = xml.replace(tag, new, 1)
+    if 'material name="robot"' not in xml:
+        xml = xml.replace(
+            "<asset>",
+            '<asset>\n    <material name="robot" rgba="0.85 0.85 0.88 1"/>'
+            '\n    <material name="robot_dark" rgba="0.3 0.35 0.6 1"/>',
+            1,
+        )
+    return xml
+
+
+class DynamicSimulator(Simulator):
+    """`Simulator` whose keeper is the dynamic NAO."""
+
+    def _mjcf(self) -> str:
+        return dynamic_world_mjcf(self.field, self.robot, self.params)
+
+    def _setup_actuators(self) -> None:
+        m = self.model
+        self.nao = load_nao_model()
+        self.body = NaoBody(m, self.data, self.nao)
+        self.controller = JointController(self.nao)
+        self.noise = SensorNoise()
+        self.sensor_rng = np.random.default_rng(0)
+        self._motion_dt = self.params.motion_steps * self.params.physics_dt_s
+        self._lfoot = m.body("LFoot").id
+        self._rfoot = m.body("RFoot").id
+        self._joint_qadr = {k: int(m.joint(v).qposadr[0]) for k, v in _KEEPER_TO_LOLA.items()}
+        self._sensors: tuple[tuple[float, ...], ImuReading, FootPressure] | None = None
+
+    def reset(self, ball: object, keeper: Pose2D | None, command: BodyCommand | None) -> None:
+        mujoco.mj_resetData(self.model, self.data)
+        self.last_command = None
+        r = self.field.ball_radius
+        bx, by = ball.x, ball.y  # type: ignore[attr-defined]
+        self.data.qpos[self._ball_qadr : self._ball_qadr + 7] = [bx, by, r, 1, 0, 0, 0]
+        self.controller.reset()
+        self._sensors = None
+        # sensor noise seeded by the episode's start, so a shot runs the same in any worker
+        k = keeper if keeper is not None else Pose2D(0.0, 0.0, 0.0)
+        self.sensor_rng = np.random.default_rng(abs(hash((bx, by, k.x, k.y, k.theta))))
+        if keeper is not None:
+            q = self.controller.stand.copy()
+            for n, v in command.joints if command is not None else ():
+                if n in _KEEPER_TO_LOLA:
+                    q[LOLA_JOINT_INDEX[_KEEPER_TO_LOLA[n]]] = v
+            self.body.place(q, (keeper.x, keeper.y, keeper.theta))
+            self._update_base()
+        mujoco.mj_forward(self.model, self.data)
+
+    def _read(self) -> tuple[tuple[float, ...], ImuReading, FootPressure]:
+        b, rng = self.body, self.sensor_rng
+        s = (
+            tuple(b.joint_positions(rng, self.noise).tolist()),
+            b.imu(rng, self.noise),
+            b.fsr(rng, self.noise),
+        )
+        self._sensors = s
+        return s
+
+    def apply(self, cmd: BodyCommand, noise: SlipNoise | None = None) -> None:
+        """The command through the joint-space motion layer to the servos (no slip is added:
+        the feet slip or not under physics)."""
+        joints, imu, fsr = self._read()
+        q, s = self.controller.tick(cmd, self._motion_dt, np.array(joints), imu, fsr)
+        self.body.command(q, s, self._motion_dt)
+        self.last_command = cmd
+        self._update_base()
+
+    def _update_base(self) -> None:
+        d = self.data
+        la, ra = d.xpos[self._lfoot], d.xpos[self._rfoot]
+        rot = d.xmat[self._torso_body]
+        yaw = math.atan2(float(rot[3]), float(rot[0]))
+        self.base_pose = Pose2D(float(la[0] + ra[0]) / 2, float(la[1] + ra[1]) / 2, yaw)
+
+    def body_sensors(
+        self,
+    ) -> tuple[tuple[float, ...] | None, ImuReading | None, FootPressure | None]:
+        s = self._sensors if self._sensors is not None else self._read()
+        return s
+
+    def imu_fallen(self) -> bool | None:
+        return is_fallen(self.controller.state)

@@ -1,0 +1,46 @@
+"""`sim.body = "dynamic"`: the simulator's keeper is the NAO under physics."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from goalie.config import Settings
+from goalie.geometry.frames import FieldXY, Pose2D
+from goalie.sim.dynamic_keeper import DynamicSimulator
+from goalie.sim.episode import SimPort
+from goalie.sim.params import SimParams
+from goalie.sim.session import KeeperSession, load_world
+from goalie.sim.simulator import Simulator
+
+
+def test_default_body_is_kinematic(settings: Settings) -> None:
+    assert settings.load(SimParams, "sim").body == "kinematic"
+    w = load_world(settings)
+    assert type(Simulator(w.field, w.robot, w.sim_params)) is Simulator
+
+
+def test_dynamic_keeper_stands_walks_and_reports_its_sensors() -> None:
+    s = Settings()
+    s.add_override('sim.body="dynamic"')
+    w = load_world(s)
+    ks = KeeperSession(w)
+    sim = ks.sim
+    assert isinstance(sim, DynamicSimulator)
+    start = Pose2D(w.field.own_goal_line_x + 0.25, 0.0, 0.0)
+    ks.agent.reset(start)
+    sim.reset(FieldXY(0.0, 0.0), start, ks.agent.initial_posture())
+    port = SimPort(sim, np.random.default_rng(0))
+    dt = w.sim_params.motion_steps * w.sim_params.physics_dt_s
+    stand = ks.agent.motion.standing_posture()
+    for _ in range(round(1.0 / dt)):
+        port.apply(stand)
+        sim.step(w.sim_params.motion_steps)
+    up, h = sim.torso_up_and_height()
+    assert up > 0.98 and h > 0.28
+    assert abs(sim.base_pose.x - start.x) < 0.03  # the robot frame is where the feet are
+    frame = port.sensor_frame(render=False)
+    assert frame.joint_positions_rad is not None and len(frame.joint_positions_rad) == 25
+    assert frame.imu is not None and abs(frame.imu.accel_mps2[2] - 9.81) < 1.5
+    assert frame.fsr is not None and sum(frame.fsr.left_kg) + sum(frame.fsr.right_kg) > 4.0
+    assert not frame.fallen
+    ks.close()
