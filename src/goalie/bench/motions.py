@@ -268,7 +268,8 @@ def run_motion_bench(
 ) -> dict[str, object]:
     """Every motion (or those in `only`) `runs` times; the JSON of `goalie bench motions`."""
     world = MotionWorld(settings)
-    names = [n for n in sorted(world.motions) if not only or n in only]
+    # fall protection is not benched from a stand (it is a reaction to a fall; not measured)
+    names = [n for n in sorted(world.motions) if (not only or n in only) and n != "fall_protect"]
     out: dict[str, object] = {}
     for k, name in enumerate(names):
         rng = np.random.default_rng([seed, k])

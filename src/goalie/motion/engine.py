@@ -47,6 +47,9 @@ class MotionParams:
     """Knee bend of the standing / walking posture."""
     arm_pitch_rad: float
     """Shoulder pitch of the standing posture (0 = arms hanging down, negative = forward)."""
+    reach_table: str = ""
+    """'' : the defence motions' reach from forward kinematics of their keyframes; a name: the
+    reach measured under physics (motion/data/reach/NAME.json, scripts/reach_tables.py)."""
 
 
 def _clip(v: float, lo: float, hi: float) -> float:

@@ -467,6 +467,47 @@ def load_motion_reaches(settings: Any = None) -> tuple[MotionReach, ...]:
         for m in motions.values()
         if m.defence
     ]
+    vy = mp.max_vy_m_s
+    if mp.reach_table:
+        measured, vy_measured = load_reach_table(mp.reach_table)
+        out = [measured.get(r.name, r) for r in out]
+        vy = min(vy, vy_measured)
     stand_reach = next((r.lateral_reach_m[0] for r in out if r.name == "stand"), 0.0)
-    out += [walk_reach(n, stand_reach, mp.max_vy_m_s, mp.accel_m_s2) for n in ("sidestep", "walk")]
+    out += [walk_reach(n, stand_reach, vy, mp.accel_m_s2) for n in ("sidestep", "walk")]
     return tuple(out)
+
+
+REACH_DIR = DATA_DIR / "reach"
+
+
+def load_reach_table(name: str) -> tuple[dict[str, MotionReach], float]:
+    """A reach table measured under physics (written by scripts/reach_tables.py from
+    `goalie bench motions`): the motions' reaches by name, and the walk's sideways speed (m/s)."""
+    import json
+
+    path = REACH_DIR / f"{name}.json"
+    try:
+        d = json.loads(path.read_text())
+        motions = {
+            n: MotionReach(
+                name=n,
+                side=str(m["side"]),
+                times_s=tuple(float(t) for t in m["times_s"]),
+                lateral_reach_m=tuple(float(r) for r in m["lateral_reach_m"]),
+                min_lateral_m=float(m["min_lateral_m"]),
+                duration_s=float(m["duration_s"]),
+                ground_time_s=float(m["ground_time_s"]),
+                falls=bool(m["falls"]),
+            )
+            for n, m in d["motions"].items()
+        }
+        vy = float(d["walk"]["sideways_mps"])
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        raise MotionDataError(f"{path}: not a reach table ({e})") from None
+    for r in motions.values():
+        ok = len(r.times_s) == len(r.lateral_reach_m) > 0 and all(
+            math.isfinite(v) for v in (*r.times_s, *r.lateral_reach_m)
+        )
+        if not ok or any(b <= a for a, b in zip(r.times_s, r.times_s[1:], strict=False)):
+            raise MotionDataError(f"{path}: motion {r.name!r}: bad times or reaches")
+    return motions, vy

@@ -24,7 +24,7 @@ def run(args: argparse.Namespace) -> int:
             raise CliError(f"--only: unknown motion {n!r} (known: {', '.join(sorted(names))})")
     settings = _settings(args)
     console = Console(stderr=True)
-    count = len([n for n in args.only or names if n != "walk"])
+    count = len([n for n in args.only or names if n not in ("walk", "fall_protect")])
     walks = 3 * max(1, args.runs // 4) if not args.only or "walk" in args.only else 0
     with progress_bar("motions", console) as prog:
         task = prog.add_task("runs", total=args.runs * count + walks)

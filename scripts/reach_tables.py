@@ -1,0 +1,95 @@
+"""The policies' reach table from `goalie bench motions` runs on the dynamic body.
+
+    goalie bench motions --runs 100 --seed 0 --json out/motions.json
+    python scripts/reach_tables.py out/motions.json [--name dynamic]
+
+writes src/goalie/motion/data/reach/NAME.json, which `--set motion.reach_table="NAME"` makes the
+keeper and every peer policy use (goalie.motion.keyframes.load_reach_table): per defence motion
+the reach at ball height over time (the 10th percentile over the runs, so a defence can count
+on it), its side, duration and the time it keeps the keeper on the ground; and the walk's
+measured sideways speed."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+OUT_DIR = ROOT / "src" / "goalie" / "motion" / "data" / "reach"
+
+SIDES = {"dive_left": "left", "dive_right": "right"}
+DEFENCE = ("stand", "squat", "plant", "dive_left", "dive_right")
+DOWN_WITHOUT_GET_UP_S = 10.0
+"""Time on the ground charged to a motion that falls when no get-up motion succeeds."""
+
+
+def table(bench: dict[str, object]) -> dict[str, object]:
+    motions = bench["motions"]
+    assert isinstance(motions, dict)
+    get_up = [
+        motions[n] for n in ("get_up_front", "get_up_back") if n in motions
+    ]  # the slower of the two, if both work
+    up_s = max((g["duration_s"] for g in get_up if g["success_rate"] >= 0.95), default=None)
+    out: dict[str, object] = {}
+    for name in DEFENCE:
+        if name not in motions:
+            continue
+        m = motions[name]
+        times = [float(t) for t, _ in m["reach_m"]]
+        reach = [float(r) for _, r in m["reach_m"]]
+        falls = name.startswith("dive") or name == "plant"
+        ground = m["time_to_ground_s"]
+        duration = float(m["duration_s"])
+        ground_time = 0.0
+        if name.startswith("dive"):
+            lying = duration - (float(ground) if ground is not None else duration)
+            ground_time = lying + (up_s if up_s is not None else DOWN_WITHOUT_GET_UP_S)
+            duration += up_s if up_s is not None else DOWN_WITHOUT_GET_UP_S
+        elif name == "plant":
+            ground_time = duration
+        out[name] = {
+            "side": SIDES.get(name, "both"),
+            "times_s": times,
+            "lateral_reach_m": reach,
+            "min_lateral_m": 0.0,
+            "duration_s": duration,
+            "ground_time_s": ground_time,
+            "falls": falls,
+            "success_rate": m["success_rate"],
+        }
+    walk = bench.get("walk")
+    vy = walk["sideways_mps"] if isinstance(walk, dict) else 0.0
+    if not isinstance(vy, float | int) or not math.isfinite(vy):
+        vy = 0.0
+    return {
+        "source": f"goalie bench motions --runs {bench.get('runs')} --seed {bench.get('seed')}",
+        "motions": out,
+        "walk": {"sideways_mps": vy},
+    }
+
+
+def main(argv: list[str]) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("bench_json", type=Path)
+    ap.add_argument("--name", default="dynamic")
+    args = ap.parse_args(argv)
+    try:
+        bench = json.loads(args.bench_json.read_text())
+    except (OSError, ValueError) as e:
+        print(f"error: {args.bench_json}: {e}", file=sys.stderr)
+        return 2
+    if not isinstance(bench, dict) or "motions" not in bench:
+        print(f"error: {args.bench_json}: not the JSON of goalie bench motions", file=sys.stderr)
+        return 2
+    OUT_DIR.mkdir(parents=True, exist_ok=True)
+    path = OUT_DIR / f"{args.name}.json"
+    path.write_text(json.dumps(table(bench), indent=1) + "\n")
+    print(f"wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main(sys.argv[1:]))

@@ -1,0 +1,71 @@
+"""Reach tables measured on the dynamic body: the script's output loads, bad files are refused."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+from pathlib import Path
+
+import pytest
+
+import goalie.motion.keyframes as kf
+from goalie.motion.keyframes import MotionDataError, load_reach_table
+
+SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "reach_tables.py"
+
+
+def _script():  # type: ignore[no-untyped-def]
+    spec = importlib.util.spec_from_file_location("reach_tables", SCRIPT)
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+BENCH = {
+    "runs": 3,
+    "seed": 0,
+    "motions": {
+        "dive_left": {
+            "reach_m": [[0.0, 0.1], [0.25, 0.3], [0.5, 0.65]],
+            "reach_m_at_0_5s": 0.65,
+            "time_to_ground_s": 0.4,
+            "success_rate": 1.0,
+            "duration_s": 1.2,
+        },
+        "stand": {
+            "reach_m": [[0.0, 0.1]],
+            "reach_m_at_0_5s": 0.1,
+            "time_to_ground_s": None,
+            "success_rate": 1.0,
+            "duration_s": 0.6,
+        },
+    },
+    "walk": {"sideways_mps": 0.12},
+}
+
+
+def test_script_table_loads_as_reaches(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    t = _script().table(BENCH)
+    (tmp_path / "x.json").write_text(json.dumps(t))
+    monkeypatch.setattr(kf, "REACH_DIR", tmp_path)
+    motions, vy = load_reach_table("x")
+    assert vy == 0.12
+    d = motions["dive_left"]
+    assert d.side == "left" and d.falls
+    assert d.reach_at(0.5) == pytest.approx(0.65)
+    # no working get-up: the dive keeps the keeper down for long
+    assert d.ground_time_s > 5.0
+    assert motions["stand"].reach_at(1.0) == pytest.approx(0.1)
+
+
+def test_bad_reach_table_is_refused(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    t = _script().table(BENCH)
+    t["motions"]["dive_left"]["times_s"] = [0.0, 0.0, 0.5]
+    (tmp_path / "x.json").write_text(json.dumps(t))
+    (tmp_path / "y.json").write_text("{")
+    monkeypatch.setattr(kf, "REACH_DIR", tmp_path)
+    with pytest.raises(MotionDataError, match="bad times"):
+        load_reach_table("x")
+    with pytest.raises(MotionDataError, match="not a reach table"):
+        load_reach_table("y")
