@@ -1,13 +1,14 @@
 """The policies' reach table from `goalie bench motions` runs on the dynamic body.
 
     goalie bench motions --runs 100 --seed 0 --json out/motions.json
-    python scripts/reach_tables.py out/motions.json [--name dynamic]
+    python scripts/reach_tables.py out/motions.json [more.json ...] [--name dynamic]
 
 writes src/goalie/motion/data/reach/NAME.json, which `--set motion.reach_table="NAME"` makes the
 keeper and every peer policy use (goalie.motion.keyframes.load_reach_table): per defence motion
 the reach at ball height over time (the 10th percentile over the runs, so a defence can count
 on it), its side, duration and the time it keeps the keeper on the ground; and the walk's
-measured sideways speed."""
+measured sideways speed. Several bench files (e.g. the dives at 100 runs, the rest at fewer) are
+merged, later files' motions over earlier ones'."""
 
 from __future__ import annotations
 
@@ -73,17 +74,26 @@ def table(bench: dict[str, object]) -> dict[str, object]:
 
 def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("bench_json", type=Path)
+    ap.add_argument("bench_json", type=Path, nargs="+")
     ap.add_argument("--name", default="dynamic")
     args = ap.parse_args(argv)
-    try:
-        bench = json.loads(args.bench_json.read_text())
-    except (OSError, ValueError) as e:
-        print(f"error: {args.bench_json}: {e}", file=sys.stderr)
-        return 2
-    if not isinstance(bench, dict) or "motions" not in bench:
-        print(f"error: {args.bench_json}: not the JSON of goalie bench motions", file=sys.stderr)
-        return 2
+    bench: dict[str, object] = {"motions": {}}
+    runs = []
+    for path in args.bench_json:
+        try:
+            b = json.loads(path.read_text())
+        except (OSError, ValueError) as e:
+            print(f"error: {path}: {e}", file=sys.stderr)
+            return 2
+        if not isinstance(b, dict) or not isinstance(b.get("motions"), dict):
+            print(f"error: {path}: not the JSON of goalie bench motions", file=sys.stderr)
+            return 2
+        bench["motions"].update(b["motions"])  # type: ignore[attr-defined]
+        if "walk" in b:
+            bench["walk"] = b["walk"]
+        runs.append(f"{b.get('runs')}")
+        bench["seed"] = b.get("seed")
+    bench["runs"] = "/".join(runs)
     OUT_DIR.mkdir(parents=True, exist_ok=True)
     path = OUT_DIR / f"{args.name}.json"
     path.write_text(json.dumps(table(bench), indent=1) + "\n")
