@@ -40,3 +40,18 @@ def test_walks_forward_sideways_and_turns(settings: Settings) -> None:
     assert side.falls == 0 and side.vy < -0.07
     turn = walk_once(w, (0.0, 0.0, 0.6), 3.0, rng, push_mps=0.0)
     assert turn.falls == 0 and turn.vtheta > 0.35
+
+
+def test_walk_request_clipped_combined_and_nan_stops() -> None:
+    from goalie.geometry.nao_model import load_nao_model
+    from goalie.motion.walk import Walk, WalkParams
+
+    p = WalkParams()
+    w = Walk(load_nao_model(), p)
+    w.request(10.0, 0.0, 0.0)
+    assert w.target == (p.max_forward_mps, 0.0, 0.0)
+    w.request(p.max_forward_mps, p.max_sideways_mps, 0.0)  # both at their limit: scaled in
+    vx, vy, _ = w.target
+    assert (vx / p.max_forward_mps) ** 2 + (vy / p.max_sideways_mps) ** 2 == pytest.approx(1.0)
+    w.request(math.nan, 0.1, 0.0)
+    assert w.target == (0.0, 0.0, 0.0)
