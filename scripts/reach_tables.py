@@ -78,7 +78,8 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--name", default="dynamic")
     args = ap.parse_args(argv)
     bench: dict[str, object] = {"motions": {}}
-    runs = []
+    runs: list[str] = []
+    seeds: list[str] = []
     for path in args.bench_json:
         try:
             b = json.loads(path.read_text())
@@ -92,8 +93,9 @@ def main(argv: list[str]) -> int:
         if "walk" in b:
             bench["walk"] = b["walk"]
         runs.append(f"{b.get('runs')}")
-        bench["seed"] = b.get("seed")
+        seeds.append(f"{b.get('seed')}")
     bench["runs"] = "/".join(runs)
+    bench["seed"] = "/".join(seeds)
     OUT_DIR.mkdir(parents=True, exist_ok=True)
     path = OUT_DIR / f"{args.name}.json"
     path.write_text(json.dumps(table(bench), indent=1) + "\n")
