@@ -229,7 +229,7 @@ def test_ours_uncertainty_matters(settings, field):
     d = make_policy("ours", settings, field).decide(
         make_inputs(settings, field, 0.7, 0.45, -1.8, 0.0, sigma_m=0.6)
     )
-    assert d.action == "none", d.reason
+    assert d.action not in ("dive_left", "dive_right", "plant"), d.reason
 
 
 # --- thesis (§5.2.1.4) -----------------------------------------------------------------------

@@ -17,7 +17,7 @@ def make_policy(name: str, settings: Settings, field: FieldGeometry) -> DefenceP
     if name == "ours":
         from goalie.behavior.policies.ours import OursParams, OursPolicy
 
-        return OursPolicy(settings.load(OursParams, "policy_ours"))
+        return OursPolicy(settings.load(OursParams, "policy_ours"), field)
     if name == "thesis":
         from goalie.behavior.policies.thesis import ThesisParams, ThesisPolicy
 

@@ -1,23 +1,82 @@
-"""`ours`: the defence decision by crossing point *and* time (issue 5, item 4).
+"""`ours`: the defence decision by crossing point *and* time, committing as soon as waiting no
+longer helps (issue 5, item 4; issue 20).
 
-For every available motion, the probability that it covers the ball where it passes the keeper's
-y axis, N(keeper_crossing_y, std^2), at the time the ball gets there (the prediction's time minus
-`time_sigma_k` standard deviations, so an early ball is not missed); its value is that probability
-times the probability of a goal, minus `ground_cost_per_s` for every second the motion leaves the
-keeper on the ground (thesis §5.2: a wrong dive costs the keeper seconds). Falling motions need a
-threatening shot (goal probability at least `min_goal_probability_fall`) and the keeper inside
-its penalty area (only there may it dive). A blocking motion (squat, plant, dive) is started at
-the last moment: while starting `wait_s` later would do as well, the policy waits and so decides
-on better data. Walking motions start at once and aim at the crossing point."""
+The shot prediction gives where the ball passes the keeper's y axis, y ~ N(mu, sigma^2), and
+when, T ~ N(t_k, t_std^2). A motion started `d` seconds from now (plus `start_latency_s`) covers
+the ball with probability P(y within its reach at T - d), averaged over T (Gauss-Hermite nodes)
+with the motions' real reach over time; its value is that probability times the probability of a
+goal, minus `ground_cost_per_s` for every second it leaves the keeper on the ground (thesis §5.2).
+
+Waiting: one look-ahead of `wait_s` (a cycle). Waiting shrinks the crossing's uncertainty (the
+part above `min_std_m` falls to `info_shrink` of its variance), and the mean moves by what the
+new data will say, mu' ~ N(mu, sigma^2 - sigma'^2); but every motion then has `wait_s` less
+time. The policy waits while the expected value of the best motion chosen *after* waiting,
+E[max_m V(m | mu', sigma', T - wait_s)], is at least the best value now minus `defer_margin`,
+and commits otherwise (the preposterior rule: commit when the information to come is worth less
+than the time it costs).
+
+Just after a kick the ball model switches from resting to rolling and its first velocities are
+poor (issue 20's analysis: the first rolling cycle overshoots the speed by up to 60 %, and its
+time standard deviation is a third of the real error). The policy therefore inflates both
+standard deviations by 1 + `early_inflation` on the first rolling cycle, falling linearly to 1
+over `early_s`, and floors the time's at `min_time_std_s`.
+
+Penalty kicks (the ball starts from rest on the penalty mark, the keeper on its line): the same
+rule, with the crossing's mean clamped to the goal mouth widened by `penalty_prior_margin_m`
+(a penalty is aimed at the goal, so an estimate beyond the posts is noise), its own
+`penalty_defer_margin`, and its own ground cost (after a penalty kick nothing follows that a
+keeper on the ground would miss, so a plant or dive is not worse than a squat that reaches less).
+
+Falling motions need a threatening shot (goal probability at least `min_goal_probability_fall`)
+and the keeper inside its penalty area (only there may it dive). Walking motions start at once
+and aim at the crossing point."""
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
+
+import numpy as np
 
 from goalie.behavior.defence_policy import DefenceInputs
 from goalie.behavior.policies.common import ACTION_OF_MOTION, WALKING, coverage_probability
+from goalie.config.loader import ConfigError
+from goalie.geometry.field import FieldGeometry
 from goalie.representations.behavior import DefenceDecision
+from goalie.representations.motion import MotionReach
+
+PARAM_BOUNDS: dict[str, tuple[float, float]] = {
+    "min_goal_probability": (0.0, 1.0),
+    "min_goal_probability_fall": (0.0, 1.0),
+    "ground_cost_per_s": (0.0, 1.0),
+    "wait_s": (0.005, 0.5),
+    "defer_margin": (-0.5, 0.5),
+    "penalty_defer_margin": (-0.5, 0.5),
+    "penalty_ground_cost_per_s": (0.0, 1.0),
+    "min_std_m": (0.001, 1.0),
+    "min_time_std_s": (0.0, 1.0),
+    "early_inflation": (0.0, 10.0),
+    "early_s": (0.0, 1.0),
+    "info_shrink": (0.0, 1.0),
+    "start_latency_s": (0.0, 0.5),
+    "max_time_s": (0.1, 10.0),
+    "min_gain": (0.0, 1.0),
+    "ball_radius_m": (0.0, 0.2),
+    "max_ball_age_s": (0.0, 5.0),
+    "penalty_prior_margin_m": (0.0, 2.0),
+    "penalty_mark_radius_m": (0.0, 2.0),
+}
+"""Valid range of every parameter (inclusive); config/policy_ours.toml and `goalie tune`'s
+search ranges must stay inside."""
+
+_T_NODES = tuple(float(z) for z in np.polynomial.hermite_e.hermegauss(3)[0])
+_T_WEIGHTS = tuple(
+    float(w) for w in np.polynomial.hermite_e.hermegauss(3)[1] / math.sqrt(2 * math.pi)
+)
+_MU_NODES = tuple(float(z) for z in np.polynomial.hermite_e.hermegauss(5)[0])
+_MU_WEIGHTS = tuple(
+    float(w) for w in np.polynomial.hermite_e.hermegauss(5)[1] / math.sqrt(2 * math.pi)
+)
 
 
 @dataclass(frozen=True)
@@ -31,13 +90,25 @@ class OursParams:
     ground_cost_per_s: float
     """Cost, in goals, of one second on the ground."""
     wait_s: float
-    """How much later a blocking motion could start when the policy considers waiting, s."""
+    """The look-ahead: how much later the policy could decide instead (one cycle), s."""
     defer_margin: float
-    """Wait if starting `wait_s` later loses less than this in value."""
-    time_sigma_k: float
-    """The ball is assumed to arrive this many standard deviations early."""
+    """Wait while the expected value after waiting is at least the best now minus this."""
+    penalty_defer_margin: float
+    """`defer_margin` for a penalty kick."""
+    penalty_ground_cost_per_s: float
+    """`ground_cost_per_s` for a penalty kick (after a penalty, lying down costs nothing)."""
     min_std_m: float
     """Floor of the crossing point's standard deviation, metres."""
+    min_time_std_s: float
+    """Floor of the crossing time's standard deviation, seconds."""
+    early_inflation: float
+    """Both standard deviations are multiplied by 1 + this on the first rolling cycle."""
+    early_s: float
+    """... falling linearly to 1 over this many seconds of rolling."""
+    info_shrink: float
+    """Fraction of the crossing variance above `min_std_m` left after waiting `wait_s`."""
+    start_latency_s: float
+    """A motion chosen now starts this much later (motion engine tick), seconds."""
     max_time_s: float
     """A ball farther away in time than this is not defended yet, seconds."""
     min_gain: float
@@ -45,62 +116,124 @@ class OursParams:
     ball_radius_m: float
     max_ball_age_s: float
     """The ball must have been seen within this time, seconds."""
+    penalty_prior_margin_m: float
+    """On a penalty kick the crossing's mean is clamped to the goal mouth widened by this, m."""
+    penalty_mark_radius_m: float
+    """A shot is a penalty kick when the ball started rolling this close to the penalty mark, m."""
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            lo, hi = PARAM_BOUNDS[f.name]
+            v = getattr(self, f.name)
+            if not lo <= v <= hi:  # NaN fails too
+                raise ConfigError(f"policy_ours: key '{f.name}' = {v} outside [{lo}, {hi}]")
+
+
+def _covered(
+    m: MotionReach, mu: float, s: float, tk: float, ts: float, delay: float, r: float
+) -> float:
+    """P(the motion started `delay` s from now covers y ~ N(mu, s^2) arriving at
+    T ~ N(tk, ts^2))."""
+    p = 0.0
+    for z, w in zip(_T_NODES, _T_WEIGHTS, strict=True):
+        t = max(tk + ts * z, 0.0) - delay
+        p += w * coverage_probability(m, mu, s, max(t, 0.0), r)
+    return p
 
 
 class OursPolicy:
     name = "ours"
 
-    def __init__(self, params: OursParams) -> None:
+    def __init__(self, params: OursParams, field: FieldGeometry | None = None) -> None:
         self.params = params
+        self.field = field
+        self._rolling_since: float | None = None
+        self._rest_field_xy: tuple[float, float] | None = None
+        self._penalty = False
 
     def reset(self) -> None:
-        pass
+        self._rolling_since = None
+        self._rest_field_xy = None
+        self._penalty = False
+
+    def _track(self, inputs: DefenceInputs, rolling: bool) -> float:
+        """Seconds since the ball started rolling (this cycle: 0); remembers whether it started
+        from the penalty mark."""
+        p, b = self.params, inputs.ball
+        if not rolling:
+            self._rolling_since = None
+            self._penalty = False
+            if b.valid and b.resting:
+                self._rest_field_xy = (b.field_position.x, b.field_position.y)
+            return math.inf
+        if self._rolling_since is None:
+            self._rolling_since = inputs.time_s
+            self._penalty = False
+            if self.field is not None and self._rest_field_xy is not None:
+                mark = self.field.penalty_mark(own=True)
+                rx, ry = self._rest_field_xy
+                self._penalty = math.hypot(rx - mark.x, ry - mark.y) <= p.penalty_mark_radius_m
+        return inputs.time_s - self._rolling_since
 
     def decide(self, inputs: DefenceInputs) -> DefenceDecision:
         p = self.params
         ball, shot = inputs.ball, inputs.shot
-        if not ball.valid or inputs.time_s - ball.time_last_seen_s > p.max_ball_age_s:
+        fresh = ball.valid and inputs.time_s - ball.time_last_seen_s <= p.max_ball_age_s
+        mu, t_k = shot.keeper_crossing_y_m, shot.time_to_keeper_s
+        crossing = fresh and math.isfinite(mu) and math.isfinite(t_k) and not ball.resting
+        age = self._track(inputs, crossing)
+        if not fresh:
             return DefenceDecision("none", reason="ours: no ball")
         g = shot.goal_probability
-        mu, t_k = shot.keeper_crossing_y_m, shot.time_to_keeper_s
-        if g < p.min_goal_probability or not (math.isfinite(mu) and math.isfinite(t_k)):
+        if g < p.min_goal_probability or not crossing:
             return DefenceDecision("none", reason=f"ours: no threat (p_goal {g:.2f})")
         if t_k > p.max_time_s:
             return DefenceDecision("none", reason=f"ours: ball {t_k:.2f} s away")
-        sigma = max(shot.keeper_crossing_std_m, p.min_std_m)
+        infl = 1.0
+        if p.early_s > 0.0:
+            infl += p.early_inflation * max(0.0, 1.0 - age / p.early_s)
+        sigma = max(shot.keeper_crossing_std_m * infl, p.min_std_m)
         t_std = shot.time_to_keeper_std_s if math.isfinite(shot.time_to_keeper_std_s) else 0.0
-        t = max(t_k - p.time_sigma_k * t_std, 0.0)
+        t_std = max(t_std * infl, p.min_time_std_s)
+        margin, ground_cost = p.defer_margin, p.ground_cost_per_s
+        if self._penalty and self.field is not None:
+            margin, ground_cost = p.penalty_defer_margin, p.penalty_ground_cost_per_s
+            lim = self.field.dims.goal_inner_width_m / 2.0 + p.penalty_prior_margin_m
+            mu = min(max(mu, -lim), lim)
+        r, lat = p.ball_radius_m, p.start_latency_s
+        allowed = [
+            m
+            for m in inputs.motions
+            if m.name in ACTION_OF_MOTION
+            and not (
+                m.falls and (g < p.min_goal_probability_fall or not inputs.in_own_penalty_area)
+            )
+        ]
+        blocks = [m for m in allowed if m.name not in WALKING]
 
-        def value(name: str, falls: bool, ground_s: float, cover: float) -> float:
-            return g * cover - p.ground_cost_per_s * ground_s
+        def value(m: MotionReach, mu_: float, s_: float, delay: float) -> float:
+            cover = _covered(m, mu_, s_, t_k, t_std, delay + lat, r)
+            return g * cover - ground_cost * m.ground_time_s
 
-        best_name, best_v, best_cover = "stand", -math.inf, 0.0
-        later_best = -math.inf
-        expected: dict[str, float] = {}
-        stand_v = 0.0
-        for m in inputs.motions:
-            if m.name not in ACTION_OF_MOTION:
-                continue
-            if m.falls and (g < p.min_goal_probability_fall or not inputs.in_own_penalty_area):
-                continue
-            cover = coverage_probability(m, mu, sigma, t, p.ball_radius_m)
-            v = value(m.name, m.falls, m.ground_time_s, cover)
-            if m.name == "stand":
-                stand_v = v
-            if v > best_v:
-                best_name, best_v, best_cover = m.name, v, cover
-            # Waiting is judged at the expected arrival: early in a shot the time's spread is
-            # large, and committing then would decide on the worst data.
-            now_exp = coverage_probability(m, mu, sigma, t_k, p.ball_radius_m)
-            expected[m.name] = value(m.name, m.falls, m.ground_time_s, now_exp)
-            later = coverage_probability(m, mu, sigma, t_k - p.wait_s, p.ball_radius_m)
-            later_best = max(later_best, value(m.name, m.falls, m.ground_time_s, later))
-        if best_name == "stand" or best_v <= stand_v + p.min_gain:
+        now = {m.name: value(m, mu, sigma, 0.0) for m in allowed}
+        stand_v = now.get("stand", 0.0)
+        best = max(allowed, key=lambda m: now[m.name], default=None)
+        if best is None or best.name == "stand" or now[best.name] <= stand_v + p.min_gain:
             return DefenceDecision("none", reason=f"ours: standing covers (v {stand_v:.2f})")
-        action = ACTION_OF_MOTION[best_name]
-        why = f"ours: {best_name} covers {best_cover:.2f}, p_goal {g:.2f}, t {t:.2f} s"
-        if best_name in WALKING:
+        action = ACTION_OF_MOTION[best.name]
+        why = f"ours: {best.name} v {now[best.name]:.2f}, p_goal {g:.2f}, t {t_k:.2f} s"
+        if best.name in WALKING:
             return DefenceDecision(action, target_y_m=mu, reason=why)
-        if later_best >= max(best_v, expected[best_name]) - p.defer_margin:
-            return DefenceDecision("none", reason=f"ours: wait ({best_name} still in time)")
+        # The value of deciding one look-ahead later, on better data.
+        floor2 = p.min_std_m**2
+        s_next = math.sqrt(floor2 + max(sigma**2 - floor2, 0.0) * p.info_shrink)
+        spread = math.sqrt(max(sigma**2 - s_next**2, 0.0))
+        later = 0.0
+        for z, w in zip(_MU_NODES, _MU_WEIGHTS, strict=True):
+            mu_z = mu + spread * z
+            later += w * max(value(m, mu_z, s_next, p.wait_s) for m in blocks)
+        if later >= now[best.name] - margin:
+            return DefenceDecision(
+                "none", reason=f"ours: wait ({best.name} {now[best.name]:.2f}, later {later:.2f})"
+            )
         return DefenceDecision(action, target_y_m=mu, reason=why)
