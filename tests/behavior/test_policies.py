@@ -320,3 +320,50 @@ def test_policies_never_raise_on_odd_input(settings, field, rows):
                 "sidestep",
                 "walk_intercept",
             }
+
+
+def _rest_then_roll(settings, field, x0, y0, pol):
+    """A resting ball at robot (x0, y0), then rolling from there; the policy's two decisions."""
+    rest = make_inputs(settings, field, x0, y0, 0.0, 0.0, time_s=10.0)
+    rest = dataclasses.replace(rest, ball=dataclasses.replace(rest.ball, resting=True))
+    d0 = pol.decide(rest)
+    roll = make_inputs(settings, field, x0 - 0.07, y0 + 0.02, -2.0, 0.5, time_s=10.0 + 1 / 30)
+    return d0, pol.decide(roll)
+
+
+def test_ours_recognises_a_penalty_kick(settings, field):
+    mark = field.penalty_mark(own=True)
+    pol = make_policy("ours", settings, field)
+    d0, _ = _rest_then_roll(settings, field, mark.x - KEEPER.x, mark.y - KEEPER.y, pol)
+    assert d0.action == "none"
+    assert pol.penalty_kick
+    pol.reset()
+    assert not pol.penalty_kick
+    _rest_then_roll(settings, field, 2.5, 1.5, pol)  # a shot from elsewhere
+    assert not pol.penalty_kick
+
+
+def test_ours_is_deterministic(settings, field):
+    cases = [
+        make_inputs(settings, field, 1.0 - 0.06 * k, 0.3, -1.8, 0.0, time_s=10 + k / 30)
+        for k in range(12)
+    ]
+    a, b = make_policy("ours", settings, field), make_policy("ours", settings, field)
+    assert [a.decide(c) for c in cases] == [b.decide(c) for c in cases]
+
+
+def test_ours_early_track_waits_for_better_data(settings, field):
+    # The same uncertain estimate with time to spare: on the first rolling cycle (std inflated)
+    # the policy waits; the dive is still in time one cycle later.
+    pol = make_policy("ours", settings, field)
+    d = pol.decide(make_inputs(settings, field, 1.1, 0.45, -1.9, 0.0, sigma_m=0.05))
+    assert d.action == "none" and "wait" in d.reason, d.reason
+
+
+def test_ours_rejects_out_of_range_parameters():
+    from goalie.config import ConfigError, Settings
+
+    s = Settings()
+    s.add_override("policy_ours.info_shrink=1.5")
+    with pytest.raises(ConfigError, match="info_shrink"):
+        make_policy("ours", s, None)  # type: ignore[arg-type]

@@ -151,6 +151,11 @@ class OursPolicy:
         self._rest_field_xy: tuple[float, float] | None = None
         self._penalty = False
 
+    @property
+    def penalty_kick(self) -> bool:
+        """The ball now rolling started from rest on the own penalty mark."""
+        return self._penalty
+
     def reset(self) -> None:
         self._rolling_since = None
         self._rest_field_xy = None
