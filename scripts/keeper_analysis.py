@@ -172,6 +172,44 @@ def lag_frames(ep: Episode, frac: float = 0.8) -> float:
     return math.nan
 
 
+def per_cycle(
+    eps: dict[str, list[Episode]], on_target: list[bool], cycles: int = 6
+) -> dict[str, Any]:
+    """Medians over the on-target shots, per cycle after the kick: model/true speed, |crossing
+    error| and its predicted std, time error (estimate - truth) and its predicted std."""
+    first = next(iter(eps.values()))
+    rows = []
+    for k in range(1, cycles + 1):
+        lo, hi = (k - 0.5) / 30.0, (k + 0.5) / 30.0
+        cs = [
+            c
+            for ep in first
+            if on_target[ep.index]
+            for c in ep.cycles
+            if lo <= c.t < hi and c.true_speed > 0.1
+        ]
+        fin = [c for c in cs if math.isfinite(c.est_yk) and math.isfinite(c.est_tk)]
+
+        def med(v: list[float]) -> float | None:
+            return round(float(np.median(v)), 3) if v else None
+
+        rows.append(
+            {
+                "t_s": round(k / 30.0, 3),
+                "frac_with_estimate": round(len(fin) / len(cs), 3) if cs else None,
+                "speed_ratio": med(
+                    [c.model_speed / c.true_speed for c in cs if math.isfinite(c.model_speed)]
+                ),
+                "crossing_abs_err_m": med([abs(c.est_yk - c.true_yk) for c in fin]),
+                "crossing_std_m": med([c.est_yk_std for c in fin]),
+                "time_err_s": med([c.est_tk - c.true_tk for c in fin]),
+                "time_abs_err_s": med([abs(c.est_tk - c.true_tk) for c in fin]),
+                "time_std_s": med([c.est_tk_std for c in fin]),
+            }
+        )
+    return {"policy": next(iter(eps)), "cycles": rows}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--suite", default="penalty")
@@ -180,9 +218,16 @@ def main() -> None:
     ap.add_argument("--policy", default="ours,hulks,oracle")
     ap.add_argument("--out", default="runs/analysis")
     ap.add_argument("--set", action="append", default=[], help="config override")
+    ap.add_argument("--replot", metavar="PKL", help="only redraw and tabulate a saved run")
     a = ap.parse_args()
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
+    if a.replot:
+        with Path(a.replot).open("rb") as fh:
+            saved = pickle.load(fh)
+        _plots(a.suite, saved["eps"], saved["on_target"], out)
+        print(json.dumps(per_cycle(saved["eps"], saved["on_target"]), indent=1))
+        return
     world0 = load_world(SettingsSpec(overrides=tuple(a.set)).build())
     shots = make_suite(a.suite, world0.field, a.n, a.seed, world0.sim_params.ball_deceleration_m_s2)
     bare = Simulator(world0.field, world0.robot, world0.sim_params, False)
@@ -245,14 +290,15 @@ def _plots(suite: str, eps: dict[str, list[Episode]], on_target: list[bool], out
     for ep in first:
         if not on_target[ep.index]:
             continue
-        ts = [c.t for c in ep.cycles if c.t > 0 and c.true_speed > 0.1 and c.t < 0.6]
+        ts = [c.t for c in ep.cycles if c.t > 0 and c.true_speed > 0.1 and c.t < 0.35]
         fr = [
             c.model_speed / c.true_speed
             for c in ep.cycles
-            if c.t > 0 and c.true_speed > 0.1 and c.t < 0.6
+            if c.t > 0 and c.true_speed > 0.1 and c.t < 0.35
         ]
         ax.plot(ts, fr, color="#1f77b4", alpha=0.25, lw=0.8)
     ax.axhline(1.0, color="k", lw=0.8)
+    ax.set_ylim(0.0, 2.0)  # after the keeper's touch the ratio means nothing
     ax.set_xlabel("time after the kick [s]")
     ax.set_ylabel("model speed / true speed")
     ax.set_title(f"{suite}: ball-model velocity lag")
