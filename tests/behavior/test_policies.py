@@ -200,9 +200,29 @@ OURS = [
 ]
 
 
+REFERENCE = {
+    "ground_cost_per_s": 0.05,
+    "defer_margin": 0.01,
+    "min_time_std_s": 0.02,
+    "early_inflation": 1.0,
+    "early_s": 0.1,
+    "info_shrink": 0.6,
+    "start_latency_s": 0.02,
+    "min_gain": 0.05,
+}
+"""The mechanism tests' parameters (the shipped ones are tuned and may move)."""
+
+
+def _ours(settings, field, **over):
+    from goalie.behavior.policies.ours import OursPolicy
+
+    pol = make_policy("ours", settings, field)
+    return OursPolicy(dataclasses.replace(pol.params, **{**REFERENCE, **over}), field)
+
+
 @pytest.mark.parametrize(("ball", "extra", "expected"), OURS)
 def test_ours_table(settings, field, ball, extra, expected):
-    d = make_policy("ours", settings, field).decide(make_inputs(settings, field, *ball, **extra))
+    d = _ours(settings, field).decide(make_inputs(settings, field, *ball, **extra))
     assert d.action == expected, d.reason
 
 
@@ -210,7 +230,7 @@ def test_ours_plants_when_cheaper_than_a_dive(settings, field):
     from goalie.behavior.policies.default_reaches import default_reaches
 
     blocking = tuple(m for m in default_reaches() if m.name not in ("sidestep", "walk"))
-    d = make_policy("ours", settings, field).decide(
+    d = _ours(settings, field).decide(
         make_inputs(settings, field, 0.6, 0.25, -1.8, 0.0, motions=blocking)
     )
     assert d.action == "plant", d.reason
@@ -355,7 +375,7 @@ def test_ours_is_deterministic(settings, field):
 def test_ours_early_track_waits_for_better_data(settings, field):
     # The same uncertain estimate with time to spare: on the first rolling cycle (std inflated)
     # the policy waits; the dive is still in time one cycle later.
-    pol = make_policy("ours", settings, field)
+    pol = _ours(settings, field)
     d = pol.decide(make_inputs(settings, field, 1.1, 0.45, -1.9, 0.0, sigma_m=0.05))
     assert d.action == "none" and "wait" in d.reason, d.reason
 
