@@ -119,3 +119,19 @@ def test_cli_bad_input_is_one_line_and_exit_2(args, message, tmp_path, capsys):
     lines = [ln for ln in err.strip().splitlines() if ln.startswith("goalie: error")]
     assert len(lines) == 1 and message in lines[0], err
     assert not (tmp_path / "t.toml").exists()
+
+
+def test_trials_run_as_ray_tasks():
+    ray = pytest.importorskip("ray")
+    import sys
+
+    # The fake evaluator lives in this test module, which Ray's workers cannot import.
+    ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        via_ray = T.tune(SettingsSpec(), "penalty", 4, 3, ray_address="local", evaluate=_fake)
+    finally:
+        ray.shutdown()
+    inline = T.tune(SettingsSpec(), "penalty", 4, 3, evaluate=_fake)
+    strip = [{k: v for k, v in t.items() if k != "wall_s"} for t in via_ray.report["trials"]]
+    assert strip == [{k: v for k, v in t.items() if k != "wall_s"} for t in inline.report["trials"]]

@@ -174,6 +174,11 @@ class _Safe:
             return TrialResult(task.number, [], f"{type(e).__name__}: {e}")
 
 
+def _call(fn: _Safe, task: TrialTask) -> TrialResult:
+    """A module-level function for Ray (which takes functions, not callable objects)."""
+    return fn(task)
+
+
 def _map(
     evaluate: Evaluator, tasks: Sequence[TrialTask], workers: int, ray_address: str | None
 ) -> Iterator[TrialResult]:
@@ -197,8 +202,8 @@ def _map(
                 ray.init(address=ray_address, log_to_driver=False, runtime_env=env)
             started = True
         try:
-            remote = ray.remote(num_cpus=1)(fn)
-            pending = [remote.remote(t) for t in tasks]
+            remote = ray.remote(num_cpus=1)(_call)
+            pending = [remote.remote(fn, t) for t in tasks]
             while pending:
                 done, pending = ray.wait(pending, num_returns=1)
                 for ref in done:

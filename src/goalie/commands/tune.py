@@ -106,7 +106,9 @@ def register(sub: Any, common: argparse.ArgumentParser) -> None:
         metavar="NAME=LO:HI",
         help="search range of a parameter (replaces or adds to the default space)",
     )
-    p.add_argument("--workers", type=int, default=2, help="trials run in parallel")
+    p.add_argument(
+        "--workers", type=int, default=2, help="trials run in parallel (also the batch with --ray)"
+    )
     p.add_argument("--ray", metavar="ADDRESS", help="run trials as Ray tasks ('local' starts one)")
     p.add_argument(
         "--report-n",
