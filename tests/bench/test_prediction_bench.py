@@ -9,13 +9,7 @@ from goalie.bench.prediction import run_prediction_bench
 from goalie.cli import main
 
 
-def test_bench_prediction_figures_and_determinism():
-    from goalie.config import Settings
-
-    # The 0.5 s figure needs a keeper still upright 0.5 s before the crossing; the tuned `ours`
-    # may commit (and fall) earlier, so this pins a keeper that waits while waiting is free.
-    settings = Settings()
-    settings.add_override("policy_ours.defer_margin=0.01")
+def test_bench_prediction_figures_and_determinism(settings):
     a = run_prediction_bench(settings, 3, 7)
     b = run_prediction_bench(settings, 3, 7)
     assert a == b
