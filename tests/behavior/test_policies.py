@@ -387,3 +387,20 @@ def test_ours_rejects_out_of_range_parameters():
     s.add_override("policy_ours.info_shrink=1.5")
     with pytest.raises(ConfigError, match="info_shrink"):
         make_policy("ours", s, None)  # type: ignore[arg-type]
+
+
+def test_ours_penalty_parameters_leave_other_shots_alone(settings, field):
+    # Decisions on a shot that did not start from the penalty mark ignore every penalty_* value.
+    cases = [
+        make_inputs(settings, field, 1.2 - 0.07 * k, 0.4, -2.0, 0.0, time_s=10 + k / 30)
+        for k in range(10)
+    ]
+    a = _ours(settings, field)
+    b = _ours(
+        settings,
+        field,
+        penalty_min_time_std_s=0.5,
+        penalty_defer_margin=-0.3,
+        penalty_ground_cost_per_s=0.9,
+    )
+    assert [a.decide(c) for c in cases] == [b.decide(c) for c in cases]

@@ -135,3 +135,11 @@ def test_trials_run_as_ray_tasks():
     inline = T.tune(SettingsSpec(), "penalty", 4, 3, evaluate=_fake)
     strip = [{k: v for k, v in t.items() if k != "wall_s"} for t in via_ray.report["trials"]]
     assert strip == [{k: v for k, v in t.items() if k != "wall_s"} for t in inline.report["trials"]]
+
+
+def test_the_penalty_space_holds_only_penalty_parameters(capsys, tmp_path):
+    from goalie.cli import main
+
+    assert all(k.startswith("penalty_") for k in T.parse_ranges([], T.PENALTY_SPACE))
+    assert main(["tune", "--space", "nope", "--out", str(tmp_path / "t.toml")]) == 2
+    assert "unknown --space 'nope'" in capsys.readouterr().err

@@ -47,6 +47,17 @@ SEARCH_SPACE: dict[str, tuple[float, float]] = {
 }
 """Default search ranges (inside `ours.PARAM_BOUNDS`); `--param NAME=LO:HI` replaces or adds."""
 
+PENALTY_SPACE: dict[str, tuple[float, float]] = {
+    "penalty_defer_margin": (-0.1, 0.1),
+    "penalty_ground_cost_per_s": (0.0, 0.1),
+    "penalty_prior_margin_m": (0.0, 0.3),
+    "penalty_min_time_std_s": (0.0, 0.15),
+}
+"""Only the parameters a penalty kick uses (`--space penalty`): tuning them cannot change the
+keeper on any other shot."""
+
+SPACES = {"default": SEARCH_SPACE, "penalty": PENALTY_SPACE}
+
 FALSE_DIVE_WEIGHT = 1.0
 """Score = save rate - this x false-dive rate (dives on shots that would miss)."""
 

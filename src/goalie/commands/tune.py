@@ -13,7 +13,7 @@ def run(args: argparse.Namespace) -> int:
     from goalie.bench.output import progress_bar
     from goalie.bench.runner import SettingsSpec
     from goalie.bench.suites import SUITES
-    from goalie.bench.tune import TuneError, parse_ranges, tune, write_toml
+    from goalie.bench.tune import SPACES, TuneError, parse_ranges, tune, write_toml
     from goalie.cli import CliError, _settings
 
     _settings(args)
@@ -26,7 +26,9 @@ def run(args: argparse.Namespace) -> int:
     if args.workers <= 0:
         raise CliError(f"--workers must be positive, got {args.workers}")
     try:
-        space = parse_ranges(args.param or ())
+        if args.space not in SPACES:
+            raise TuneError(f"unknown --space '{args.space}' (known: {', '.join(SPACES)})")
+        space = parse_ranges(args.param or (), SPACES[args.space])
     except TuneError as e:
         raise CliError(str(e)) from None
     try:
@@ -105,6 +107,11 @@ def register(sub: Any, common: argparse.ArgumentParser) -> None:
         action="append",
         metavar="NAME=LO:HI",
         help="search range of a parameter (replaces or adds to the default space)",
+    )
+    p.add_argument(
+        "--space",
+        default="default",
+        help="search space: default, or penalty (only the penalty-kick parameters)",
     )
     p.add_argument(
         "--workers", type=int, default=2, help="trials run in parallel (also the batch with --ray)"

@@ -53,6 +53,7 @@ PARAM_BOUNDS: dict[str, tuple[float, float]] = {
     "defer_margin": (-0.5, 0.5),
     "penalty_defer_margin": (-0.5, 0.5),
     "penalty_ground_cost_per_s": (0.0, 1.0),
+    "penalty_min_time_std_s": (0.0, 1.0),
     "min_std_m": (0.001, 1.0),
     "min_time_std_s": (0.0, 1.0),
     "early_inflation": (0.0, 10.0),
@@ -97,6 +98,8 @@ class OursParams:
     """`defer_margin` for a penalty kick."""
     penalty_ground_cost_per_s: float
     """`ground_cost_per_s` for a penalty kick (after a penalty, lying down costs nothing)."""
+    penalty_min_time_std_s: float
+    """`min_time_std_s` for a penalty kick, seconds."""
     min_std_m: float
     """Floor of the crossing point's standard deviation, metres."""
     min_time_std_s: float
@@ -199,12 +202,13 @@ class OursPolicy:
             infl += p.early_inflation * max(0.0, 1.0 - age / p.early_s)
         sigma = max(shot.keeper_crossing_std_m * infl, p.min_std_m)
         t_std = shot.time_to_keeper_std_s if math.isfinite(shot.time_to_keeper_std_s) else 0.0
-        t_std = max(t_std * infl, p.min_time_std_s)
-        margin, ground_cost = p.defer_margin, p.ground_cost_per_s
+        margin, ground_cost, t_floor = p.defer_margin, p.ground_cost_per_s, p.min_time_std_s
         if self._penalty and self.field is not None:
             margin, ground_cost = p.penalty_defer_margin, p.penalty_ground_cost_per_s
+            t_floor = p.penalty_min_time_std_s
             lim = self.field.dims.goal_inner_width_m / 2.0 + p.penalty_prior_margin_m
             mu = min(max(mu, -lim), lim)
+        t_std = max(t_std * infl, t_floor)
         r, lat = p.ball_radius_m, p.start_latency_s
         allowed = [
             m
