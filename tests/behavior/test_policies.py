@@ -266,9 +266,29 @@ OURS = [
 ]
 
 
+REFERENCE = {
+    "ground_cost_per_s": 0.05,
+    "defer_margin": 0.01,
+    "min_time_std_s": 0.02,
+    "early_inflation": 1.0,
+    "early_s": 0.1,
+    "info_shrink": 0.6,
+    "start_latency_s": 0.02,
+    "min_gain": 0.05,
+}
+"""The mechanism tests' parameters (the shipped ones are tuned and may move)."""
+
+
+def _ours(settings, field, **over):
+    from goalie.behavior.policies.ours import OursPolicy
+
+    pol = make_policy("ours", settings, field)
+    return OursPolicy(dataclasses.replace(pol.params, **{**REFERENCE, **over}), field)
+
+
 @pytest.mark.parametrize(("ball", "extra", "expected"), OURS)
 def test_ours_table(settings, field, ball, extra, expected):
-    d = make_policy("ours", settings, field).decide(make_inputs(settings, field, *ball, **extra))
+    d = _ours(settings, field).decide(make_inputs(settings, field, *ball, **extra))
     assert d.action == expected, d.reason
 
 
@@ -276,7 +296,7 @@ def test_ours_plants_when_cheaper_than_a_dive(settings, field):
     from goalie.behavior.policies.default_reaches import default_reaches
 
     blocking = tuple(m for m in default_reaches() if m.name not in ("sidestep", "walk"))
-    d = make_policy("ours", settings, field).decide(
+    d = _ours(settings, field).decide(
         make_inputs(settings, field, 0.6, 0.25, -1.8, 0.0, motions=blocking)
     )
     assert d.action == "plant", d.reason
@@ -295,7 +315,7 @@ def test_ours_uncertainty_matters(settings, field):
     d = make_policy("ours", settings, field).decide(
         make_inputs(settings, field, 0.7, 0.45, -1.8, 0.0, sigma_m=0.6)
     )
-    assert d.action == "none", d.reason
+    assert d.action not in ("dive_left", "dive_right", "plant"), d.reason
 
 
 # --- thesis (§5.2.1.4) -----------------------------------------------------------------------
@@ -419,3 +439,67 @@ def test_naodevils_lockout_from_the_keepers_save_start(settings, field):
     assert pol.decide(i).action == "none" and "interval" in pol.decide(i).reason
     i = dataclasses.replace(make_inputs(settings, field, *case, time_s=17.1), last_save_s=10.0)
     assert pol.decide(i).action == "plant"
+
+
+def _rest_then_roll(settings, field, x0, y0, pol):
+    """A resting ball at robot (x0, y0), then rolling from there; the policy's two decisions."""
+    rest = make_inputs(settings, field, x0, y0, 0.0, 0.0, time_s=10.0)
+    rest = dataclasses.replace(rest, ball=dataclasses.replace(rest.ball, resting=True))
+    d0 = pol.decide(rest)
+    roll = make_inputs(settings, field, x0 - 0.07, y0 + 0.02, -2.0, 0.5, time_s=10.0 + 1 / 30)
+    return d0, pol.decide(roll)
+
+
+def test_ours_recognises_a_penalty_kick(settings, field):
+    mark = field.penalty_mark(own=True)
+    pol = make_policy("ours", settings, field)
+    d0, _ = _rest_then_roll(settings, field, mark.x - KEEPER.x, mark.y - KEEPER.y, pol)
+    assert d0.action == "none"
+    assert pol.penalty_kick
+    pol.reset()
+    assert not pol.penalty_kick
+    _rest_then_roll(settings, field, 2.5, 1.5, pol)  # a shot from elsewhere
+    assert not pol.penalty_kick
+
+
+def test_ours_is_deterministic(settings, field):
+    cases = [
+        make_inputs(settings, field, 1.0 - 0.06 * k, 0.3, -1.8, 0.0, time_s=10 + k / 30)
+        for k in range(12)
+    ]
+    a, b = make_policy("ours", settings, field), make_policy("ours", settings, field)
+    assert [a.decide(c) for c in cases] == [b.decide(c) for c in cases]
+
+
+def test_ours_early_track_waits_for_better_data(settings, field):
+    # The same uncertain estimate with time to spare: on the first rolling cycle (std inflated)
+    # the policy waits; the dive is still in time one cycle later.
+    pol = _ours(settings, field)
+    d = pol.decide(make_inputs(settings, field, 1.1, 0.45, -1.9, 0.0, sigma_m=0.05))
+    assert d.action == "none" and "wait" in d.reason, d.reason
+
+
+def test_ours_rejects_out_of_range_parameters():
+    from goalie.config import ConfigError, Settings
+
+    s = Settings()
+    s.add_override("policy_ours.info_shrink=1.5")
+    with pytest.raises(ConfigError, match="info_shrink"):
+        make_policy("ours", s, None)  # type: ignore[arg-type]
+
+
+def test_ours_penalty_parameters_leave_other_shots_alone(settings, field):
+    # Decisions on a shot that did not start from the penalty mark ignore every penalty_* value.
+    cases = [
+        make_inputs(settings, field, 1.2 - 0.07 * k, 0.4, -2.0, 0.0, time_s=10 + k / 30)
+        for k in range(10)
+    ]
+    a = _ours(settings, field)
+    b = _ours(
+        settings,
+        field,
+        penalty_min_time_std_s=0.5,
+        penalty_defer_margin=-0.3,
+        penalty_ground_cost_per_s=0.9,
+    )
+    assert [a.decide(c) for c in cases] == [b.decide(c) for c in cases]

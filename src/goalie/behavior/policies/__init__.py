@@ -45,7 +45,7 @@ def _builtin(name: str, settings: Settings, field: FieldGeometry) -> DefencePoli
     if name == "ours":
         from goalie.behavior.policies.ours import OursParams, OursPolicy
 
-        return OursPolicy(settings.load(OursParams, "policy_ours"))
+        return OursPolicy(settings.load(OursParams, "policy_ours"), field)
     if name == "thesis":
         from goalie.behavior.policies.thesis import ThesisParams, ThesisPolicy
 
