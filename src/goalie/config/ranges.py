@@ -464,7 +464,6 @@ RANGES: dict[str, dict[str, Range]] = {
         "ground_cost_per_s": NON_NEG,
         "wait_s": NON_NEG,
         "defer_margin": NON_NEG,
-        "time_sigma_k": NON_NEG,
         "min_std_m": NON_NEG,
         "max_time_s": NON_NEG,
         "min_gain": NON_NEG,
