@@ -57,7 +57,10 @@ def test_rendered_sessions_perceive_through_vision(settings):
         # sky above the hall (counted as image_black); nothing else is a bad image.
         bad = {k: v for k, v in session.vision.rejected.items() if k.startswith("image_")}
         assert set(bad) <= {"image_black"}
-        assert sum(bad.values()) <= 0.05 * r.frames_rendered
+        dives = [t for t, m in r.motions if m.startswith("dive")]
+        end_s = r.ball_track[-1][0]
+        frames_after_dive = (end_s - dives[0]) * 30.0 + 1 if dives else 0.0
+        assert sum(bad.values()) <= frames_after_dive
         session.run(shot, render=False)
         assert isinstance(session.agent.perception, OraclePerception)
     finally:
