@@ -25,10 +25,17 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(2)
 
 
-def _settings(args: argparse.Namespace) -> Settings:
+def _settings(args: argparse.Namespace, default_world: str | None = None) -> Settings:
+    """Profiles and `--set` overrides; `--world` (or the command's `default_world`, which a
+    `--set sim.world=...` overrides) chooses the simulated world."""
     s = Settings(robot=args.robot, scenario=args.scenario)
+    world = getattr(args, "world", None)
+    if world is None and default_world is not None:
+        s.add_override(f'sim.world="{default_world}"')
     for item in args.set or []:
         s.add_override(item)
+    if world is not None:
+        s.add_override(f'sim.world="{world}"')
     return s
 
 
@@ -45,7 +52,7 @@ def _run_session(
     from goalie.sim.shots import random_shots
 
     console = Console(stderr=True)
-    world = load_world(_settings(args))
+    world = load_world(_settings(args, "realistic" if render else None))
     shots = random_shots(world.field, n, seed)
     camera_image: list[Any] = []
 
@@ -57,7 +64,7 @@ def _run_session(
             and rec.percepts.balls
             and frame.time_s > 0.8
         ):
-            camera_image.append(frame.camera.image)
+            camera_image.append(_frame_rgb(frame.camera))
 
     t0 = time.perf_counter()
     with progress_bar("shots", console, TextColumn("{task.fields[last]}")) as prog:
@@ -115,7 +122,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
     from goalie.bench.shots import default_workers, run_benchmark, write_outputs
 
     out = Path(args.out) if args.out else Path("runs") / datetime.now().strftime("%Y%m%d-%H%M%S")
-    settings = _settings(args)
+    settings = _settings(args, "realistic")
     spec = SettingsSpec(args.robot, args.scenario, tuple(settings.set_items))
     policies = ["ours", "thesis"]
     n = 20
@@ -179,6 +186,15 @@ def cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _frame_rgb(cf: Any) -> Any:
+    """A camera frame's image as RGB (the realistic world's frames are YUYV)."""
+    if cf.encoding == "yuyv":
+        from goalie.perception.image_format import yuyv_to_rgb
+
+        return yuyv_to_rgb(cf.image)
+    return cf.image
+
+
 def _world_for(settings: Settings) -> Any:
     from goalie.sim.session import load_world
 
@@ -186,9 +202,12 @@ def _world_for(settings: Settings) -> Any:
 
 
 def _camera_png(world: Any, shot: Any, path: Path) -> None:
-    """The keeper's head-camera view of the first shot, just after the kick."""
+    """The keeper's head-camera view of the first shot just after the kick (in the world the
+    settings choose: the realistic one by default), with the vision's overlay (boundary,
+    corners, posts, ball) drawn on it."""
     import cv2
 
+    from goalie.perception.overlay import draw_overlay
     from goalie.sim.session import KeeperSession
 
     session = KeeperSession(world)
@@ -196,7 +215,7 @@ def _camera_png(world: Any, shot: Any, path: Path) -> None:
 
     def grab(frame: Any, rec: Any) -> None:
         if not frames and frame.camera is not None and frame.time_s >= shot.rest_s + 0.2:
-            frames.append(frame.camera.image)
+            frames.append(draw_overlay(_frame_rgb(frame.camera), rec.percepts))
 
     session.run(shot, render=True, on_cycle=grab)
     session.close()
@@ -256,6 +275,12 @@ def build_parser() -> argparse.ArgumentParser:
     common = _Parser(add_help=False)
     common.add_argument("--robot", help="robot profile (config/robots/NAME)")
     common.add_argument("--scenario", help="scenario profile (config/scenarios/NAME)")
+    common.add_argument(
+        "--world",
+        choices=("clean", "realistic"),
+        default=None,
+        help="the simulated world (default: realistic where the camera is rendered)",
+    )
     common.add_argument(
         "--set",
         action="append",

@@ -64,7 +64,10 @@ def _session(task: EpisodeTask) -> Any:
         extra = [f'agent.policy="{task.policy}"'] if task.policy else []
         world = load_world(task.settings.build(extra))
         if task.policy is None:
-            _SESSIONS[key] = (world, Simulator(world.field, world.robot, world.sim_params, False))
+            _SESSIONS[key] = (
+                world,
+                Simulator(world.field, world.robot, world.sim_params, False, world.world_params),
+            )
         else:
             _SESSIONS[key] = KeeperSession(world)
         # Everything built so far lives as long as the process: the cyclic garbage collector

@@ -73,7 +73,14 @@ def run_benchmark(
     for p, rs in by_policy.items():
         metrics[p] = policy_metrics([r.summary for r in rs], on_target, oracle_saves)
     sim_s = sum(r.sim_time_s for rs in by_policy.values() for r in rs)
-    result = {"suite": suite, "tier": tier, "n": n, "seed": seed, "policies": metrics}
+    result = {
+        "suite": suite,
+        "tier": tier,
+        "world": world.sim_params.world,
+        "n": n,
+        "seed": seed,
+        "policies": metrics,
+    }
     return BenchmarkRun(result, shots, baseline, by_policy, wall, sim_s)
 
 

@@ -259,11 +259,13 @@ def evaluate_rendered(
         for i in range(n_frames):
             view = render_random_view(sim, posture, rng)
             image, cam, pose, truth = view.image, view.camera, view.pose, view.truth
+            # The realistic world's frame as the robot gets it (YUYV, estimated pose).
+            cf = view.frame if view.frame is not None else CameraFrame(image, cam, sim.time)
             frame = SensorFrame(
                 time_s=sim.time,
                 joints=JointAngles(sim.joint_angle("head_yaw"), sim.joint_angle("head_pitch")),
-                camera=CameraFrame(image, cam, sim.time),
-                camera_model=cam,
+                camera=cf,
+                camera_model=cf.camera,
                 odometry=pose,
                 fallen=False,
             )

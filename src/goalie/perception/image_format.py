@@ -31,13 +31,17 @@ def rgb_to_yuyv(rgb: NDArray[np.uint8]) -> NDArray[np.uint8]:
     video-range matrix that OpenCV's YUYV decoder inverts). W must be even."""
     if rgb.ndim != 3 or rgb.shape[2] != 3 or rgb.shape[1] % 2:
         raise ValueError(f"RGB image must be H x W x 3 with an even W, not {rgb.shape}")
-    yuv = rgb.astype(np.float32) @ _RGB_TO_YUV601.T + _YUV601_OFFSET
+    # cv2.transform: the 3x3 matrix and offset per pixel in one pass (numpy's matmul over a
+    # frame was most of a realistic frame's cost).
+    m = np.hstack([_RGB_TO_YUV601, _YUV601_OFFSET[:, None]])
+    yuv = cv2.transform(np.ascontiguousarray(rgb, np.uint8).astype(np.float32), m)
     h, w = rgb.shape[:2]
-    pairs = yuv.reshape(h, w // 2, 2, 3)
-    chroma = pairs[:, :, :, 1:].mean(axis=2)  # h x w/2 x (U, V)
     out = np.empty((h, w // 2, 4), np.float32)
-    out[:, :, 0] = pairs[:, :, 0, 0]
-    out[:, :, 1] = chroma[:, :, 0]
-    out[:, :, 2] = pairs[:, :, 1, 0]
-    out[:, :, 3] = chroma[:, :, 1]
-    return np.clip(np.rint(out), 0, 255).astype(np.uint8).reshape(h, w, 2)
+    out[:, :, 0] = yuv[:, 0::2, 0]
+    out[:, :, 2] = yuv[:, 1::2, 0]
+    # Chroma averaged over each pixel pair.
+    np.add(yuv[:, 0::2, 1], yuv[:, 1::2, 1], out=out[:, :, 1])
+    np.add(yuv[:, 0::2, 2], yuv[:, 1::2, 2], out=out[:, :, 3])
+    out[:, :, 1::2] *= 0.5
+    # Rounded to nearest (half to even, as np.rint) and saturated, in one OpenCV pass.
+    return u8(cv2.convertScaleAbs(out.reshape(h, w * 2)).reshape(h, w, 2))

@@ -24,6 +24,7 @@ from goalie.perception.ball_classifier import BallClassifier
 from goalie.perception.corners import Corner, detect_corners, mask_ball_shadow, mask_posts
 from goalie.perception.cvtypes import U8, u8
 from goalie.perception.field_boundary import FieldExtraction, extract_field
+from goalie.perception.image_format import yuyv_to_rgb
 from goalie.perception.ipm import IpmView, ipm_view
 from goalie.perception.params import VisionParams
 from goalie.perception.posts import Post, detect_posts
@@ -106,17 +107,26 @@ class VisionPerception:
         t = frame.time_s if isinstance(frame.time_s, float | int) else math.nan
         if cf is None:
             return self._reject(t, "no_image")
-        reason = check_image(cf.image)
+        image = cf.image
+        if cf.encoding == "yuyv":
+            # The NAO's cameras deliver YUYV (FACTS-NAO §3): converted once, here.
+            if not isinstance(image, np.ndarray) or image.dtype != np.uint8:
+                return self._reject(t, "image_dtype")
+            try:
+                image = yuyv_to_rgb(image)
+            except (ValueError, cv2.error):
+                return self._reject(t, "image_yuyv_shape")
+        reason = check_image(image)
         if reason is not None:
             return self._reject(t, reason)
         cam = cf.camera
         if not cam.is_valid():
             return self._reject(t, "camera_pose_nan")
         k = cam.intrinsics
-        if cf.image.shape[:2] != (k.height, k.width):
+        if image.shape[:2] != (k.height, k.width):
             return self._reject(t, "image_size_mismatch")
         try:
-            return self.process(cf.image, cam, cf.time_s)
+            return self.process(image, cam, cf.time_s)
         except (cv2.error, FloatingPointError, np.linalg.LinAlgError, ValueError):
             # Degenerate geometry (e.g. a camera looking straight up, a NaN from a projection
             # at the horizon): drop the frame, counted; the keeper goes on.

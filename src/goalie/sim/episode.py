@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -20,6 +20,9 @@ from goalie.representations.team import Teammate
 from goalie.sim.referee import Outcome, Referee
 from goalie.sim.shots import ShotSpec
 from goalie.sim.simulator import Simulator, SlipNoise
+
+if TYPE_CHECKING:
+    from goalie.sim.nao_camera import NaoCameras
 
 
 @dataclass
@@ -60,20 +63,64 @@ class EpisodeResult:
 class SimPort:
     """The simulator seen as a robot: sensor frames out, body commands in.
 
-    Odometry is the sum of commanded base motions; the true motion carries the walk's slip."""
+    Odometry is the sum of commanded base motions with a drift (a per-episode heading error
+    per metre walked and scale error, `sim.odometry_drift_*`); the true motion carries the
+    walk's slip. In the realistic world the cameras are the NAO's (goalie.sim.nao_camera):
+    YUYV images with the estimated camera pose, captured `world.image_latency_ticks` motion
+    ticks before the cycle that receives them."""
 
     def __init__(self, sim: Simulator, rng: np.random.Generator) -> None:
         self.sim = sim
         self.rng = rng
         self.slip = SlipNoise(rng)
         self.odometry = Pose2D(0.0, 0.0, 0.0)
+        self.drift_rad_per_m = 0.0
+        self.scale_error = 0.0
+        self.cameras: NaoCameras | None = None
+        self.pending: tuple[CameraFrame, CameraFrame] | None = None
+        if sim.scene is not None:
+            from goalie.sim.nao_camera import NaoCameras
+
+            self.cameras = NaoCameras(sim, sim.scene.params) if sim.with_keeper else None
 
     def reset(self) -> None:
         self.odometry = Pose2D(0.0, 0.0, 0.0)
 
+    def begin_episode(self, shot: ShotSpec, with_keeper: bool) -> None:
+        """Draw the episode's odometry drift and (realistic world) its world, from the shot's
+        seed in streams of their own (the clean world's other draws stay as they were)."""
+        p = self.sim.params
+        drift = np.random.default_rng([shot.seed, 14])
+        self.drift_rad_per_m = p.odometry_drift_rad_per_m * float(drift.standard_normal())
+        self.scale_error = p.odometry_drift_m_per_m * float(drift.standard_normal())
+        self.pending = None
+        sc = self.sim.scene
+        if sc is None:
+            return
+        ux, uy = shot.direction
+        keeper = (shot.keeper_start.x, shot.keeper_start.y) if with_keeper else None
+        w = sc.begin_episode(
+            np.random.default_rng([shot.seed, 13]),
+            self.sim.data,
+            (shot.origin.x, shot.origin.y),
+            keeper,
+            (ux, uy, shot.rest_s),
+        )
+        if self.cameras is not None:
+            self.cameras.begin_episode(w, np.random.default_rng([shot.seed, 15]))
+
+    def capture(self) -> None:
+        """Take both camera images now, for the next cycle (realistic world)."""
+        if self.cameras is not None:
+            self.pending = self.cameras.capture_both()
+
     def apply(self, cmd: BodyCommand) -> None:
         d = cmd.base_delta
         if d.x or d.y or d.theta:
+            if self.drift_rad_per_m or self.scale_error:
+                dist = math.hypot(d.x, d.y)
+                k = 1.0 + self.scale_error
+                d = Pose2D(d.x * k, d.y * k, d.theta + self.drift_rad_per_m * dist)
             self.odometry = self.odometry.compose(d)
         self.sim.apply(cmd, self.slip)
 
@@ -91,14 +138,36 @@ class SimPort:
         teammates: tuple[Teammate, ...] = (),
     ) -> SensorFrame:
         sim = self.sim
-        cam = sim.camera_model()
-        image = CameraFrame(sim.render(), cam, sim.time) if render else None
+        cams = self.cameras
+        lower_image = None
+        if cams is not None:
+            if render:
+                if self.pending is None:
+                    self.capture()
+                assert self.pending is not None
+                image, lower_image = self.pending
+                self.pending = None
+            else:
+                image = None
+            err = cams.last_errors
+            cam = cams.camera_model(False, err)
+            lower_cam = cams.camera_model(True, err)
+            joints = JointAngles(
+                sim.joint_angle("head_yaw") + err.head_yaw_rad,
+                sim.joint_angle("head_pitch") + err.head_pitch_rad,
+            )
+        else:
+            cam = sim.camera_model()
+            image = CameraFrame(sim.render(), cam, sim.time) if render else None
+            lower_cam = sim.camera_model(lower=True)
+            joints = JointAngles(sim.joint_angle("head_yaw"), sim.joint_angle("head_pitch"))
         return SensorFrame(
             time_s=sim.time,
-            joints=JointAngles(sim.joint_angle("head_yaw"), sim.joint_angle("head_pitch")),
+            joints=joints,
             camera=image,
             camera_model=cam,
-            lower_camera_model=sim.camera_model(lower=True),
+            lower_camera=lower_image,
+            lower_camera_model=lower_cam,
             odometry=self.odometry,
             fallen=self.fallen() if fallen is None else fallen,
             truth=sim.truth(),
@@ -141,6 +210,7 @@ def run_episode(
         sim.reset(shot.origin, shot.keeper_start, agent.initial_posture())
     else:
         sim.reset(shot.origin, None, None)
+    port.begin_episode(shot, agent is not None)
     ref = Referee(sim.field, p.ball_deceleration_m_s2, p.rest_speed_m_s, p.rest_time_s)
     dt = p.physics_dt_s
     kick_step = round(shot.rest_s / dt)
@@ -148,6 +218,15 @@ def run_episode(
     motion_steps = p.motion_steps
     ticks_per_cycle = p.cycle_steps // motion_steps
     motion_dt = motion_steps * dt
+    capture_tick = -1
+    if render and port.cameras is not None:
+        lat = port.cameras.params.image_latency_ticks
+        if lat > ticks_per_cycle:
+            raise ValueError(
+                f"world.image_latency_ticks = {lat} exceeds the {ticks_per_cycle} motion ticks "
+                "of a cycle"
+            )
+        capture_tick = ticks_per_cycle - lat - 1
     res = EpisodeResult(shot, "timeout", False, kick_step * dt, math.nan)
     step = 0
     last_motion = ""
@@ -175,7 +254,7 @@ def run_episode(
         res.ball_track.append((sim.time, float(bp[0]), float(bp[1])))
         kb = sim.base_pose
         res.keeper_track.append((sim.time, kb.x, kb.y))
-        for _ in range(ticks_per_cycle):
+        for tick in range(ticks_per_cycle):
             if step <= kick_step < step + motion_steps:
                 sim.kick(*shot.velocity)
                 ref.kicked = True
@@ -187,6 +266,8 @@ def run_episode(
                     last_motion = name
             touched = sim.step(motion_steps).keeper_touched_ball
             step += motion_steps
+            if tick == capture_tick:
+                port.capture()
             pos, vel = sim.ball_state()
             ref.update(sim.time, pos, vel, touched)
             if ref.outcome is not None:

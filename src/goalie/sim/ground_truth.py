@@ -20,6 +20,7 @@ from goalie.geometry.camera import CameraModel
 from goalie.geometry.field import FieldGeometry, IntersectionType
 from goalie.geometry.frames import FieldXY, Pose2D, wrap_angle
 from goalie.representations.motion import BodyCommand
+from goalie.representations.sensor import CameraFrame
 
 if TYPE_CHECKING:
     from goalie.sim.simulator import Simulator
@@ -169,11 +170,18 @@ def frame_truth(
     ball_xyz: tuple[float, float, float] | None,
     margin_px: float = 4.0,
     partial_px: float = 30.0,
+    obstacles: list[tuple[float, float, float, float]] | None = None,
 ) -> FrameTruth:
     """What the camera at `camera` (robot frame) on a robot at `pose` (field) sees: features
     `margin_px` inside the image are `counted`; those up to `partial_px` outside are listed
     (partly visible) but not counted. A line junction hidden behind the ball or a goal post
-    (the ray from the camera to the junction point meets it first) is listed, not counted."""
+    (the ray from the camera to the junction point meets it first) is listed, not counted;
+    so are a ball and a post hidden behind one of `obstacles` (other robots: upright
+    cylinders (x, y, radius, height) in the field frame)."""
+    robots_r: list[tuple[float, float, float, float]] = []
+    for ox, oy, orad, oh in obstacles or []:
+        a, b = _to_robot(pose, np.array([ox]), np.array([oy]))
+        robots_r.append((float(a[0]), float(b[0]), orad, oh))
     inter = field.intersections
     ix = np.array([i.position.x for i in inter])
     iy = np.array([i.position.y for i in inter])
@@ -193,7 +201,7 @@ def frame_truth(
     cylinders = [
         (float(a), float(b), field.post_radius, field.dims.goal_height_m)
         for a, b in zip(gpx, gpy, strict=True)
-    ]
+    ] + robots_r
     counted &= ~occluded(
         camera.position, np.column_stack([rx, ry, np.zeros(len(rx))]), spheres, cylinders
     )
@@ -214,6 +222,10 @@ def frame_truth(
     uv, front = camera.ground_to_pixel(np.column_stack([px, py]))
     vis = front & camera.in_image(uv, -partial_px)
     counted = front & camera.in_image(uv, margin_px)
+    if robots_r:
+        counted &= ~occluded(
+            camera.position, np.column_stack([px, py, np.full(len(px), 0.05)]), [], robots_r
+        )
     posts = tuple(
         TruthPost(
             gp[i].name,
@@ -240,7 +252,8 @@ def frame_truth(
                 radius_px,
                 (float(bx[0]), float(by[0])),
                 float(math.hypot(bx[0], by[0])),
-                bool(camera.in_image(uv, margin_px)[0]),
+                bool(camera.in_image(uv, margin_px)[0])
+                and not (robots_r and occluded(camera.position, centre, [], robots_r)[0]),
             )
     rows = boundary_rows(camera, pose, field.carpet_half_extents)
     return FrameTruth(corners, posts, ball, rows)
@@ -282,10 +295,14 @@ class RenderedView:
     """One rendered random keeper view and what it shows."""
 
     image: NDArray[np.uint8]
+    """RGB (the realistic world's frame converted back from its YUYV, for pictures)."""
     camera: CameraModel
+    """The true camera (the truth's)."""
     pose: Pose2D
     """The keeper's true pose (field frame)."""
     truth: FrameTruth
+    frame: CameraFrame | None = None
+    """Realistic world: the frame as the robot gets it (YUYV, estimated camera pose)."""
 
 
 def render_random_view(
@@ -293,11 +310,38 @@ def render_random_view(
 ) -> RenderedView:
     """Draw a `random_keeper_view`, put the keeper (in `posture`, head turned) and the ball
     there, let the body settle `settle_steps` physics steps, render the upper camera and
-    compute the frame's ground truth."""
+    compute the frame's ground truth.
+
+    In the realistic world also a world (light, robots, a shooter standing behind the ball)
+    and a head turning at a random rate (rolling shutter, blur) from the same `rng`; the truth
+    counts only what no robot hides."""
     pose, ball, yaw, pitch = random_keeper_view(sim.field, rng)
     sim.reset(ball, pose, posture_with_head(posture, yaw, pitch))
     sim.step(settle_steps)
-    image = sim.render()
     cam = sim.camera_model()
-    truth = frame_truth(sim.field, cam, sim.base_pose, tuple(sim.ball_position()))
-    return RenderedView(image, cam, pose, truth)
+    if sim.scene is None:
+        image = sim.render()
+        truth = frame_truth(sim.field, cam, sim.base_pose, tuple(sim.ball_position()))
+        return RenderedView(image, cam, pose, truth)
+    from goalie.perception.image_format import yuyv_to_rgb
+    from goalie.sim.nao_camera import NaoCameras
+    from goalie.sim.realistic_scene import robot_obstacles
+
+    seed = int(rng.integers(2**62))
+    gx = sim.field.own_goal_line_x
+    dx, dy = gx - ball.x, rng.uniform(-1.0, 1.0) - ball.y
+    n = math.hypot(dx, dy) or 1.0
+    shooter = (dx / n, dy / n, -5.0) if rng.random() < 0.5 else None
+    w = sim.scene.begin_episode(
+        np.random.default_rng([seed, 1]), sim.data, (ball.x, ball.y), (pose.x, pose.y), shooter
+    )
+    cams = NaoCameras(sim, sim.scene.params)
+    cams.begin_episode(w, np.random.default_rng([seed, 2]))
+    omega = (float(rng.uniform(-0.3, 0.3)), float(rng.uniform(-1.5, 1.5)))
+    cams.last_errors = cams.errors()
+    frame = cams.capture(False, omega)
+    obstacles = robot_obstacles(w, 0.0)
+    truth = frame_truth(
+        sim.field, cam, sim.base_pose, tuple(sim.ball_position()), obstacles=obstacles
+    )
+    return RenderedView(yuyv_to_rgb(frame.image), cam, pose, truth, frame)

@@ -22,6 +22,8 @@ class SimParams:
     net_solref: tuple[float, float]
     """Net contacts: soft and damped, so the net stops the ball."""
     ball_style: Literal["bw", "orange"]
+    """The clean world's ball: checkered ("bw") or orange (the realistic world: the SPL
+    print)."""
     goal_style: Literal["white", "yellow"]
     render_width: int
     render_height: int
@@ -44,3 +46,10 @@ class SimParams:
     """Relative standard deviation of the true walk displacement about the commanded one."""
     odometry_drift_rad_per_m: float
     """Standard deviation of heading drift of odometry per metre walked."""
+    world: Literal["clean", "realistic"] = "clean"
+    """"clean": the plain field; "realistic": robots, hall, light, camera imperfections and the
+    estimated camera pose (goalie.sim.realism, config `world.toml`)."""
+    robots: int = -1
+    """Other robots on the field in the realistic world, 0..4; -1: `world.field_robots`."""
+    odometry_drift_m_per_m: float = 0.0
+    """Standard deviation of odometry's scale error (metres per metre walked)."""

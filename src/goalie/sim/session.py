@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from goalie.agent import Agent
-from goalie.config import Settings
+from goalie.config import ConfigError, Settings
 from goalie.geometry.field import FieldDimensions, FieldGeometry
 from goalie.geometry.frames import Pose2D
 from goalie.geometry.kinematics import NaoDimensions
@@ -18,6 +18,7 @@ from goalie.net.params import GameControllerParams
 from goalie.sim.episode import EpisodeResult, FrameHook, NetLink, run_episode
 from goalie.sim.oracle import OracleParams, OraclePerception
 from goalie.sim.params import SimParams
+from goalie.sim.realism import MAX_FIELD_ROBOTS, WorldParams, check_robot_positions
 from goalie.sim.shots import ShotSpec
 from goalie.sim.simulator import Simulator
 
@@ -31,15 +32,28 @@ class World:
     field: FieldGeometry
     robot: NaoDimensions
     sim_params: SimParams
+    world_params: WorldParams | None = None
+    """The realistic world's ranges (config `world.toml`) when `sim.world` is "realistic"."""
 
 
 def load_world(settings: Settings) -> World:
-    return World(
-        settings,
-        FieldGeometry(settings.load(FieldDimensions, "field")),
-        settings.load(NaoDimensions, "robot"),
-        settings.load(SimParams, "sim"),
-    )
+    sp = settings.load(SimParams, "sim")
+    field = FieldGeometry(settings.load(FieldDimensions, "field"))
+    wp = None
+    if sp.world == "realistic":
+        wp = settings.load(WorldParams, "world")
+        if not -1 <= sp.robots <= MAX_FIELD_ROBOTS:
+            raise ConfigError(
+                f"sim.robots = {sp.robots} out of range: 0..{MAX_FIELD_ROBOTS}"
+                " (-1: world.field_robots)"
+            )
+        check_robot_positions(
+            wp.robot_positions,
+            (field.half_length, field.half_width),
+            field.goal_post_y,
+            field.carpet_half_extents,
+        )
+    return World(settings, field, settings.load(NaoDimensions, "robot"), sp, wp)
 
 
 class KeeperSession:
@@ -47,7 +61,7 @@ class KeeperSession:
 
     def __init__(self, world: World, seed: int = 0) -> None:
         self.world = world
-        self.sim = Simulator(world.field, world.robot, world.sim_params)
+        self.sim = Simulator(world.field, world.robot, world.sim_params, realism=world.world_params)
         self.oracle = OraclePerception(
             world.settings.load(OracleParams, OraclePerception.NAME),
             world.field,

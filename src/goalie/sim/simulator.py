@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -22,7 +23,11 @@ from goalie.representations.motion import BodyCommand
 from goalie.representations.sensor import GroundTruth
 from goalie.sim.errors import RenderUnavailable
 from goalie.sim.params import SimParams
+from goalie.sim.realism import WorldParams
 from goalie.sim.world import build_mjcf
+
+if TYPE_CHECKING:
+    from goalie.sim.realistic_scene import RealisticScene
 
 os.environ.setdefault("MUJOCO_GL", "osmesa")
 os.environ.setdefault("PYOPENGL_PLATFORM", os.environ["MUJOCO_GL"])
@@ -84,20 +89,42 @@ class Simulator:
         robot: NaoDimensions,
         params: SimParams,
         with_keeper: bool = True,
+        realism: WorldParams | None = None,
     ) -> None:
         self.field = field
         self.robot = robot
         self.params = params
         self.with_keeper = with_keeper
-        self.model = mujoco.MjModel.from_xml_string(build_mjcf(field, robot, params, with_keeper))
+        real = realism if params.world == "realistic" else None
+        self.model = mujoco.MjModel.from_xml_string(
+            build_mjcf(field, robot, params, with_keeper, real)
+        )
         self.data = mujoco.MjData(self.model)
         m = self.model
+        self.scene: RealisticScene | None = None
+        """The realistic world's movable parts (None in the clean world)."""
+        if real is not None:
+            from goalie.sim.realistic_scene import RealisticScene
+
+            n = real.field_robots if params.robots < 0 else params.robots
+            if n > 4:
+                raise ValueError(f"sim.robots = {n} out of range: 0..4 (or -1)")
+            self.scene = RealisticScene(
+                m,
+                real,
+                n,
+                (field.half_length, field.half_width),
+                field.carpet_half_extents,
+                field.goal_post_y,
+                field.ball_radius,
+            )
         self._dt = float(m.opt.timestep)
         self._ball_body = m.body("ball").id
         self._ball_geom = m.geom("ball_geom").id
         self._ball_qadr = int(m.joint("ball_free").qposadr[0])
         self._ball_vadr = int(m.joint("ball_free").dofadr[0])
         self._renderer: mujoco.Renderer | None = None
+        self._lower_renderer: mujoco.Renderer | None = None
         self._keeper_geoms: frozenset[int] = frozenset()
         self._placed_torso: tuple[object, ...] = ()
         self._placed_joints: tuple[tuple[str, float], ...] = ()
@@ -282,6 +309,9 @@ class Simulator:
     def step(self, n: int) -> StepEvents:
         """Advance n physics steps; report keeper-ball contact."""
         m, d = self.model, self.data
+        sc = self.scene
+        if sc is not None and sc.moving(d.time):
+            sc.update(d, d.time)
         if not self._keeper_geoms:
             mujoco.mj_step(m, d, n)
             return _NOTHING
@@ -330,18 +360,28 @@ class Simulator:
         k = self.lower_intrinsics if lower else self.intrinsics
         return CameraModel(k, Transform3(rot, pos))
 
-    def render(self) -> NDArray[np.uint8]:
-        """The head camera image, RGB uint8 (H, W, 3)."""
+    def _make_renderer(self, height: int, width: int) -> mujoco.Renderer:
+        try:
+            return mujoco.Renderer(self.model, height, width)
+        except Exception as e:  # the GL back end raises various types
+            raise RenderUnavailable(
+                f"offscreen rendering failed with MUJOCO_GL={os.environ.get('MUJOCO_GL')}: {e}."
+                " Install OSMesa: apt-get install -y libosmesa6"
+            ) from None
+
+    def render(self, lower: bool = False) -> NDArray[np.uint8]:
+        """The head camera image (the upper one, or the `lower` one at its own resolution),
+        RGB uint8 (H, W, 3)."""
+        if lower:
+            if self._lower_renderer is None:
+                k = self.lower_intrinsics
+                self._lower_renderer = self._make_renderer(k.height, k.width)
+            self._lower_renderer.update_scene(self.data, camera=self._lower_cam)
+            return np.asarray(self._lower_renderer.render())
         if self._renderer is None:
-            try:
-                self._renderer = mujoco.Renderer(
-                    self.model, self.params.render_height, self.params.render_width
-                )
-            except Exception as e:  # the GL back end raises various types
-                raise RenderUnavailable(
-                    f"offscreen rendering failed with MUJOCO_GL={os.environ.get('MUJOCO_GL')}: {e}."
-                    " Install OSMesa: apt-get install -y libosmesa6"
-                ) from None
+            self._renderer = self._make_renderer(
+                self.params.render_height, self.params.render_width
+            )
         self._renderer.update_scene(self.data, camera=self._cam)
         return np.asarray(self._renderer.render())
 
@@ -363,6 +403,9 @@ class Simulator:
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+        if self._lower_renderer is not None:
+            self._lower_renderer.close()
+            self._lower_renderer = None
 
 
 def heading_of(rot: NDArray[np.float64]) -> float:

@@ -15,6 +15,7 @@ from goalie.geometry.field import FieldGeometry
 from goalie.geometry.kinematics import KEEPER_JOINTS, NaoDimensions
 from goalie.geometry.transforms import rot_y
 from goalie.sim.params import SimParams
+from goalie.sim.realism import WorldParams, ball_visual, world_assets, world_bodies
 
 _WHITE = "0.95 0.95 0.95 1"
 _YELLOW = "0.95 0.85 0.1 1"
@@ -54,7 +55,9 @@ def _line_boxes(field: FieldGeometry) -> list[str]:
     return out
 
 
-def _goal(field: FieldGeometry, own: bool, params: SimParams) -> list[str]:
+def _goal(
+    field: FieldGeometry, own: bool, params: SimParams, net_material: str = "net"
+) -> list[str]:
     sgn = -1.0 if own else 1.0
     posts = [p for p in field.goal_posts if p.own == own]
     r = field.post_radius
@@ -65,7 +68,7 @@ def _goal(field: FieldGeometry, own: bool, params: SimParams) -> list[str]:
     bar_z = field.crossbar_axis_z
     back_x = sgn * (field.half_length + depth)
     tag = "own" if own else "opp"
-    net = f'solref="{_v(*params.net_solref)}" material="net" contype="0" conaffinity="1"'
+    net = f'solref="{_v(*params.net_solref)}" material="{net_material}" contype="0" conaffinity="1"'
     out = [
         f'<geom name="{tag}_post_{p.side}" type="cylinder" material="goal" contype="0" '
         f'conaffinity="1" fromto="{_v(p.base.x, p.base.y, 0, p.base.x, p.base.y, h)}" size="{_f(r)}"/>'
@@ -167,9 +170,14 @@ def ball_rolling_friction(params: SimParams, radius_m: float) -> float:
 
 
 def build_mjcf(
-    field: FieldGeometry, dims: NaoDimensions, params: SimParams, with_keeper: bool = True
+    field: FieldGeometry,
+    dims: NaoDimensions,
+    params: SimParams,
+    with_keeper: bool = True,
+    realism: WorldParams | None = None,
 ) -> str:
-    """The whole world as an MJCF string."""
+    """The whole world as an MJCF string; with `realism`, the realistic world's hall, robots,
+    lights, the SPL ball's print and meshed goal nets (goalie.sim.realism)."""
     cx, cy = field.carpet_half_extents
     r = field.ball_radius
     goal_rgba = _WHITE if params.goal_style == "white" else _YELLOW
@@ -183,9 +191,29 @@ def build_mjcf(
         ball_tex = ""
         ball_mat = '<material name="ball" rgba="1 0.45 0.05 1" specular="0.2"/>'
     mu_r = ball_rolling_friction(params, r)
+    net_mat = "net_mesh" if realism is not None else "net"
     geoms = "\n    ".join(
-        _line_boxes(field) + _goal(field, True, params) + _goal(field, False, params)
+        _line_boxes(field)
+        + _goal(field, True, params, net_mat)
+        + _goal(field, False, params, net_mat)
     )
+    extra_assets = extra_bodies = ball_mesh = ""
+    ball_group = ""
+    shadow = 0
+    samples = 4
+    if realism is not None:
+        extra_assets = world_assets(realism) + "\n    " + ball_visual(r)
+        extra_bodies = world_bodies(field.carpet_half_extents, realism.shadows)
+        # The collision sphere is hidden (group 3); the printed mesh shows and rolls with it.
+        ball_group = ' group="3"'
+        ball_mesh = (
+            '\n      <geom name="ball_print" type="mesh" mesh="ball_mesh" material="ball_print" '
+            'contype="0" conaffinity="0" mass="0"/>'
+        )
+        shadow = realism.shadow_size if realism.shadows else 0
+        # No multisampling: the camera model blurs and adds noise (and OSMesa's resolve of
+        # the samples in the pixel read-out was most of a frame's render time).
+        samples = 0
     keeper = _keeper(dims, params) if with_keeper else ""
     actuators = ""
     equality = ""
@@ -203,7 +231,7 @@ def build_mjcf(
   <option timestep="{_f(params.physics_dt_s)}" integrator="implicitfast" cone="elliptic"
           noslip_iterations="0"/>
   <visual>
-    <quality shadowsize="0" offsamples="4"/>
+    <quality shadowsize="{shadow}" offsamples="{samples}"/>
     <global offwidth="{max(params.render_width, 640)}" offheight="{max(params.render_height, 480)}"/>
     <headlight ambient="0.45 0.45 0.45" diffuse="0.5 0.5 0.5" specular="0.05 0.05 0.05"/>
     <map znear="0.01" zfar="30"/>
@@ -219,7 +247,7 @@ def build_mjcf(
     <material name="robot" rgba="0.85 0.85 0.88 1" specular="0.3"/>
     <material name="robot_dark" rgba="0.3 0.35 0.6 1" specular="0.3"/>
     {ball_tex}
-    {ball_mat}
+    {ball_mat}{extra_assets}
   </asset>
   <worldbody>
     <light name="sun" directional="true" pos="0 0 8" dir="0.2 0.1 -1" diffuse="0.45 0.45 0.45"
@@ -232,8 +260,9 @@ def build_mjcf(
       <geom name="ball_geom" type="sphere" size="{_f(r)}" mass="{_f(field.dims.ball_mass_kg)}"
             material="ball" contype="1" conaffinity="1" condim="6"
             friction="{_v(params.ball_sliding_friction, 0.005, mu_r)}"
-            solref="{_v(*params.ball_restitution_solref)}"/>
+            solref="{_v(*params.ball_restitution_solref)}"{ball_group}/>{ball_mesh}
     </body>{keeper}
+    {extra_bodies}
   </worldbody>
   <equality>
     {equality}

@@ -9,8 +9,11 @@ from typing import Any
 
 def _spec(args: argparse.Namespace) -> Any:
     from goalie.bench.runner import SettingsSpec
+    from goalie.cli import _settings
 
-    return SettingsSpec(args.robot, args.scenario, tuple(args.set or ()))
+    # The pixels tier runs in the realistic world unless --world or --set says otherwise.
+    world = "realistic" if args.tier == "pixels" else None
+    return SettingsSpec(args.robot, args.scenario, tuple(_settings(args, world).set_items))
 
 
 def run(args: argparse.Namespace) -> int:

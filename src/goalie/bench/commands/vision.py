@@ -49,7 +49,8 @@ def run(args: argparse.Namespace) -> int:
     from goalie.bench.output import progress_bar, write_json
     from goalie.cli import CliError, _settings
 
-    settings = _settings(args)
+    # Rendered frames: the realistic world unless --world clean (real images: no world).
+    settings = _settings(args, None if args.dataset else "realistic")
     console = Console(stderr=True)
     if args.dataset:
         from goalie.bench.vision_dataset import evaluate_dataset
@@ -71,7 +72,11 @@ def run(args: argparse.Namespace) -> int:
             )
         results = scores.to_json()
         results["seed"] = args.seed
-        title = f"goalie bench vision: {args.frames} rendered frames, seed {args.seed}"
+        world = settings.overrides.get("sim", {}).get("world", "clean")
+        results["world"] = world
+        title = (
+            f"goalie bench vision: {args.frames} rendered frames ({world} world), seed {args.seed}"
+        )
     _print_table(title, results)
     if args.json:
         write_json(args.json, results)
