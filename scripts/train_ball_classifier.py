@@ -15,6 +15,7 @@ serves the keeper's path, `detect_balls` with a pose; the pose-free search on re
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import sys
 from pathlib import Path
@@ -28,7 +29,9 @@ from goalie.perception import mlp  # noqa: E402
 from goalie.perception.ball_classifier import MODEL_PATH, patch_features  # noqa: E402
 
 
-def rendered_samples(n_frames: int, seed: int) -> tuple[list[np.ndarray], list[int]]:
+def rendered_samples(
+    n_frames: int, seed: int, realistic_frames: int = 0
+) -> tuple[list[np.ndarray], list[int]]:
     import cv2
 
     from goalie.config import Settings
@@ -41,19 +44,30 @@ def rendered_samples(n_frames: int, seed: int) -> tuple[list[np.ndarray], list[i
     xs: list[np.ndarray] = []
     ys: list[int] = []
     rng = np.random.default_rng(seed)
-    for style in ("bw", "orange"):
+    runs = [("bw", "clean", n_frames), ("orange", "clean", n_frames // 3)]
+    if realistic_frames:
+        runs.append(("bw", "realistic", realistic_frames))
+    for style, world_name, frames in runs:
         s = Settings()
         s.add_override(f'sim.ball_style="{style}"')
+        s.add_override(f'sim.world="{world_name}"')
         world = load_world(s)
         session = KeeperSession(world)
         sim = session.sim
         posture = session.agent.initial_posture()
         vp = VisionPerception.from_settings(s, world.field)
+        # Every candidate reaches the classifier stage's output (for the hard negatives).
+        vp.params = dataclasses.replace(
+            vp.params, ball=dataclasses.replace(vp.params.ball, min_confidence=0.0)
+        )
         orange = style == "orange"
-        frames = n_frames if style == "bw" else n_frames // 3
         for _ in range(frames):
             view = render_random_view(sim, posture, rng)
             img, cam, truth = view.image, view.camera, view.truth
+            if view.frame is not None:
+                # The realistic world: the robot's own (estimated) camera pose sizes the
+                # patches and finds the detector's candidates, as in the keeper.
+                cam = view.frame.camera
             tb = truth.ball
             if tb is not None and tb.distance_m < 6.0:
                 for _ in range(3):
@@ -86,6 +100,16 @@ def rendered_samples(n_frames: int, seed: int) -> tuple[list[np.ndarray], list[i
                 if f is not None:
                     xs.append(f)
                     ys.append(0)
+            # Hard negatives: the detector's own candidates (any confidence) away from the ball
+            # (robots' hands and feet, shadows, clutter at the boundary).
+            if vp.last_debug is not None:
+                for c in vp.last_debug.balls:
+                    if tb is not None and math.dist(c.centre_px, tb.pixel) < 1.5 * tb.radius_px:
+                        continue
+                    f = patch_features(img, *c.centre_px, c.expected_radius_px, orange)
+                    if f is not None:
+                        xs.append(f)
+                        ys.append(0)
             # Hard negatives along white paint and goal parts: pixels with high min-channel.
             mn = half.min(axis=2)
             cand = np.argwhere(mn > 150)
@@ -166,10 +190,13 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--frames", type=int, default=600)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument(
+        "--realistic-frames", type=int, default=0, help="also frames of the realistic world"
+    )
     ap.add_argument("--real", help="Pascal VOC folder of labelled real images (every other used)")
     ap.add_argument("--out", default=str(MODEL_PATH))
     a = ap.parse_args()
-    xs, ys = rendered_samples(a.frames, a.seed)
+    xs, ys = rendered_samples(a.frames, a.seed, a.realistic_frames)
     if a.real:
         rx, ry = real_samples(Path(a.real), a.seed)
         xs += rx

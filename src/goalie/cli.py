@@ -123,6 +123,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
     out = Path(args.out) if args.out else Path("runs") / datetime.now().strftime("%Y%m%d-%H%M%S")
     settings = _settings(args, "realistic")
+    _world_for(settings)  # a bad world setting: one error line before any work
     spec = SettingsSpec(args.robot, args.scenario, tuple(settings.set_items))
     policies = ["ours", "thesis"]
     n = 20

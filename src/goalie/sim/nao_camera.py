@@ -81,7 +81,7 @@ def skew_and_blur(
     if abs(a) * h / 2 > 0.3 or abs(b) * h / 2 > 0.3:
         # Output row y shows the scene as it was at that row's read-out: source = y shifted
         # back by the motion of (y - h/2) / h * readout seconds.
-        m = np.array([[1.0, a, -a * h / 2], [0.0, 1.0 + b, -b * h / 2]], np.float64)
+        m = np.array([[1.0, -a, a * h / 2], [0.0, 1.0 - b, b * h / 2]], np.float64)
         out = _f32(cv2.warpAffine(
             out, m, (w, h), flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
             borderMode=cv2.BORDER_REPLICATE,

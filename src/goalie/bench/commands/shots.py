@@ -30,7 +30,10 @@ def run(args: argparse.Namespace) -> int:
     from goalie.bench.suites import SUITES
     from goalie.cli import CliError, _settings
 
-    _settings(args)  # validates --set / profiles before any work
+    from goalie.sim.session import load_world
+
+    # Validates --set / profiles and the world (robots, light, texture) before any work.
+    load_world(_spec(args).build())
     if args.suite not in SUITES:
         raise CliError(f"unknown suite '{args.suite}' (known: {', '.join(sorted(SUITES))})")
     if args.tier not in ("features", "pixels"):

@@ -63,8 +63,11 @@ def run(args: argparse.Namespace) -> int:
     else:
         from goalie.bench.vision_eval import evaluate_rendered
 
+        from goalie.sim.session import load_world
+
         if args.frames < 1:
             raise CliError("--frames must be at least 1")
+        load_world(settings)  # a bad world setting: one error line before any work
         with progress_bar("frames", console) as prog:
             task = prog.add_task("frames", total=args.frames)
             scores = evaluate_rendered(
