@@ -89,7 +89,7 @@ def test_shooter_toe_meets_the_ball_at_the_kick_and_walks_in_before():
     ux, uy = ux / n, uy / n
     at = rb.shooter_state(kick, kick, bx, by, ux, uy)
     parts = rb.robot_parts(at)
-    foot_pos, foot_q = parts[rb.PART_NAMES.index("r_foot")]
+    foot_pos, _foot_q = parts[rb.PART_NAMES.index("r_foot")]
     toe = foot_pos[:2] + rb.TOE_X_M * np.array([ux, uy])
     # The toe touches the ball's back (ball radius 0.05 m) at the kick.
     assert math.dist(toe, (bx - 0.05 * ux, by - 0.05 * uy)) < 0.02
@@ -167,10 +167,10 @@ def test_estimated_pose_moves_the_camera_by_the_errors():
     args = (rot, pos, head, np.array([0.0, 1.0, 0.0]), neck, np.array([0.0, 0.0, 1.0]))
     r0, p0 = estimated_camera_world(*args, torso, np.eye(3), PoseErrors(0, 0, 0, 0))
     assert np.allclose(r0, rot) and np.allclose(p0, pos)
-    r1, p1 = estimated_camera_world(*args, torso, np.eye(3), PoseErrors(0.0, 0.01, 0.0, 0.0))
+    r1, _p1 = estimated_camera_world(*args, torso, np.eye(3), PoseErrors(0.0, 0.01, 0.0, 0.0))
     ang = math.acos((np.trace(r1.T @ rot) - 1) / 2)
     assert abs(ang - 0.01) < 1e-9
-    r2, p2 = estimated_camera_world(*args, torso, np.eye(3), PoseErrors(0.0, 0.0, 0.0, 0.02))
+    _r2, p2 = estimated_camera_world(*args, torso, np.eye(3), PoseErrors(0.0, 0.0, 0.0, 0.02))
     # A torso pitch error tilts the camera about the torso origin: it moves by 0.5 m * 0.02.
     assert abs(np.linalg.norm(p2 - pos) - 0.02 * np.linalg.norm(pos)) < 1e-3
 
@@ -200,9 +200,9 @@ def test_realistic_frames_are_seeded_yuyv_with_an_estimated_pose(session):
 
 
 def test_episode_delivers_late_yuyv_frames_from_both_cameras(session):
+    from goalie.geometry.frames import FieldXY
     from goalie.sim.episode import SimPort
     from goalie.sim.shots import ShotSpec
-    from goalie.geometry.frames import FieldXY
 
     sim = session.sim
     shot = ShotSpec(FieldXY(-2.5, 0.3), FieldXY(-4.5, 0.0), 1.5, 1.0, 11)

@@ -28,8 +28,7 @@ def run(args: argparse.Namespace) -> int:
         write_outputs,
     )
     from goalie.bench.suites import SUITES
-    from goalie.cli import CliError, _settings
-
+    from goalie.cli import CliError
     from goalie.sim.session import load_world
 
     # Validates --set / profiles and the world (robots, light, texture) before any work.

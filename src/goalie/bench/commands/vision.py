@@ -62,7 +62,6 @@ def run(args: argparse.Namespace) -> int:
         title = f"goalie bench vision: {d} ({args.format})"
     else:
         from goalie.bench.vision_eval import evaluate_rendered
-
         from goalie.sim.session import load_world
 
         if args.frames < 1:
