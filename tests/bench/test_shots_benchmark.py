@@ -39,7 +39,8 @@ def test_same_seed_same_results_on_every_backend(small_run):
 
 def test_result_document(small_run):
     r = small_run.result
-    assert set(r) == {"suite", "tier", "n", "seed", "policies"}
+    assert set(r) == {"suite", "tier", "world", "n", "seed", "policies"}
+    assert r["world"] == "clean"
     m = r["policies"]["stand"]
     for k in (
         "shots",
