@@ -65,6 +65,7 @@ def run_benchmark(
     baseline = recs[:n]
     by_policy = {p: recs[n * (k + 1) : n * (k + 2)] for k, p in enumerate(policies)}
     result = score_run(suite, tier, n, seed, baseline, by_policy)
+    result["world"] = world.sim_params.world
     sim_s = sum(r.sim_time_s for rs in by_policy.values() for r in rs)
     return BenchmarkRun(result, shots, baseline, by_policy, wall, sim_s)
 

@@ -22,15 +22,22 @@ from goalie.representations.motion import BodyCommand
 from goalie.representations.sensor import FootPressure, ImuReading
 from goalie.sim.nao_body import NaoBody, SensorNoise, body_mjcf
 from goalie.sim.params import SimParams
+from goalie.sim.realism import WorldParams
 from goalie.sim.simulator import Simulator, SlipNoise
 from goalie.sim.world import build_mjcf
 
 _KEEPER_TO_LOLA = {"head_yaw": "HeadYaw", "head_pitch": "HeadPitch"}
 
 
-def dynamic_world_mjcf(field: FieldGeometry, dims: NaoDimensions, params: SimParams) -> str:
-    """The world without the kinematic keeper, with the dynamic NAO inserted."""
-    xml = build_mjcf(field, dims, params, with_keeper=False)
+def dynamic_world_mjcf(
+    field: FieldGeometry,
+    dims: NaoDimensions,
+    params: SimParams,
+    realism: WorldParams | None = None,
+) -> str:
+    """The world without the kinematic keeper (the realistic one with `realism`), with the
+    dynamic NAO inserted."""
+    xml = build_mjcf(field, dims, params, with_keeper=False, realism=realism)
     b = body_mjcf(load_nao_model(), dims, torso_pos=(-field.half_length, 0.0, 0.32))
     parts = {
         "<compiler ": '<compiler balanceinertia="true" ',
@@ -58,7 +65,7 @@ class DynamicSimulator(Simulator):
     """`Simulator` whose keeper is the dynamic NAO."""
 
     def _mjcf(self) -> str:
-        return dynamic_world_mjcf(self.field, self.robot, self.params)
+        return dynamic_world_mjcf(self.field, self.robot, self.params, self._realism)
 
     def _setup_actuators(self) -> None:
         m = self.model

@@ -10,8 +10,11 @@ from typing import Any
 
 def _spec(args: argparse.Namespace) -> Any:
     from goalie.bench.runner import SettingsSpec
+    from goalie.cli import _settings
 
-    return SettingsSpec(args.robot, args.scenario, tuple(args.set or ()))
+    # The pixels tier runs in the realistic world unless --world or --set says otherwise.
+    world = "realistic" if args.tier == "pixels" else None
+    return SettingsSpec(args.robot, args.scenario, tuple(_settings(args, world).set_items))
 
 
 def run(args: argparse.Namespace) -> int:
@@ -26,9 +29,12 @@ def run(args: argparse.Namespace) -> int:
         write_outputs,
     )
     from goalie.bench.suites import SUITES
-    from goalie.cli import CliError, _settings
+    from goalie.cli import CliError
+    from goalie.sim.session import load_world
 
-    _settings(args)  # validates --set / profiles before any work
+    # Validates --set / profiles and the world (robots, light, texture) before any work.
+    settings = _spec(args).build()
+    load_world(settings)
     if args.suite not in SUITES:
         raise CliError(f"unknown suite '{args.suite}' (known: {', '.join(sorted(SUITES))})")
     if args.tier not in ("features", "pixels"):
@@ -36,7 +42,7 @@ def run(args: argparse.Namespace) -> int:
     policies = [p.strip() for p in args.policy.split(",") if p.strip()]
     if not policies:
         raise CliError(f"no policy given (known: {', '.join(ALL_POLICIES)})")
-    check_policies(policies, _settings(args))
+    check_policies(policies, settings)
     if args.n <= 0:
         raise CliError("--n must be positive")
     workers = args.workers or default_workers()
