@@ -43,7 +43,9 @@ def test_dribble_pushes_move_the_ball_before_the_shot(settings):
     assert 0.8 <= at_kick[1] - gx <= 2.8
 
 
-def test_shootout_phase_reaches_the_policy(settings):
+def test_shootout_episodes_are_kept_by_the_penalty_keeper(settings):
+    """A `shootout` shot reaches the keeper as the rules' shoot-out with us keeping (named
+    goalkeeper, the other team kicks): the game control runs the penalty keeper."""
     from goalie.agent import Agent
     from goalie.behavior.policies import make_policy
     from goalie.geometry.frames import Pose2D
@@ -52,18 +54,18 @@ def test_shootout_phase_reaches_the_policy(settings):
     world = load_world(settings)
     session = KeeperSession(world)
     pol = make_policy("ours", settings, world.field)
-    seen: list[bool] = []
-    orig = pol.decide
-
-    def decide(inputs):  # type: ignore[no-untyped-def]
-        seen.append(inputs.penalty_shootout)
-        return orig(inputs)
-
-    pol.decide = decide  # type: ignore[method-assign]
     s = make_suite("shootout", world.field, 1, 0, 0.3)[0]
     agent = Agent(
         settings, world.field, world.robot, session.oracle, Pose2D(-4.45, 0, 0), None, pol
     )
-    run_episode(session.sim, agent, s, render=False, link=session.link)
+    roots: list[str] = []
+    run_episode(
+        session.sim,
+        agent,
+        s,
+        render=False,
+        link=session.link,
+        on_cycle=lambda _f, rec: roots.append(rec.behavior.trace[0]),
+    )
     session.close()
-    assert seen and all(seen)
+    assert roots and all(r == "GameControl:penalty_keeper" for r in roots), set(roots)

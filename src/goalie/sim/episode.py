@@ -247,7 +247,14 @@ def run_episode(
         if agent is not None:
             game, mates = link.begin_cycle(sim.time) if link is not None else (None, ())
             if shot.penalty_shootout:
-                game = replace(game or DEFAULT_PLAYING, game_phase="penalty_shootout")
+                # The rules' shoot-out with us keeping: named goalkeeper, the other team kicks.
+                now = game or DEFAULT_PLAYING
+                game = replace(
+                    now,
+                    game_phase="penalty_shootout",
+                    kicking_team=(now.team_number + 1) % 256,
+                    goalkeeper_number=now.player_number,
+                )
             frame = port.sensor_frame(render, game_state=game, teammates=mates)
             res.frames_rendered += int(render)
             rec = agent.cycle(frame)

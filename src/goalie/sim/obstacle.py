@@ -19,17 +19,19 @@ RADIUS_M = 0.14
 """Half the width of a standing NAO, metres."""
 HALF_HEIGHT_M = 0.285
 """Half its height, metres."""
-PARKED_XY = (0.0, 40.0)
-"""Where the obstacle waits when an episode has none (far outside the field), metres."""
+PARKED_POS = (0.0, 0.0, -2.0)
+"""Where the obstacle waits when an episode has none: under the centre spot, below the
+ground, metres. Not far away: MuJoCo scales the cameras' near clipping plane with the
+model's extent, and a body parked 40 m out clipped the ground at the keeper's feet."""
 BODY = "obstacle"
 
 
 def obstacle_mjcf() -> str:
     """The obstacle's MJCF body (a mocap body: placed, not simulated)."""
-    x, y = PARKED_XY
+    x, y, z = PARKED_POS
     half_cyl = HALF_HEIGHT_M - RADIUS_M  # a capsule's size is its radius and half cylinder
     return (
-        f'<body name="{BODY}" mocap="true" pos="{x} {y} {HALF_HEIGHT_M}">'
+        f'<body name="{BODY}" mocap="true" pos="{x} {y} {z}">'
         f'<geom name="obstacle_geom" type="capsule" size="{RADIUS_M} {half_cyl}" '
         'material="robot" contype="0" conaffinity="1"/></body>'
     )
@@ -44,7 +46,6 @@ def place_obstacle(model: Any, data: Any, xy: tuple[float, float] | None) -> Non
     if bid < 0:
         return
     mid = int(model.body_mocapid[bid])
-    x, y = PARKED_XY if xy is None else xy
-    data.mocap_pos[mid] = [x, y, HALF_HEIGHT_M]
+    data.mocap_pos[mid] = PARKED_POS if xy is None else (xy[0], xy[1], HALF_HEIGHT_M)
     data.mocap_quat[mid] = [1.0, 0.0, 0.0, 0.0]
     mujoco.mj_forward(model, data)
