@@ -45,8 +45,11 @@ class Renderer:
 
 @pytest.fixture(scope="package")
 def renderer(settings):
+    from goalie.sim.lower_render import close_lower
+
     r = Renderer(settings)
     yield r
+    close_lower(r.session.sim)
     r.session.close()
 
 

@@ -1,9 +1,10 @@
-"""The pose-free ball search (labelled real images): proposals over scales, the patch verifier,
-the dataset bench's held-out reporting. No real image is needed: synthetic patches and
+"""The ball search: proposals over scales (pose-free) and per row (pose-guided), the learned
+patch network (ball_cnn), the dataset bench. No real image is needed: synthetic balls and
 rendered frames."""
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -15,22 +16,25 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import array_shapes
 
 from goalie.bench.vision_dataset import evaluate_dataset, iou, split_half
-from goalie.perception.ball import detect_balls_without_pose
-from goalie.perception.ball_proposals import ball_proposals
-from goalie.perception.ball_verifier import (
-    N_FEATURES,
-    PATCH,
-    BallVerifier,
-    crop_patch,
-    features,
-    hog,
+from goalie.perception import ball_cnn
+from goalie.perception.ball import (
+    detect_balls,
+    detect_balls_without_pose,
+    expected_radius_px,
+    expected_radius_rows,
 )
+from goalie.perception.ball_cnn import PATCH, BallCnn, ModelError, crop_patch
+from goalie.perception.ball_proposals import ball_proposals
 from goalie.perception.params import VisionParams
 
 
 @pytest.fixture(scope="module")
 def params(settings):
     return settings.load(VisionParams, "vision")
+
+
+def CNN() -> BallCnn:
+    return ball_cnn.load()
 
 
 def _grass(h=480, w=640, seed=0):
@@ -73,8 +77,9 @@ def test_radii_scale_with_the_image_width(params):
     assert any(
         math.hypot(u - 600, v - 500) < 0.35 * 110 and 0.7 < r / 110 < 1.45 for _c, u, v, r in props
     )
-    dets = detect_balls_without_pose(img, None, params.ball_search, BallVerifier.load())
+    dets = detect_balls_without_pose(img, None, params.ball_search, CNN())
     assert dets and math.hypot(dets[0].centre_px[0] - 600, dets[0].centre_px[1] - 500) < 25
+    assert abs(dets[0].radius_px - 110) < 0.2 * 110
 
 
 def test_proposals_respect_the_field_boundary(params):
@@ -94,80 +99,138 @@ def test_plain_grass_gives_no_proposal(params):
     assert len(ball_proposals(_grass(), None, params.ball_search)) == 0
 
 
-def test_crop_patch_and_features():
+def test_crop_patch():
     img = _grass()
     p = crop_patch(img, 100.0, 100.0, 10.0)
     assert p is not None and p.shape == (PATCH, PATCH, 3) and p.dtype == np.uint8
     # Partly outside: borders replicated; mostly outside: none.
     assert crop_patch(img, 8.0, 8.0, 10.0) is not None
-    assert crop_patch(img, -20.0, -20.0, 10.0) is None
+    assert crop_patch(img, -40.0, -40.0, 10.0) is None
     for bad in ((math.nan, 5.0, 5.0), (5.0, 5.0, math.inf), (5.0, 5.0, 0.5)):
         assert crop_patch(img, *bad) is None
-    f = features(img, 100.0, 100.0, 10.0)
-    assert f is not None and f.shape == (N_FEATURES,) and np.all(np.isfinite(f))
 
 
-def test_hog_sees_orientation():
-    vertical = np.zeros((PATCH, PATCH))
-    vertical[:, PATCH // 2 :] = 200.0
-    horizontal = vertical.T.copy()
-    hv, hh = hog(vertical), hog(horizontal)
-    assert hv.shape == hh.shape and np.all(hv >= 0) and np.all(hv <= 0.2 + 1e-12)
-    # An edge of the other orientation fills other bins.
-    assert float(np.abs(hv - hh).sum()) > 1.0
-    assert float(np.abs(hog(np.zeros((PATCH, PATCH)))).sum()) == 0.0
-
-
-def test_verifier_prefers_a_ball_to_grass_and_lines():
-    ver = BallVerifier.load()
+def test_network_tells_a_ball_from_grass_and_lines_and_fits_its_circle():
     img = _grass()
     _draw_ball(img, 200, 200, 20)
     cv2.line(img, (0, 400), (639, 400), (230, 230, 230), 6)
-    x = np.array(
-        [features(img, 200, 200, 20), features(img, 450, 150, 20), features(img, 320, 400, 20)]
-    )
-    s = ver.scores(x)
-    assert s[0] > 0.5 > max(s[1], s[2])
+    spots = [(200, 200, 20), (450, 150, 20), (320, 400, 20), (212, 192, 13)]
+    out = CNN().predict(np.stack([crop_patch(img, *s) for s in spots]))
+    assert out.p_ball[0] > 0.5 > max(out.p_ball[1], out.p_ball[2])
+    # An off-centre, too small candidate on the ball: moved onto it and scaled up.
+    u, v, r = spots[3]
+    assert out.p_ball[3] > 0.5
+    assert math.hypot(u + out.du[3] * r - 200, v + out.dv[3] * r - 200) < 5
+    assert abs(r * math.exp(out.log_scale[3]) - 20) < 5
+    assert np.all((out.p_ball >= 0) & (out.p_ball <= 1)) and out.p_robot.shape == (4,)
+    assert CNN().predict(np.zeros((0, PATCH, PATCH, 3), np.uint8)).p_ball.shape == (0,)
 
 
-def test_verifier_bad_rows_and_foreign_weights():
-    ver = BallVerifier.load()
-    assert ver.scores(np.zeros((0, N_FEATURES))).shape == (0,)
-    assert np.all(ver.scores(np.zeros((3, 5))) == 0.0)
-    x = np.full((2, N_FEATURES), np.nan)
-    assert np.all(np.isfinite(ver.scores(x)))
-    foreign = BallVerifier({"mean": np.zeros(7), "std": np.ones(7)})
-    assert foreign.weights is None  # another feature layout falls back to the rule
-    assert foreign.scores(np.zeros((1, N_FEATURES))).shape == (1,)
+def test_every_ball_is_found_near_ones_at_full_size(params):
+    """Three balls, one of them near (radius 80 px, 160 px wide): all found, boxes that fit."""
+    img = _grass()
+    balls = [(120, 300, 12), (330, 330, 30), (520, 360, 80)]
+    for u, v, r in balls:
+        _draw_ball(img, u, v, r)
+    dets = detect_balls_without_pose(img, None, params.ball_search, CNN())
+    for u, v, r in balls:
+        hit = [
+            d
+            for d in dets
+            if iou(
+                (
+                    d.centre_px[0] - d.radius_px,
+                    d.centre_px[1] - d.radius_px,
+                    d.centre_px[0] + d.radius_px,
+                    d.centre_px[1] + d.radius_px,
+                ),
+                (u - r, v - r, u + r, v + r),
+            )
+            >= 0.6
+        ]
+        assert hit, f"ball at {(u, v)} radius {r} not found: {dets}"
+    assert len(dets) == 3
 
 
-def test_unreadable_weights_fall_back_to_the_rule(tmp_path):
-    bad = tmp_path / "bad.npz"
-    bad.write_bytes(b"not a zip file")
-    assert BallVerifier.load(bad).weights is None
-    partial = tmp_path / "partial.npz"
-    np.savez(partial, mean=np.zeros(N_FEATURES))
-    assert BallVerifier.load(partial).weights is None
-    assert BallVerifier.load(tmp_path / "missing.npz").weights is None
+def test_model_card_records_the_training_half_and_checks_run():
+    cnn = CNN()
+    assert cnn.trained_on and all(split_half(Path(s + ".jpg")) == "A" for s in cnn.trained_on)
+    assert cnn.card["input"] == [3, PATCH, PATCH]
 
 
-def test_committed_weights_record_their_training_images():
-    ver = BallVerifier.load()
-    assert ver.weights is not None
-    assert all(split_half(Path(s + ".jpg")) == "A" for s in ver.trained_on)
+def _copy_model(tmp_path, card_edit=None, onnx_bytes=None):
+    src = ball_cnn.MODEL_PATH
+    dst = tmp_path / "m.onnx"
+    dst.write_bytes(src.read_bytes() if onnx_bytes is None else onnx_bytes)
+    card = json.loads(src.with_suffix(".json").read_text())
+    if onnx_bytes is not None:
+        card.pop("sha256")
+    if card_edit:
+        card_edit(card)
+    dst.with_suffix(".json").write_text(json.dumps(card))
+    return dst
+
+
+@pytest.mark.parametrize(
+    "edit, message",
+    [
+        (lambda c: c.update(input=[3, 24, 24]), "input"),
+        (lambda c: c.update(classes=["background", "ball"]), "classes"),
+        (lambda c: c.update(context=1.5), "context"),
+        (lambda c: c.update(sha256="0" * 64), "sha256"),
+    ],
+)
+def test_a_model_of_another_shape_is_refused_when_it_loads(tmp_path, edit, message):
+    with pytest.raises(ModelError, match=message):
+        BallCnn(_copy_model(tmp_path, edit))
+
+
+def test_missing_corrupt_or_wrong_output_models_are_refused(tmp_path):
+    with pytest.raises(ModelError, match="not found"):
+        BallCnn(tmp_path / "missing.onnx")
+    with pytest.raises(ModelError, match="unreadable"):
+        BallCnn(_copy_model(tmp_path, onnx_bytes=b"not an onnx file"))
+    # A real network whose output is not the (N, 6) this code reads.
+    wrong = Path(__file__).parent / "data" / "wrong_output.onnx"
+    with pytest.raises(ModelError, match="output shape"):
+        BallCnn(_copy_model(tmp_path, onnx_bytes=wrong.read_bytes()))
+    (tmp_path / "m.json").write_text("[1, 2]")
+    with pytest.raises(ModelError, match="JSON object"):
+        BallCnn(tmp_path / "m.onnx")
+
+
+def test_pose_guided_search_uses_the_expected_size_per_row(renderer, params):
+    """On a rendered view the keeper's path finds the ball, and its proposals all carry the
+    radius the camera expects on their row."""
+    from goalie.geometry.frames import FieldXY, Pose2D
+
+    s = renderer.scene(Pose2D(-4.0, 0.0, 0.0), FieldXY(-2.5, 0.3), 0.0, 0.3)
+    exp = expected_radius_rows(s.camera, 0.05)
+    props = ball_proposals(s.image, None, params.ball_search, exp)
+    assert len(props) > 0
+    for _c, _u, v, r in props:
+        assert r == pytest.approx(exp[round(v)])
+    dets = detect_balls(s.image, s.camera, 0.05, params.ball, params.ball_search, CNN())
+    tb = s.truth.ball
+    assert tb is not None and dets
+    assert math.dist(dets[0].centre_px, tb.pixel) < 0.3 * tb.radius_px
+    assert abs(dets[0].radius_px - tb.radius_px) < 0.25 * tb.radius_px
+    re = expected_radius_px(s.camera, np.array([dets[0].centre_px]), 0.05)[0]
+    assert dets[0].expected_radius_px == pytest.approx(re)
+    # A wrong number of rows gives no proposals.
+    assert len(ball_proposals(s.image, None, params.ball_search, exp[:-1])) == 0
 
 
 def test_rendered_frames(random_scenes, vision, params):
     """The pose-free search on rendered frames (never trained on: the training script renders
-    other views): most balls of radius >= 4 px found, hardly a false one."""
-    ver = BallVerifier.load()
+    other views): nearly every ball of radius >= 4 px found, hardly a false one."""
     tp = fp = fn = 0
     for s in random_scenes:
         vision.process(s.image, s.camera, 0.0)
         fe = vision.last_debug.field if vision.last_debug else None
-        dets = detect_balls_without_pose(s.image, fe.rows if fe else None, params.ball_search, ver)[
-            :1
-        ]
+        dets = detect_balls_without_pose(
+            s.image, fe.rows if fe else None, params.ball_search, CNN()
+        )
         tb = s.truth.ball
         gt = (
             []
@@ -181,24 +244,20 @@ def test_rendered_frames(random_scenes, vision, params):
                 )
             ]
         )
-        hit = any(
-            iou(
-                (
-                    c.centre_px[0] - c.radius_px,
-                    c.centre_px[1] - c.radius_px,
-                    c.centre_px[0] + c.radius_px,
-                    c.centre_px[1] + c.radius_px,
-                ),
-                g,
+        boxes = [
+            (
+                c.centre_px[0] - c.radius_px,
+                c.centre_px[1] - c.radius_px,
+                c.centre_px[0] + c.radius_px,
+                c.centre_px[1] + c.radius_px,
             )
-            >= 0.5
             for c in dets
-            for g in gt
-        )
+        ]
+        hit = any(iou(b, g) >= 0.5 for b in boxes for g in gt)
         tp += hit
         fp += len(dets) - hit
         fn += len(gt) - hit
-    assert tp >= 0.6 * (tp + fn)
+    assert tp >= 0.85 * (tp + fn)
     assert fp <= 0.1 * (tp + fp)
 
 
@@ -213,7 +272,7 @@ def test_bad_images_never_raise(params, shape, dtype, seed, nan):
     img = np.random.default_rng(seed).uniform(0, 255, shape).astype(dtype)
     if nan and img.size and np.issubdtype(dtype, np.floating):
         img.flat[0] = np.nan
-    out = detect_balls_without_pose(img, None, params.ball_search, BallVerifier.load())
+    out = detect_balls_without_pose(img, None, params.ball_search, CNN())
     assert isinstance(out, list)
     assert ball_proposals(img, None, params.ball_search).shape[1] == 4
 
@@ -222,7 +281,7 @@ def test_bad_images_never_raise(params, shape, dtype, seed, nan):
 @given(seed=st.integers(0, 2**16), h=st.integers(16, 90), w=st.integers(16, 90))
 def test_random_small_colour_images_never_raise(params, seed, h, w):
     img = np.random.default_rng(seed).integers(0, 256, (h, w, 3), dtype=np.uint8)
-    out = detect_balls_without_pose(img, None, params.ball_search, BallVerifier.load())
+    out = detect_balls_without_pose(img, None, params.ball_search, CNN())
     assert all(math.isfinite(c.confidence) and 0 <= c.confidence <= 1 for c in out)
 
 
@@ -230,11 +289,11 @@ def test_nan_boundary_rows_and_odd_sizes(params):
     img = _grass(97, 131)
     _draw_ball(img, 60, 50, 12)
     rows = np.full(131, np.nan)
-    out = detect_balls_without_pose(img, rows, params.ball_search, BallVerifier.load())
+    out = detect_balls_without_pose(img, rows, params.ball_search, CNN())
     assert isinstance(out, list)
     assert detect_balls_without_pose(
-        img, np.zeros(5), params.ball_search, BallVerifier.load()
-    ) == detect_balls_without_pose(img, None, params.ball_search, BallVerifier.load())
+        img, np.zeros(5), params.ball_search, CNN()
+    ) == detect_balls_without_pose(img, None, params.ball_search, CNN())
 
 
 def test_split_half_is_by_blocks_of_frames():
@@ -246,7 +305,8 @@ def test_split_half_is_by_blocks_of_frames():
 
 
 def test_dataset_bench_reports_unseen_images(tmp_path, settings, random_scenes):
-    """A small VOC folder of rendered frames: scored, and all of it unseen by the verifier."""
+    """A small VOC folder of rendered frames: every ball scored, all of it unseen by the
+    network; a corrupt image file is counted, not fatal."""
     n = 0
     for i, s in enumerate(random_scenes[:8]):
         tb = s.truth.ball
@@ -264,10 +324,15 @@ def test_dataset_bench_reports_unseen_images(tmp_path, settings, random_scenes):
         )
     (tmp_path / "broken.xml").write_text("<annotation><object>")
     cv2.imwrite(str(tmp_path / "broken.png"), random_scenes[0].image[:, :, ::-1])
+    good = (tmp_path / "frame0000_rendered.png").read_bytes()
+    (tmp_path / "truncated.png").write_bytes(good[: len(good) // 3])
+    (tmp_path / "garbage.jpg").write_bytes(b"\xff\xd8 not a jpeg")
     r = evaluate_dataset(settings, tmp_path, "voc")
-    assert r["images"] == 8  # the image with a broken XML is skipped
-    assert r["unseen_images"] == 8
+    assert r["images"] == 10  # the image with a broken XML is skipped
+    assert r["unreadable_images"] >= 1
     b = r["ball"]
     assert b["tp"] + b["fn"] == n
-    assert r["ball_unseen"] == b
-    assert b["tp"] >= 1
+    assert r["ball_unseen"]["tp"] == b["tp"]
+    assert b["tp"] >= 0.8 * n and b["precision"] >= 0.9
+    assert r["ball_best_per_image"]["tp"] <= b["tp"]
+    assert r["robots"] is None

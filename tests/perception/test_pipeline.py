@@ -29,8 +29,9 @@ def test_ball_in_front_is_found_at_its_pixel_and_position(renderer, vision):
     assert s.truth.ball is not None
     assert len(p.balls) == 1
     b = p.balls[0]
-    # Pixel centre within 1.5 px, radius within 15 %, ground position within 5 cm.
-    assert math.dist(b.pixel, s.truth.ball.pixel) < 1.5
+    # Pixel centre within 12 % of the radius (the network's fit on its 32-pixel patch; the
+    # earlier silhouette fit was within 1.5 px here), radius within 15 %, ground within 5 cm.
+    assert math.dist(b.pixel, s.truth.ball.pixel) < 0.12 * s.truth.ball.radius_px
     assert abs(b.radius_px - s.truth.ball.radius_px) < 0.15 * s.truth.ball.radius_px
     assert math.dist((b.position.x, b.position.y), s.truth.ball.robot_xy) < 0.05
     # Covariance grows with distance.

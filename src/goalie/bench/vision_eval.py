@@ -89,12 +89,20 @@ class RenderedScores:
     """The thesis's head-angle estimator (§5.2.1.2) applied to the detected ball pixels."""
     frames: int = 0
     vision_ms: list[float] = field(default_factory=list)
+    ball_posefree: FeatureScore = field(default_factory=FeatureScore)
+    """The pose-free search (all sizes) on the same upper frames."""
+    ball_lower: FeatureScore = field(default_factory=FeatureScore)
+    """The keeper's path on lower-camera frames (ball 0.12 to 1.6 m from the feet)."""
+    lower_frames: int = 0
 
     def to_json(self) -> dict[str, object]:
         return {
             "frames": self.frames,
+            "lower_frames": self.lower_frames,
             "max_distance_m": MAX_DISTANCE_M,
             "ball": self.ball.to_json(),
+            "ball_posefree": self.ball_posefree.to_json(),
+            "ball_lower": self.ball_lower.to_json(),
             "corners": self.corners.to_json(with_type=True),
             "corners_inner": self.corners_inner.to_json(with_type=True),
             "posts": self.posts.to_json(),
@@ -106,6 +114,30 @@ class RenderedScores:
             ),
             "vision_ms_median": float(np.median(self.vision_ms)) if self.vision_ms else None,
         }
+
+
+def score_ball(score: FeatureScore, truth: FrameTruth, percepts: Percepts) -> None:
+    """One frame's balls against its true ball: a detection within max(4 px, one true radius)
+    of the true centre is a hit (one per ball; others are false), balls within 4 m counted."""
+    tb = truth.ball
+    det = [b for b in percepts.balls if b.position.distance <= MAX_DISTANCE_M + 0.3]
+    matched = False
+    for b in det:
+        if (
+            b.pixel is not None
+            and tb is not None
+            and not matched
+            and math.dist(b.pixel, tb.pixel) <= max(4.0, BALL_GATE_RADII * tb.radius_px)
+        ):
+            matched = True
+            if tb.distance_m <= MAX_DISTANCE_M and tb.counted:
+                score.tp += 1
+                score.errors_px.append(math.dist(b.pixel, tb.pixel))
+                score.errors_m.append(math.dist((b.position.x, b.position.y), tb.robot_xy))
+        else:
+            score.fp += 1
+    if tb is not None and tb.distance_m <= MAX_DISTANCE_M and tb.counted and not matched:
+        score.fn += 1
 
 
 def score_frame(
@@ -239,12 +271,16 @@ def evaluate_rendered(
     seed: int,
     progress: Callable[[int], None] | None = None,
     vision: VisionPerception | None = None,
+    lower_frames: int = 0,
 ) -> RenderedScores:
-    """Render `n_frames` random keeper views (own half) and score the pipeline on them."""
+    """Render `n_frames` random keeper views (own half) and score the pipeline on them (the
+    keeper's path, and the pose-free ball search on the same frames); then `lower_frames`
+    lower-camera views with the ball near the feet (`random_lower_view`), balls only."""
     import time
 
     from goalie.config import Settings
     from goalie.sim.ground_truth import render_random_view
+    from goalie.sim.lower_render import close_lower, random_lower_view
     from goalie.sim.session import KeeperSession, load_world
 
     assert isinstance(settings, Settings)
@@ -273,8 +309,22 @@ def evaluate_rendered(
             dbg = vp.last_debug
             rows = dbg.field.rows if dbg is not None and dbg.field is not None else None
             score_frame(scores, truth, percepts, rows, cam, world.field.ball_radius)
+            vp.pose_free = True
+            try:
+                score_ball(scores.ball_posefree, truth, vp.step(frame))
+            finally:
+                vp.pose_free = False
             if progress is not None:
                 progress(i)
+        for i in range(lower_frames):
+            view = random_lower_view(sim, posture, rng)
+            lower = vp.lower_balls(view.image, view.camera)
+            lp = Percepts(0.0, balls=tuple(vp.ball_percept(b) for b in lower))
+            score_ball(scores.ball_lower, view.truth, lp)
+            scores.lower_frames += 1
+            if progress is not None:
+                progress(n_frames + i)
     finally:
+        close_lower(sim)
         session.close()
     return scores

@@ -5,7 +5,9 @@ A plain image has no camera pose: the pipeline then assumes a NAO standing uprig
 upper camera, the head at `--head-yaw` / `--head-pitch` (default 0 and 0.35 rad, looking at the
 field in front) and the knee bend of the standing posture (`--knee`, rad), intrinsics from the
 profile's camera TOML (config camera.toml, the ideal NAO camera by default) unless `--camera
-TOML` gives others; intrinsics are scaled to the image size."""
+TOML` gives others; intrinsics are scaled to the image size. That pose is assumed, not known,
+so the balls come from the pose-free search (all sizes; positions from the assumed pose). An
+image that cannot be decoded, or a missing ball model, is one error line (exit code 2)."""
 
 from __future__ import annotations
 
@@ -47,8 +49,8 @@ def _percepts_json(p: Any) -> dict[str, Any]:
 
 def run(args: argparse.Namespace) -> int:
     import cv2
-    import numpy as np
 
+    from goalie.bench.vision_dataset import UnreadableImage, read_rgb
     from goalie.cli import CliError, _settings
     from goalie.geometry.camera import CameraIntrinsics
     from goalie.geometry.field import FieldDimensions, FieldGeometry
@@ -64,6 +66,10 @@ def run(args: argparse.Namespace) -> int:
     field = FieldGeometry(settings.load(FieldDimensions, "field"))
     nao = settings.load(NaoDimensions, "robot")
     vp = VisionPerception.from_settings(settings, field)
+    if vp.model_error is not None:
+        raise CliError(vp.model_error)
+    # The pose is assumed, not known: the ball search runs over all sizes.
+    vp.pose_free = True
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     motion = settings.load(MotionParams, "motion")
@@ -74,10 +80,10 @@ def run(args: argparse.Namespace) -> int:
     )
     for name in args.images:
         path = Path(name)
-        bgr = cv2.imread(str(path), cv2.IMREAD_COLOR)
-        if bgr is None:
-            raise CliError(f"cannot read image {path}")
-        rgb = np.ascontiguousarray(bgr[:, :, ::-1], dtype=np.uint8)
+        try:
+            rgb = read_rgb(path)
+        except UnreadableImage as e:
+            raise CliError(str(e)) from None
         h, w = rgb.shape[:2]
         k = calibrated
         if (k.width, k.height) != (w, h):

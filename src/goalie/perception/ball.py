@@ -1,28 +1,31 @@
 """The ball (thesis §5.2.1.1): the black-and-white SPL ball and the thesis's orange ball.
 
-Candidates are dark blobs (black patches of the SPL ball) or orange blobs inside the field.
-For each, the camera model gives the radius a ball would have at that spot; the blob is refined
-at full resolution (the silhouette of the non-green pixels around it), its size compared with
-the projected size, and a small patch classifier (`ball_classifier`) verifies it.
-Without a camera pose (labelled real images) `detect_balls_without_pose` searches over scales
-instead (`ball_proposals`) and lets the patch verifier (`ball_verifier`) decide."""
+Candidates come from a centre-surround search (`ball_proposals`); the learned patch network
+(`ball_cnn`) decides which are balls and moves each candidate's circle onto its ball (centre and
+radius), so near balls get their full size; every ball found is reported, best first, after
+non-maximum suppression of overlapping circles.
+- The keeper's path (`detect_balls`, camera pose known): the search runs only at the radii a
+  ball would have on each image row (`expected_radius_rows`), and a detection whose size does
+  not match the size projected at its centre is dropped; its position on the ground follows.
+- Without a camera pose (image files, labelled real images: `detect_balls_without_pose`) the
+  search runs over all radii and the network alone decides; positions are NaN."""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
 
-import cv2
 import numpy as np
 from numpy.typing import NDArray
 
 from goalie.geometry.camera import CameraModel
-from goalie.perception.ball_classifier import BallClassifier, patch_features
+from goalie.perception.ball_cnn import BallCnn, crop_patch
 from goalie.perception.ball_proposals import ball_proposals
-from goalie.perception.ball_verifier import BallVerifier
-from goalie.perception.ball_verifier import features as verifier_features
-from goalie.perception.cvtypes import U8, f64, u8
-from goalie.perception.params import BallParams, BallSearchParams, FieldParams
+from goalie.perception.cvtypes import U8
+from goalie.perception.params import BallParams, BallSearchParams
+
+NMS_IOU = 0.3
+"""Two detections whose boxes overlap more than this are one ball."""
 
 
 @dataclass(frozen=True)
@@ -30,9 +33,10 @@ class BallCandidate:
     centre_px: tuple[float, float]
     radius_px: float
     expected_radius_px: float
+    """The radius the camera model gives at the centre (the found radius without a pose)."""
     confidence: float
     position: tuple[float, float]
-    """Robot frame, metres (ball centre projected on the ground)."""
+    """Robot frame, metres (ball centre projected on the ground); NaN without a pose."""
 
 
 def expected_radius_px(
@@ -49,169 +53,91 @@ def expected_radius_px(
     return np.asarray(r, dtype=np.float64)
 
 
-def candidate_mask(half_rgb: U8, half_hsv: U8, field_half: U8, p: BallParams) -> U8:
-    if p.style == "orange":
-        lo = np.array([p.orange_hue_min, p.orange_saturation_min, 60], np.uint8)
-        hi = np.array([p.orange_hue_max, 255, 255], np.uint8)
-        m = u8(cv2.inRange(half_hsv, lo, hi))
-    else:
-        lo = np.array([0, 0, 0], np.uint8)
-        hi = np.array([180, p.dark_saturation_max, p.dark_value_max], np.uint8)
-        m = u8(cv2.inRange(half_hsv, lo, hi))
-    return u8(cv2.bitwise_and(m, field_half))
+def expected_radius_rows(camera: CameraModel, radius_m: float) -> NDArray[np.float64]:
+    """Per image row, the radius (pixels) of a ball seen at the middle column of that row; NaN
+    at and above the horizon (the pose-guided search's scale per row)."""
+    k = camera.intrinsics
+    rows = np.arange(k.height, dtype=np.float64)
+    uv = np.column_stack([np.full(k.height, (k.width - 1) / 2.0), rows])
+    return expected_radius_px(camera, uv, radius_m)
 
 
-def _non_green(patch_rgb: U8, fp: FieldParams) -> U8:
-    hsv = cv2.cvtColor(patch_rgb, cv2.COLOR_RGB2HSV)
-    lo = np.array([fp.hue_min, fp.saturation_min, fp.value_min], np.uint8)
-    hi = np.array([fp.hue_max, 255, 255], np.uint8)
-    return u8(cv2.bitwise_not(cv2.inRange(hsv, lo, hi)))
+def _iou(a: tuple[float, float, float], b: tuple[float, float, float]) -> float:
+    """IoU of the boxes of two circles (u, v, r)."""
+    ix = max(0.0, min(a[0] + a[2], b[0] + b[2]) - max(a[0] - a[2], b[0] - b[2]))
+    iy = max(0.0, min(a[1] + a[2], b[1] + b[2]) - max(a[1] - a[2], b[1] - b[2]))
+    inter = ix * iy
+    union = 4 * a[2] ** 2 + 4 * b[2] ** 2 - inter
+    return inter / union if union > 0 else 0.0
 
 
-def _orange(patch_rgb: U8, p: BallParams) -> U8:
-    hsv = cv2.cvtColor(patch_rgb, cv2.COLOR_RGB2HSV)
-    lo = np.array([p.orange_hue_min, p.orange_saturation_min, 60], np.uint8)
-    hi = np.array([p.orange_hue_max, 255, 255], np.uint8)
-    return u8(cv2.inRange(hsv, lo, hi))
-
-
-def refine(
-    image: U8,
-    u: float,
-    v: float,
-    r_exp: float,
-    p: BallParams,
-    fp: FieldParams,
-    contour_only: bool = False,
-) -> tuple[float, float, float] | None:
-    """Centre and radius (full-resolution pixels) of the ball silhouette near (u, v)."""
-    h, w = image.shape[:2]
-    half = max(4, math.ceil(2.2 * r_exp))
-    x0, y0 = max(0, round(u) - half), max(0, round(v) - half)
-    x1, y1 = min(w, round(u) + half + 1), min(h, round(v) + half + 1)
-    if x1 - x0 < 3 or y1 - y0 < 3:
-        return None
-    patch = np.ascontiguousarray(image[y0:y1, x0:x1])
-    fg = _orange(patch, p) if p.style == "orange" else _non_green(patch, fp)
-    cu, cv_ = u - x0, v - y0
-    contours, _ = cv2.findContours(fg, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
-    best: tuple[float, float, float] | None = None
-    for c in contours:
-        if cv2.pointPolygonTest(c, (float(cu), float(cv_)), True) < -2.0:
+def classify_spots(
+    image: U8, spots: NDArray[np.float64], cnn: BallCnn, min_confidence: float, max_balls: int
+) -> list[tuple[float, float, float, float]]:
+    """Balls among candidate spots (N, 3: u, v, r): (p_ball, u, v, r) with the network's circle,
+    best first, overlapping ones suppressed."""
+    patches: list[U8] = []
+    kept: list[int] = []
+    for i, (u, v, r) in enumerate(spots):
+        p = crop_patch(image, float(u), float(v), float(r))
+        if p is not None:
+            patches.append(p)
+            kept.append(i)
+    if not patches:
+        return []
+    out = cnn.predict(np.stack(patches))
+    dets: list[tuple[float, float, float, float]] = []
+    for j, i in enumerate(kept):
+        c = float(out.p_ball[j])
+        if c < min_confidence:
             continue
-        (ex, ey), er = cv2.minEnclosingCircle(c)
-        if er <= 1.4 * r_exp:
-            m = cv2.moments(c)
-            if m["m00"] > 0:
-                ex, ey = m["m10"] / m["m00"], m["m01"] / m["m00"]
-                er = max(er * 0.5, math.sqrt(m["m00"] / math.pi))
-            best = (ex, ey, er)
+        u, v, r = (float(x) for x in spots[i])
+        dets.append(
+            (c, u + float(out.du[j]) * r, v + float(out.dv[j]) * r, r * math.exp(out.log_scale[j]))
+        )
+    dets.sort(key=lambda d: -d[0])
+    final: list[tuple[float, float, float, float]] = []
+    for d in dets:
+        # Overlapping boxes, or a circle whose centre lies inside a better one (a ball's patch
+        # found again at a smaller radius), are the same ball.
+        if any(
+            _iou(d[1:], f[1:]) > NMS_IOU or math.hypot(d[1] - f[1], d[2] - f[2]) < f[3]
+            for f in final
+        ):
+            continue
+        final.append(d)
+        if len(final) >= max_balls:
             break
-        best = None
-        break
-    if best is None and contour_only:
-        return None
-    if best is None:
-        # Merged with a line or cut by the patch: mean shift of the foreground in a disc.
-        ys, xs = np.nonzero(fg)
-        if len(xs) == 0:
-            return None
-        x, y = cu, cv_
-        for _ in range(5):
-            inside = (xs - x) ** 2 + (ys - y) ** 2 <= r_exp * r_exp
-            if not inside.any():
-                return None
-            x, y = float(xs[inside].mean()), float(ys[inside].mean())
-        inside = (xs - x) ** 2 + (ys - y) ** 2 <= (1.15 * r_exp) ** 2
-        best = (x, y, math.sqrt(float(inside.sum()) / math.pi))
-    return best[0] + x0, best[1] + y0, best[2]
-
-
-def blob_stats(mask: U8) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
-    """Per blob of `mask` (external contours; cheaper than labelling a sparse mask):
-    (x, y, width, height, area) rows as cv2.connectedComponentsWithStats orders them, and
-    centroids."""
-    contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
-    st: list[tuple[int, int, int, int, int]] = []
-    ce: list[tuple[float, float]] = []
-    for c in contours:
-        x, y, w, h = cv2.boundingRect(c)
-        m = cv2.moments(c)
-        area = max(1, round(m["m00"]) + len(c) // 2)
-        if m["m00"] > 0:
-            ce.append((m["m10"] / m["m00"], m["m01"] / m["m00"]))
-        else:
-            pts = c.reshape(-1, 2)
-            ce.append((float(pts[:, 0].mean()), float(pts[:, 1].mean())))
-        st.append((x, y, w, h, area))
-    return np.array(st, np.int64).reshape(-1, 5), np.array(ce, np.float64).reshape(-1, 2)
+    return final
 
 
 def detect_balls(
     image: U8,
-    half_hsv: U8,
-    field_half: U8,
     camera: CameraModel,
     radius_m: float,
     p: BallParams,
-    fp: FieldParams,
-    classifier: BallClassifier,
+    search: BallSearchParams,
+    cnn: BallCnn,
     boundary_rows: NDArray[np.float64] | None = None,
 ) -> list[BallCandidate]:
-    """Balls in an RGB image, best first; `half_hsv` and `field_half` at half resolution."""
-    mask = candidate_mask(image, half_hsv, field_half, p)
-    stats, cents = blob_stats(mask)
-    if len(stats) == 0:
+    """Balls in an RGB image taken by `camera` (pose known), best first."""
+    expected = expected_radius_rows(camera, radius_m)
+    props = ball_proposals(image, boundary_rows, search, expected, p.style)
+    if len(props) == 0:
         return []
-    order = np.argsort(-stats[:, cv2.CC_STAT_AREA])[: 4 * p.max_candidates]
-    uv = f64((cents[order] + 0.5) * 2.0 - 0.5)
-    r_exp = expected_radius_px(camera, uv, radius_m)
+    spots = props[: p.max_candidates, 1:4]
+    dets = classify_spots(image, spots, cnn, p.min_confidence, 2 * p.max_balls)
     out: list[BallCandidate] = []
-    for (u, v), re, idx in zip(uv, r_exp, order, strict=True):
-        if not math.isfinite(re) or re < 1.5:
+    for c, u, v, r in dets:
+        re = float(expected_radius_px(camera, np.array([[u, v]]), radius_m)[0])
+        if not (math.isfinite(re) and p.radius_ratio_min <= r / re <= p.radius_ratio_max):
             continue
-        # A dark blob much larger than a ball is not one.
-        bw, bh = stats[idx, cv2.CC_STAT_WIDTH] * 2, stats[idx, cv2.CC_STAT_HEIGHT] * 2
-        if max(bw, bh) > 3.0 * re + 4:
+        g, ok = camera.pixel_to_ground(np.array([[u, v]]), height_m=radius_m)
+        if not ok[0] or float(np.hypot(g[0, 0], g[0, 1])) > p.max_distance_m:
             continue
-        if any(math.hypot(u - c.centre_px[0], v - c.centre_px[1]) < c.radius_px for c in out):
-            continue
-        # A ball's black patches cover a good part of its disc (at half size).
-        if stats[idx, cv2.CC_STAT_AREA] < 0.03 * math.pi * (re / 2.0) ** 2:
-            continue
-        if boundary_rows is not None:
-            col = int(np.clip(round(u), 0, len(boundary_rows) - 1))
-            if v < boundary_rows[col] - re:
-                continue
-        ref = refine(image, float(u), float(v), float(re), p, fp)
-        if ref is None:
-            continue
-        cu, cv_, cr = ref
-        re2 = float(expected_radius_px(camera, np.array([[cu, cv_]]), radius_m)[0])
-        if not math.isfinite(re2):
-            continue
-        if boundary_rows is not None:
-            col = int(np.clip(round(cu), 0, len(boundary_rows) - 1))
-            if cv_ < boundary_rows[col] - re2:
-                continue
-        ratio = cr / re2
-        if not (p.radius_ratio_min <= ratio <= p.radius_ratio_max):
-            continue
-        feats = patch_features(image, cu, cv_, re2, p.style == "orange")
-        if feats is None:
-            continue
-        conf = classifier.predict(feats)
-        if conf < p.min_confidence:
-            continue
-        g, ok = camera.pixel_to_ground(np.array([[cu, cv_]]), height_m=radius_m)
-        if not ok[0]:
-            continue
-        if float(np.hypot(g[0, 0], g[0, 1])) > p.max_distance_m:
-            continue
-        out.append(BallCandidate((cu, cv_), cr, re2, conf, (float(g[0, 0]), float(g[0, 1]))))
-        if len(out) >= p.max_candidates:
+        out.append(BallCandidate((u, v), r, re, c, (float(g[0, 0]), float(g[0, 1]))))
+        if len(out) >= p.max_balls:
             break
-    out.sort(key=lambda c: -c.confidence)
     return out
 
 
@@ -219,42 +145,15 @@ def detect_balls_without_pose(
     image: U8,
     boundary_rows: NDArray[np.float64] | None,
     p: BallSearchParams,
-    verifier: BallVerifier,
+    cnn: BallCnn,
 ) -> list[BallCandidate]:
-    """Black-and-white balls in an RGB image whose camera pose is unknown (labelled real
-    images), best first: centre-surround proposals over scales (`ball_proposals`) below the
-    field boundary, each verified by the patch verifier at a few radii around its own; no
-    projected size to compare with, so the verifier alone decides. Positions are NaN. An image
-    it cannot read gives no balls."""
+    """Black-and-white balls in an RGB image whose camera pose is unknown, best first: the
+    proposals over all radii below the field boundary, decided and fitted by the network.
+    Positions are NaN. An image it cannot read gives no balls."""
     if image.ndim != 3 or image.shape[2] != 3 or image.dtype != np.uint8:
         return []
     props = ball_proposals(image, boundary_rows, p)
     if len(props) == 0:
         return []
-    feats: list[NDArray[np.float64]] = []
-    spots: list[tuple[int, float, float, float]] = []
-    for i, (_c, u, v, r) in enumerate(props):
-        for k in p.radius_factors:
-            f = verifier_features(image, float(u), float(v), float(r * k))
-            if f is not None and bool(np.all(np.isfinite(f))):
-                feats.append(f)
-                spots.append((i, float(u), float(v), float(r * k)))
-    if not feats:
-        return []
-    conf = verifier.scores(np.array(feats))
-    best: dict[int, tuple[float, float, float, float]] = {}
-    for (i, u, v, r), c in zip(spots, conf, strict=True):
-        if i not in best or c > best[i][0]:
-            best[i] = (float(c), u, v, r)
-    out: list[BallCandidate] = []
-    for c, u, v, r in sorted(best.values(), key=lambda t: -t[0]):
-        if c < p.min_confidence:
-            break
-        if any(
-            math.hypot(u - o.centre_px[0], v - o.centre_px[1]) < max(r, o.radius_px) for o in out
-        ):
-            continue
-        out.append(BallCandidate((u, v), r, r, c, (math.nan, math.nan)))
-        if len(out) >= p.max_balls:
-            break
-    return out
+    dets = classify_spots(image, props[:, 1:4], cnn, p.min_confidence, p.max_balls)
+    return [BallCandidate((u, v), r, r, c, (math.nan, math.nan)) for c, u, v, r in dets]

@@ -1,6 +1,8 @@
-"""Field extraction (thesis §4.1.3): green segmentation in HSV on a reduced image, a bottom-up
-scan per column (the height histogram), the convex hull of those points and the two bottom
-image corners -> the field boundary (per-column row and polygon) and a field mask."""
+"""Field extraction (thesis §4.1.3): green segmentation in HSV on a reduced image, narrowed to
+the field's own saturation (real cameras see parts of the background as pale green too), a
+bottom-up scan per column (the height histogram), column tops far above their neighbours'
+running median moved down to it, the convex hull of those points and the two bottom image
+corners -> the field boundary (per-column row and polygon) and a field mask."""
 
 from __future__ import annotations
 
@@ -36,6 +38,24 @@ def green_mask(hsv: U8, p: FieldParams) -> U8:
     return u8(cv2.inRange(hsv, lo, hi))
 
 
+def adapt_green(hsv: U8, green: U8, p: FieldParams) -> U8:
+    """`green` without the pixels whose saturation is below `adaptive_saturation_fraction` of
+    the median saturation of all green pixels: the field is the largest saturated green thing
+    in a keeper's view, while grey walls, floors and robots that another camera's colour cast
+    makes greenish are paler. (A narrower hue window around the field's hue was tried: on a
+    lower-camera view where the keeper's own body fills half the image it picked the body's
+    hue.) Unchanged when off or too little green."""
+    if p.adaptive_saturation_fraction <= 0:
+        return green
+    sel = green > 0
+    if int(sel.sum()) < 0.05 * sel.size:
+        return green
+    sat0 = float(np.median(hsv[:, :, 1][sel]))
+    lo = np.array([0, round(p.adaptive_saturation_fraction * sat0), 0], np.uint8)
+    hi = np.array([180, 255, 255], np.uint8)
+    return u8(cv2.bitwise_and(green, cv2.inRange(hsv, lo, hi)))
+
+
 def column_tops(green: U8, gap: int) -> NDArray[np.int64]:
     """Per column, the top row of the green run that starts at the bottom of the image, allowing
     gaps of up to `gap` non-green rows (so lines and the ball do not stop the scan). A column
@@ -62,7 +82,7 @@ def extract_field(image: U8, p: FieldParams, half: U8 | None = None) -> FieldExt
     else:
         small = u8(cv2.resize(image, (w // s, h // s), interpolation=cv2.INTER_AREA))
     hsv = u8(cv2.cvtColor(small, cv2.COLOR_RGB2HSV))
-    green = green_mask(hsv, p)
+    green = adapt_green(hsv, green_mask(hsv, p), p)
     sh, sw = green.shape
     if cv2.countNonZero(green) < p.min_green_fraction * sh * sw:
         return None
@@ -75,6 +95,14 @@ def extract_field(image: U8, p: FieldParams, half: U8 | None = None) -> FieldExt
         tops = np.median(np.lib.stride_tricks.sliding_window_view(padded, k), axis=1).astype(
             np.int64
         )
+    if p.outlier_rows > 0:
+        # Green things beyond the field over several columns (a banner, a lit wall, dark
+        # clothes in a green cast) stand far above a wide running median of the tops; the
+        # hull would follow them. Field corners and slopes move the median too, less so.
+        k = max(3, round(p.outlier_window_fraction * sw)) | 1
+        padded = np.pad(tops, k // 2, mode="edge")
+        wide = np.median(np.lib.stride_tricks.sliding_window_view(padded, k), axis=1)
+        tops = np.where(tops < wide - p.outlier_rows, np.round(wide), tops).astype(np.int64)
     cols = np.arange(sw)
     has = tops < sh
     if not has.any():

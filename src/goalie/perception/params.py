@@ -23,6 +23,13 @@ class FieldParams:
     """Running median over this many (reduced-size) columns of the scan before the hull."""
     min_green_fraction: float
     """Below this fraction of green pixels the frame has no field."""
+    adaptive_saturation_fraction: float
+    """Green pixels less saturated than this fraction of the median saturation of all green
+    pixels are not field (pale background in a colour cast); 0 turns this off."""
+    outlier_window_fraction: float
+    outlier_rows: int
+    """Column tops more than this many (reduced-size) rows above the running median over this
+    fraction of the image width are moved down to it before the hull; 0: off."""
 
 
 @dataclass(frozen=True)
@@ -110,31 +117,29 @@ class PostParams:
 
 @dataclass(frozen=True)
 class BallParams:
-    """The ball (thesis §5.2.1.1; black-and-white SPL ball or the thesis's orange ball)."""
+    """The ball on the keeper's path (thesis §5.2.1.1; black-and-white SPL ball or the thesis's
+    orange ball): pose-guided proposals, the patch network (`ball_cnn`)."""
 
     style: Literal["bw", "orange"]
-    dark_value_max: int
-    """Black patches of the ball: value below this."""
-    dark_saturation_max: int
-    orange_hue_min: int
-    orange_hue_max: int
-    orange_saturation_min: int
     radius_ratio_min: float
     radius_ratio_max: float
-    """Measured / projected radius must lie in this range."""
+    """The network's radius / the radius projected at its centre must lie in this range."""
     min_confidence: float
-    """Classifier output needed to report a ball."""
+    """Network output p(ball) needed to report a ball."""
     max_distance_m: float
     max_candidates: int
+    """Proposals given to the network per image, strongest first."""
+    max_balls: int
+    """Balls reported per image."""
     sigma_m: float
     sigma_per_m: float
 
 
 @dataclass(frozen=True)
 class BallSearchParams:
-    """The black-and-white ball where the camera pose is unknown (labelled real images):
-    centre-surround proposals over scales (`ball_proposals`), checked by the patch verifier
-    (`ball_verifier`)."""
+    """The black-and-white ball where the camera pose is unknown (image files, labelled real
+    images): centre-surround proposals over scales (`ball_proposals`), decided by the patch
+    network (`ball_cnn`)."""
 
     radii_px: tuple[float, ...]
     """Ball radii searched, pixels of a 640-pixel-wide image (scaled with the image width)."""
@@ -143,10 +148,8 @@ class BallSearchParams:
     proposals_per_radius: int
     nms_fraction: float
     """Proposals of one radius closer than this fraction of it are one."""
-    radius_factors: tuple[float, ...]
-    """Each proposal is verified at its radius times these; the best scoring is kept."""
     min_confidence: float
-    """Verifier output needed to report a ball."""
+    """Network output p(ball) needed to report a ball."""
     max_balls: int
 
 

@@ -2,8 +2,10 @@
 
 `--frames N --seed S`: N rendered frames from random keeper poses, head angles and balls in the
 own half, scored against the simulator's exact truth (features within 4 m).
-`--dataset DIR --format voc|yolo|coco`: labelled real images (ball boxes, IoU >= 0.5 is a hit;
-the field boundary where segmentation masks exist)."""
+`--lower-frames M`: also M lower-camera frames with the ball near the feet (`ball_lower`).
+`--dataset DIR --format voc|yolo|coco`: labelled real images (every ball scored: greedy
+matching at IoU >= 0.5; `ball_best_per_image`; robots where labelled; the field boundary where
+segmentation masks exist)."""
 
 from __future__ import annotations
 
@@ -24,6 +26,7 @@ def _print_table(title: str, results: dict[str, Any]) -> None:
         "p95_px",
         "median_m",
         "type_accuracy",
+        "radius_median_rel",
         "tp",
         "fp",
         "fn",
@@ -31,7 +34,18 @@ def _print_table(title: str, results: dict[str, Any]) -> None:
     table.add_column("feature")
     for c in cols:
         table.add_column(c, justify="right")
-    for key in ("ball", "ball_unseen", "corners", "corners_inner", "posts", "field_boundary"):
+    for key in (
+        "ball",
+        "ball_best_per_image",
+        "ball_unseen",
+        "ball_posefree",
+        "ball_lower",
+        "robots",
+        "corners",
+        "corners_inner",
+        "posts",
+        "field_boundary",
+    ):
         r = results.get(key)
         if not isinstance(r, dict):
             continue
@@ -64,10 +78,16 @@ def run(args: argparse.Namespace) -> int:
 
         if args.frames < 1:
             raise CliError("--frames must be at least 1")
+        if args.lower_frames < 0:
+            raise CliError("--lower-frames must be at least 0")
         with progress_bar("frames", console) as prog:
-            task = prog.add_task("frames", total=args.frames)
+            task = prog.add_task("frames", total=args.frames + args.lower_frames)
             scores = evaluate_rendered(
-                settings, args.frames, args.seed, progress=lambda i: prog.update(task, advance=1)
+                settings,
+                args.frames,
+                args.seed,
+                progress=lambda i: prog.update(task, advance=1),
+                lower_frames=args.lower_frames,
             )
         results = scores.to_json()
         results["seed"] = args.seed
@@ -82,6 +102,9 @@ def register(sub: Any, common: argparse.ArgumentParser) -> None:
     p = sub.add_parser("vision", parents=[common], help="vision against ground truth")
     p.add_argument("--frames", type=int, default=200, help="rendered frames")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument(
+        "--lower-frames", type=int, default=0, help="lower-camera frames (ball near the feet)"
+    )
     p.add_argument("--dataset", help="folder of labelled real images instead of rendered frames")
     p.add_argument("--format", choices=("voc", "yolo", "coco"), default="voc")
     p.add_argument("--json", help="write the figures here")

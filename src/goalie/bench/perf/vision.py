@@ -1,6 +1,9 @@
-"""`vision_ms`: the whole vision pipeline on one rendered 640x480 frame (median over repeats and
-a few views), beside `cvtcolor_ms`, one cv2.cvtColor RGB->HSV pass over the same frame (the
-floor any colour-based pipeline pays). OpenCV runs single-threaded while measuring."""
+"""`vision_ms`: the keeper's whole vision on one rendered 640x480 upper frame and the 320x240
+lower frame of the same moment (both cameras, the ball searched in each; median over repeats
+and a few views); `vision_upper_ms`: the upper frame alone; `vision_posefree_ms`: the pipeline
+with the pose-free ball search (all sizes, as on image files) on the upper frame; beside
+`cvtcolor_ms`, one cv2.cvtColor RGB->HSV pass over the upper frame (the floor any colour-based
+pipeline pays), measured in the same loop. OpenCV runs single-threaded while measuring."""
 
 from __future__ import annotations
 
@@ -15,8 +18,11 @@ from goalie.config import Settings
 def measure(settings: Settings) -> dict[str, float]:
     import cv2
 
+    from goalie.geometry.frames import Pose2D
     from goalie.perception.pipeline import VisionPerception
+    from goalie.representations.sensor import CameraFrame, JointAngles, SensorFrame
     from goalie.sim.ground_truth import posture_with_head, random_keeper_view
+    from goalie.sim.lower_render import close_lower, render_lower
     from goalie.sim.session import KeeperSession, load_world
 
     threads = cv2.getNumThreads()
@@ -27,7 +33,9 @@ def measure(settings: Settings) -> dict[str, float]:
     vp = VisionPerception.from_settings(settings, world.field)
     rng = np.random.default_rng(5)
     posture = session.agent.initial_posture()
-    vision: list[float] = []
+    both: list[float] = []
+    upper: list[float] = []
+    posefree: list[float] = []
     cvt: list[float] = []
     try:
         for _ in range(8):
@@ -36,17 +44,43 @@ def measure(settings: Settings) -> dict[str, float]:
             sim.step(30)
             image = sim.render()
             cam = sim.camera_model()
-            for _ in range(15):
+            lower = render_lower(sim)
+            lcam = sim.camera_model(lower=True)
+            frame = SensorFrame(
+                time_s=0.0,
+                joints=JointAngles(yaw, pitch),
+                camera=CameraFrame(image, cam, 0.0),
+                camera_model=cam,
+                odometry=Pose2D(0.0, 0.0, 0.0),
+                fallen=False,
+                lower_camera=CameraFrame(lower, lcam, 0.0, name="lower"),
+            )
+            for _ in range(6):
+                vp.pose_free = False
+                t0 = time.perf_counter()
+                vp.step(frame)
+                both.append(time.perf_counter() - t0)
                 t0 = time.perf_counter()
                 vp.process(image, cam, 0.0)
-                vision.append(time.perf_counter() - t0)
+                upper.append(time.perf_counter() - t0)
+                vp.pose_free = True
+                t0 = time.perf_counter()
+                vp.process(image, cam, 0.0)
+                posefree.append(time.perf_counter() - t0)
                 t0 = time.perf_counter()
                 cv2.cvtColor(image, cv2.COLOR_RGB2HSV)
                 cvt.append(time.perf_counter() - t0)
     finally:
+        vp.pose_free = False
+        close_lower(sim)
         session.close()
         cv2.setNumThreads(threads)
+    floor = statistics.median(cvt)
     return {
-        "vision_ms": 1e3 * statistics.median(vision),
-        "cvtcolor_ms": 1e3 * statistics.median(cvt),
+        "vision_ms": 1e3 * statistics.median(both),
+        "vision_upper_ms": 1e3 * statistics.median(upper),
+        "vision_posefree_ms": 1e3 * statistics.median(posefree),
+        "cvtcolor_ms": 1e3 * floor,
+        "vision_over_cvtcolor": statistics.median(both) / floor,
+        "vision_posefree_over_cvtcolor": statistics.median(posefree) / floor,
     }
