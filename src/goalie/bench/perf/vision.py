@@ -3,7 +3,8 @@ lower frame of the same moment (both cameras, the ball searched in each; median 
 and a few views); `vision_upper_ms`: the upper frame alone; `vision_posefree_ms`: the pipeline
 with the pose-free ball search (all sizes, as on image files) on the upper frame; beside
 `cvtcolor_ms`, one cv2.cvtColor RGB->HSV pass over the upper frame (the floor any colour-based
-pipeline pays), measured in the same loop. OpenCV runs single-threaded while measuring."""
+pipeline pays), measured in the same loop. OpenCV runs single-threaded while measuring; all
+figures are the thread's CPU time (`time.thread_time`), not wall time."""
 
 from __future__ import annotations
 
@@ -13,6 +14,11 @@ import time
 import numpy as np
 
 from goalie.config import Settings
+
+_clock = time.thread_time
+"""CPU time of the calling thread: OpenCV runs single-threaded here, so this is the one-core
+cost, and a machine shared with other jobs (waiting for a core) does not inflate it the way
+wall time does."""
 
 
 def measure(settings: Settings) -> dict[str, float]:
@@ -57,19 +63,19 @@ def measure(settings: Settings) -> dict[str, float]:
             )
             for _ in range(6):
                 vp.pose_free = False
-                t0 = time.perf_counter()
+                t0 = _clock()
                 vp.step(frame)
-                both.append(time.perf_counter() - t0)
-                t0 = time.perf_counter()
+                both.append(_clock() - t0)
+                t0 = _clock()
                 vp.process(image, cam, 0.0)
-                upper.append(time.perf_counter() - t0)
+                upper.append(_clock() - t0)
                 vp.pose_free = True
-                t0 = time.perf_counter()
+                t0 = _clock()
                 vp.process(image, cam, 0.0)
-                posefree.append(time.perf_counter() - t0)
-                t0 = time.perf_counter()
+                posefree.append(_clock() - t0)
+                t0 = _clock()
                 cv2.cvtColor(image, cv2.COLOR_RGB2HSV)
-                cvt.append(time.perf_counter() - t0)
+                cvt.append(_clock() - t0)
     finally:
         vp.pose_free = False
         close_lower(sim)
