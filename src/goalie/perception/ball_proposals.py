@@ -107,23 +107,24 @@ def ball_proposals(
         us = (xs + 0.5) * s - 0.5
         vs = (ys + 0.5) * s - 0.5
         keep: list[tuple[float, float, float, float]] = []
-        for k in np.argsort(-vals)[: 20 * p.proposals_per_radius]:
+        # Peaks above the field boundary, or (pose-guided) on rows expecting another radius,
+        # dropped at once; then the strongest, spread out by non-maximum suppression.
+        ok = np.ones(len(vals), bool)
+        if boundary_rows is not None and len(boundary_rows) == w:
+            row = boundary_rows[np.clip(np.round(us).astype(np.int64), 0, w - 1)]
+            ok &= ~(np.isfinite(row) & (vs < row - r_full))
+        rr_all = np.full(len(vals), float(r_full))
+        if expected_rows is not None:
+            re = expected_rows[np.clip(np.round(vs).astype(np.int64), 0, h - 1)]
+            with np.errstate(invalid="ignore"):
+                ok &= (re >= r_full / EXPECTED_STEP) & (re <= r_full * EXPECTED_STEP)
+            rr_all = re
+        idx = np.flatnonzero(ok)
+        for k in idx[np.argsort(-vals[idx])][: 20 * p.proposals_per_radius].tolist():
             u, v = float(us[k]), float(vs[k])
-            if boundary_rows is not None and len(boundary_rows) == w:
-                row = float(boundary_rows[int(np.clip(round(u), 0, w - 1))])
-                if math.isfinite(row) and v < row - r_full:
-                    continue
-            rr = float(r_full)
-            if expected_rows is not None:
-                re = float(expected_rows[int(np.clip(round(v), 0, h - 1))])
-                if not math.isfinite(re) or not (
-                    r_full / EXPECTED_STEP <= re <= r_full * EXPECTED_STEP
-                ):
-                    continue
-                rr = re
             if any(math.hypot(u - q[1], v - q[2]) < p.nms_fraction * r_full for q in keep):
                 continue
-            keep.append((float(vals[k]), u, v, rr))
+            keep.append((float(vals[k]), u, v, float(rr_all[k])))
             if len(keep) >= p.proposals_per_radius:
                 break
         found += keep
