@@ -127,8 +127,11 @@ def test_trials_run_as_ray_tasks():
 
     # The fake evaluator lives in this test module, which Ray's workers cannot import.
     ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    from goalie.bench.ray_local import init_local_ray, node_addresses
+
+    init_local_ray(2)  # loopback only, as every local run
     try:
+        assert node_addresses() == ["127.0.0.1"]
         via_ray = T.tune(SettingsSpec(), "penalty", 4, 3, ray_address="local", evaluate=_fake)
     finally:
         ray.shutdown()

@@ -203,12 +203,9 @@ def _map(
         if not ray.is_initialized():
             env = {"env_vars": {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}}
             if ray_address == "local":
-                ray.init(
-                    num_cpus=max(workers, 1),
-                    include_dashboard=False,
-                    log_to_driver=False,
-                    runtime_env=env,
-                )
+                from goalie.bench.ray_local import init_local_ray
+
+                init_local_ray(max(workers, 1), env["env_vars"])  # on 127.0.0.1
             else:
                 ray.init(address=ray_address, log_to_driver=False, runtime_env=env)
             started = True
