@@ -12,7 +12,11 @@ set in the environment (for every process Ray starts) and in the already importe
 from __future__ import annotations
 
 import os
-from typing import Any
+from collections.abc import Callable, Iterator, Sequence
+from typing import Any, TypeVar
+
+A = TypeVar("A")
+R = TypeVar("R")
 
 LOOPBACK = "127.0.0.1"
 NO_CLUSTER_ENV = "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"
@@ -43,3 +47,36 @@ def node_addresses() -> list[str]:
 
     nodes: Any = ray.nodes  # untyped in Ray
     return [str(n["NodeManagerAddress"]) for n in nodes()]
+
+
+def ray_map(
+    fn: Callable[[A], R],
+    items: Sequence[A],
+    address: str,
+    num_cpus: int,
+    env_vars: dict[str, str],
+) -> Iterator[R]:
+    """`fn` over `items` as Ray tasks, results in the order they finish. Runs on the cluster
+    this process is connected to, else on one connected for the run and shut down after:
+    `address` "local" starts one on loopback (`init_local_ray`), anything else is joined.
+    `fn` must be a module-level function (Ray pickles it by reference)."""
+    import ray
+
+    started = False
+    if not ray.is_initialized():
+        if address == "local":
+            init_local_ray(num_cpus, env_vars)
+        else:
+            ray.init(address=address, log_to_driver=False, runtime_env={"env_vars": env_vars})
+        started = True
+    try:
+        remote = ray.remote(num_cpus=1)(fn)
+        pending = [remote.remote(x) for x in items]
+        while pending:
+            done, pending = ray.wait(pending, num_returns=1)
+            for ref in done:
+                out: R = ray.get(ref)
+                yield out
+    finally:
+        if started:
+            ray.shutdown()

@@ -156,28 +156,13 @@ def iter_results(
 
 def _iter_ray(tasks: Sequence[EpisodeTask], address: str) -> Iterator[tuple[int, EpisodeRecord]]:
     try:
-        import ray
+        import ray  # noqa: F401
     except ImportError as e:
         raise RuntimeError("--ray needs the 'ray' package: pip install 'goalie[ray]'") from e
-    started = False
-    if not ray.is_initialized():
-        if address == "local":
-            from goalie.bench.ray_local import init_local_ray
+    from goalie.bench.ray_local import ray_map
 
-            init_local_ray(os.cpu_count() or 2, _ONE_THREAD)  # on 127.0.0.1
-        else:
-            ray.init(address=address, log_to_driver=False, runtime_env={"env_vars": _ONE_THREAD})
-        started = True
-    try:
-        remote = ray.remote(num_cpus=1)(_run_indexed)
-        pending = [remote.remote((i, t)) for i, t in enumerate(tasks)]
-        while pending:
-            done, pending = ray.wait(pending, num_returns=1)
-            for ref in done:
-                yield ray.get(ref)
-    finally:
-        if started:
-            ray.shutdown()
+    items = list(enumerate(tasks))
+    yield from ray_map(_run_indexed, items, address, os.cpu_count() or 2, _ONE_THREAD)
 
 
 def run_all(

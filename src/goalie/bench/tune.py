@@ -185,8 +185,9 @@ class _Safe:
             return TrialResult(task.number, [], f"{type(e).__name__}: {e}")
 
 
-def _call(fn: _Safe, task: TrialTask) -> TrialResult:
+def _call(item: tuple[_Safe, TrialTask]) -> TrialResult:
     """A module-level function for Ray (which takes functions, not callable objects)."""
+    fn, task = item
     return fn(task)
 
 
@@ -196,29 +197,15 @@ def _map(
     fn = _Safe(evaluate)
     if ray_address is not None:
         try:
-            import ray
+            import ray  # noqa: F401
         except ImportError as e:
             raise TuneError("--ray needs the 'ray' package: pip install 'goalie[ray]'") from e
-        started = False
-        if not ray.is_initialized():
-            env = {"env_vars": {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}}
-            if ray_address == "local":
-                from goalie.bench.ray_local import init_local_ray
+        from goalie.bench.ray_local import ray_map
 
-                init_local_ray(max(workers, 1), env["env_vars"])  # on 127.0.0.1
-            else:
-                ray.init(address=ray_address, log_to_driver=False, runtime_env=env)
-            started = True
-        try:
-            remote = ray.remote(num_cpus=1)(_call)
-            pending = [remote.remote(fn, t) for t in tasks]
-            while pending:
-                done, pending = ray.wait(pending, num_returns=1)
-                for ref in done:
-                    yield ray.get(ref)
-        finally:
-            if started:
-                ray.shutdown()
+        one_thread = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
+        yield from ray_map(
+            _call, [(fn, t) for t in tasks], ray_address, max(workers, 1), one_thread
+        )
         return
     if workers <= 1:
         for t in tasks:
