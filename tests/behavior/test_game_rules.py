@@ -5,8 +5,6 @@ stop, set plays of the other team, timeouts."""
 import pytest
 
 from goalie.behavior.game_rules import opponent_set_play, shootout_role
-from goalie.behavior.penalty_keeper import PenaltyKeeperParams, penalty_decision
-from goalie.config import Settings
 from goalie.geometry.frames import FieldXY, Pose2D
 from goalie.representations.behavior import DefenceDecision
 from goalie.representations.game import GameState
@@ -26,11 +24,6 @@ def policy():
 @pytest.fixture
 def keeper(settings, field, nao, policy):
     return make_keeper(settings, field, nao, policy)
-
-
-@pytest.fixture(scope="module")
-def pk() -> PenaltyKeeperParams:
-    return Settings().load(PenaltyKeeperParams, "penalty_keeper")
 
 
 def game(**kw) -> GameState:
@@ -75,19 +68,39 @@ def test_shootout_never_dives_when_another_player_is_goalkeeper(keeper):
     assert out.trace[0] == "GameControl:shootout_wait"
 
 
-def test_penalty_keeper_keeps_its_feet_still_until_the_ball_is_touched(keeper):
+def test_penalty_keeper_keeps_its_feet_still_until_the_ball_is_touched(keeper, field):
+    """The policy wants to dive all along; the rules hold it until the ball leaves its spot."""
     g = shootout(THEM)
     off_line = Pose2D(-4.3, 0.3, 0.2)  # misplaced: it still must not walk (motion before the kick)
-    ball_on_spot = (1.1, -0.3)
+    spot = off_line.to_robot(field.penalty_mark(own=True))
     for i in range(20):
         out = keeper.step(
-            inputs(0.1 * i, off_line, ball_at(off_line, ball_on_spot, seen_s=0.1 * i), game=g)
+            inputs(0.1 * i, off_line, ball_at(off_line, (spot.x, spot.y), seen_s=0.1 * i), game=g)
         )
         assert out.motion.kind == "stand"
         assert out.trace[:2] == ("GameControl:penalty_keeper", "PenaltyKeeper:wait")
+    moved = (spot.x - 0.06, spot.y)  # 6 cm towards the goal: touched (HSL: 5 cm)
+    out = keeper.step(inputs(2.0, off_line, ball_at(off_line, moved, seen_s=2.0), game=g))
+    assert out.trace[1] == "PenaltyKeeper:saving" and out.motion.kind == "dive_left"
 
 
-def test_penalty_keeper_dives_to_the_crossing_side_and_stays_down(keeper):
+def test_penalty_keeper_leaves_the_choice_to_the_policy(settings, field, nao):
+    """After the touch the defence policy decides: one that says 'none' keeps the keeper up,
+    one that says 'dive_right' gets that dive, with the shoot-out flag in its inputs."""
+    g = shootout(THEM)
+    still = FakePolicy(DefenceDecision("none"))
+    k = make_keeper(settings, field, nao, still)
+    for i in range(10):
+        out = k.step(shot_inputs(0.033 * i, LINE, g))
+        assert out.motion.kind == "stand"
+    assert still.calls > 0 and still.last_inputs.penalty_shootout
+    right = make_keeper(settings, field, nao, FakePolicy(DefenceDecision("dive_right")))
+    right.step(shot_inputs(0.0, LINE, g))
+    out = right.step(shot_inputs(0.033, LINE, g))
+    assert out.motion.kind == "dive_right"
+
+
+def test_penalty_keeper_dives_and_stays_down(keeper):
     g = shootout(THEM)
     out = keeper.step(shot_inputs(0.0, LINE, g))  # enters the option
     out = keeper.step(shot_inputs(0.033, LINE, g))
@@ -96,27 +109,6 @@ def test_penalty_keeper_dives_to_the_crossing_side_and_stays_down(keeper):
     for i in range(30):  # 3 s on the ground: no getting up in a shoot-out (B-Human)
         out = keeper.step(inputs(0.5 + 0.1 * i, LINE, game=g, motion=lying, fallen=True))
     assert out.trace[1] == "PenaltyKeeper:down" and out.motion.kind == "dive_left"
-
-
-@pytest.mark.parametrize(
-    ("ball", "vel", "age", "want"),
-    [
-        ((-3.5, 0.1), (-2.0, 0.5), 0.0, "dive_left"),  # crosses at y = 0.35
-        ((-3.5, -0.1), (-2.0, -0.5), 0.0, "dive_right"),
-        ((-3.5, 0.0), (-2.0, 0.05), 0.0, "squat"),  # crosses within 0.15 m
-        ((-3.5, 0.06), (-2.0, 0.0), 0.0, "dive_left"),  # no sideways speed, moved 6 cm left (HULKs)
-        ((-3.5, 0.0), (-0.3, 0.2), 0.0, "none"),  # slower than 0.5 m/s towards the goal
-        ((-3.5, 0.0), (-2.0, 0.5), 0.8, "none"),  # not seen for 800 ms
-        ((-3.5, 0.0), (-2.0, 2.5), 0.0, "none"),  # crosses at 1.25 m: beyond post + 0.3
-        ((-3.5, 0.0), (2.0, 0.0), 0.0, "none"),  # rolling away
-        ((-3.5, 0.0), (-0.6, 0.0), 0.0, "squat"),  # 1.7 s away: in B-Human's 10.5 s window
-    ],
-)
-def test_penalty_decision(pk, field, ball, vel, age, want):
-    got = penalty_decision(
-        pk, FieldXY(*ball), vel, age, field.penalty_mark(own=True), LINE.position, field.goal_post_y
-    )
-    assert got == want
 
 
 def test_penalty_striker_walks_to_the_ball_and_kicks(keeper, field):

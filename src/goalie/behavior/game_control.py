@@ -35,10 +35,15 @@ from typing import TYPE_CHECKING
 from goalie.behavior import game_rules as rules
 from goalie.behavior import penalty_striker as striker
 from goalie.behavior.framework import Activation, Option, State, Timing, Transition
-from goalie.behavior.penalty_keeper import ball_touched, penalty_decision
+from goalie.behavior.penalty_keeper import ball_touched
 from goalie.behavior.positioning import home_position
 from goalie.geometry.frames import FieldXY, Pose2D, wrap_angle
-from goalie.representations.behavior import HeadRequest, MotionRequest, WalkRequest
+from goalie.representations.behavior import (
+    DEFENCE_MOTIONS,
+    HeadRequest,
+    MotionRequest,
+    WalkRequest,
+)
 from goalie.representations.game import GameState
 
 if TYPE_CHECKING:
@@ -61,26 +66,18 @@ def _penalty_spot(c: KeeperContext) -> FieldXY:
 
 
 def penalty_shot(c: KeeperContext, _: Timing) -> bool:
-    """The striker touched the ball and the decision wants a save now."""
+    """The striker touched the ball and the defence policy wants a save now (before the touch
+    the rules keep the keeper's feet still, whatever the policy says)."""
     b = c.ball
     if c.fallen or not b.valid:
         return False
-    spot = _penalty_spot(c)
     speed = math.hypot(*b.field_velocity)
-    if not ball_touched(c.penalty, b.field_position, speed, spot):
+    if not ball_touched(c.penalty, b.field_position, speed, _penalty_spot(c)):
         return False
-    act = penalty_decision(
-        c.penalty,
-        b.field_position,
-        b.field_velocity,
-        c.t - b.time_last_seen_s,
-        spot,
-        c.me.position,
-        c.field.goal_post_y,
-    )
-    if act == "none":
+    d = c.decision()
+    if d.action not in DEFENCE_MOTIONS:
         return False
-    c.save_motion = act
+    c.save_motion = d.action
     c.last_save_s = c.t
     return True
 

@@ -79,6 +79,7 @@ from goalie.geometry.field import FieldGeometry
 from goalie.geometry.frames import FieldXY, Pose2D, wrap_angle
 from goalie.geometry.kinematics import NaoDimensions
 from goalie.representations.behavior import (
+    DEFENCE_MOTIONS,
     BehaviorOutput,
     DefenceDecision,
     HeadRequest,
@@ -170,9 +171,6 @@ class KeeperParams:
     # game rules
     set_play_distance_m: float = 0.75
     """During the other team's set play stay at least this far from the ball (SPL rules)."""
-
-
-DEFENCE_MOTIONS: tuple[MotionKind, ...] = ("dive_left", "dive_right", "plant", "squat")
 
 
 @fast_init

@@ -398,13 +398,6 @@ RANGES: dict[str, dict[str, Range]] = {
     "goalie.behavior.penalty_keeper.PenaltyKeeperParams": {
         "touch_move_m": NON_NEG,
         "touch_speed_m_s": NON_NEG,
-        "trigger_vx_m_s": NON_NEG,
-        "seen_within_s": NON_NEG,
-        "min_time_to_line_s": NON_NEG,
-        "max_time_to_line_s": NON_NEG,
-        "centre_half_width_m": POSITIVE,
-        "side_shift_m": NON_NEG,
-        "wide_margin_m": NON_NEG,
     },
     "goalie.behavior.penalty_striker.PenaltyStrikerParams": {
         "aim_inside_post_m": NON_NEG,

@@ -12,6 +12,9 @@ MotionKind = Literal[
     "stand", "walk", "dive_left", "dive_right", "plant", "squat", "get_up", "kick", "sidestep"
 ]
 
+DEFENCE_MOTIONS: tuple[MotionKind, ...] = ("dive_left", "dive_right", "plant", "squat")
+"""The falling or blocking motions a defence decision may start."""
+
 
 @fast_init
 @dataclass(frozen=True)

@@ -28,6 +28,7 @@ import numpy as np
 from goalie.agent import Agent, PerceptionProvider
 from goalie.config import Settings
 from goalie.geometry.frames import FieldXY, Pose2D
+from goalie.representations.behavior import DEFENCE_MOTIONS
 from goalie.sim.episode import SimPort
 from goalie.sim.oracle import OracleParams, OraclePerception
 from goalie.sim.referee import Referee
@@ -37,7 +38,7 @@ from goalie.sim.simulator import Simulator
 
 NAME = "game-defence"
 
-DEFENCE_MOTIONS = ("dive_left", "dive_right", "plant", "squat")
+
 CHASE_STATES = ("MovingToTheBall", "ClearingBall")
 
 
