@@ -43,6 +43,8 @@ def test_pair_runs_and_replays() -> None:
         assert rs.stats.frames["upper"] > 0
         assert int(rt.cognition_stats.get("cognition_cycles", 0)) >= 1
         assert rt.cognition_stats.get("placements", 0) >= 1
+        assert rs.stats.ack_delay_s, "the keeper acknowledged the first shot"
+        assert rs.stats.unacknowledged_kicks == 0  # nothing kicked before the keeper saw it
         assert not stats.rejected  # the simulated NAO sends only valid messages
         assert len(encode_sensors(rs.sensors())) == 896
         res = replay(log_dir)

@@ -22,6 +22,7 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
+from goalie.bench import metrics
 from goalie.bench.metrics import EpisodeSummary
 from goalie.bench.runner import SettingsSpec
 from goalie.bench.suites import make_suite
@@ -154,15 +155,14 @@ def run_trial(task: TrialTask) -> TrialResult:
 
 
 def score(summaries: Sequence[EpisodeSummary], on_target: Sequence[bool]) -> dict[str, float]:
-    """Save rate on the on-target shots, false-dive rate on the others, and the tuning score."""
-    on = [s for s in summaries if on_target[s.index]]
-    off = [s for s in summaries if not on_target[s.index]]
-    saves = sum(1 for s in on if s.outcome != "goal")
-    rate = saves / len(on) if on else 0.0
-    fdr = sum(1 for s in off if s.dived) / len(off) if off else 0.0
+    """The benchmark's save rate and false-dive rate (`goalie.bench.metrics.score`, the one
+    definition: timeouts are not saves, own goals count against the keeper) and the tuning
+    score from them."""
+    m = metrics.score(summaries, on_target)
+    rate, fdr = float(m["save_rate"]), float(m["false_dive_rate"])  # type: ignore[arg-type]
     return {
-        "on_target": len(on),
-        "saves": saves,
+        "on_target": int(m["on_target"]),  # type: ignore[call-overload]
+        "saves": int(m["saves"]),  # type: ignore[call-overload]
         "save_rate": rate,
         "false_dive_rate": fdr,
         "score": rate - FALSE_DIVE_WEIGHT * fdr,

@@ -48,7 +48,7 @@ def cmd_robot_sim(args: argparse.Namespace) -> int:
         for s, h in old.items():
             signal.signal(s, h)
         rs.close()
-    summary = stats.summary()
+    summary = stats.summary(rs.baseline())
     bad = summary["rejected"] or "none"
     print(
         f"goalie robot-sim: {summary['lola_cycles']} LoLA cycles, {summary['lola_late']} without "

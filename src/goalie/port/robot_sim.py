@@ -23,6 +23,7 @@ import socket
 import threading
 import time
 from collections import Counter
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -48,7 +49,7 @@ from goalie.port.lola import (
 )
 from goalie.representations.motion import BodyCommand
 from goalie.sim.referee import Referee
-from goalie.sim.session import World
+from goalie.sim.session import World, baseline_outcomes
 from goalie.sim.shots import ShotSpec, random_shots
 from goalie.sim.simulator import Simulator, SlipNoise
 
@@ -62,6 +63,11 @@ SIM_ROBOT_CONFIG = (
 """Body ID (20 characters) etc.: tells the keeper it talks to this simulator."""
 assert len(SIM_ROBOT_CONFIG[0]) == 20 and len(SIM_ROBOT_CONFIG[2]) == 20
 GRAVITY = 9.81
+ACK_TIMEOUT_S = 3.0
+"""The longest a shot waits for the keeper to see it before the kick's countdown, seconds."""
+FIRST_ACK_TIMEOUT_S = 120.0
+"""... until the connected keeper has acknowledged its first shot (its cognition starting up:
+loading, compiling; tens of seconds on a loaded host), seconds of simulated time."""
 
 
 @dataclass
@@ -85,9 +91,26 @@ class RobotSimStats:
     shots: int = 0
     outcomes: Counter[str] = field(default_factory=Counter)
     episodes: list[dict[str, Any]] = field(default_factory=list)
+    ack_delay_s: list[float] = field(default_factory=list)
+    """Per shot: reset to the keeper's first answer naming it (simulated seconds)."""
+    unacknowledged_kicks: int = 0
+    """Shots kicked before the keeper had seen them (after `ACK_TIMEOUT_S`)."""
+    shot_specs: list[ShotSpec] = field(default_factory=list)
+    """The shots played, in order (their no-keeper outcomes give the save rate)."""
 
-    def summary(self) -> dict[str, Any]:
-        threats = self.outcomes["goal"] + self.outcomes["save"]
+    def summary(self, baseline: Sequence[str] | None = None) -> dict[str, Any]:
+        """The run's counts; with each shot's no-keeper outcome (`baseline_outcomes`) the
+        benchmark's metrics too (`goalie.bench.metrics.score`, the one definition), else
+        `save_rate` is None (a shot that would have missed cannot be told from a save)."""
+        from goalie.bench.metrics import EpisodeSummary, score
+
+        m: dict[str, object] = {}
+        if baseline is not None:
+            eps = [
+                EpisodeSummary(i, "", e["outcome"], bool(e["touched"]), math.nan, ())
+                for i, e in enumerate(self.episodes)
+            ]
+            m = score(eps, [b == "goal" for b in baseline])
         return {
             "lola_cycles": self.cycles,
             "lola_answered_in_time": self.answered,
@@ -101,11 +124,15 @@ class RobotSimStats:
             "clients": self.clients,
             "disconnects": self.disconnects,
             "shots": self.shots,
-            "saves": self.outcomes["save"],
+            "on_target": m.get("on_target"),
+            "saves": m.get("saves", self.outcomes["save"]),
             "goals": self.outcomes["goal"],
+            "own_goals": m.get("own_goals"),
             "misses": self.outcomes["miss"],
             "timeouts": self.outcomes["timeout"],
-            "save_rate": self.outcomes["save"] / threats if threats else 0.0,
+            "save_rate": m.get("save_rate"),
+            "ack_delay_s_p50": float(np.median(self.ack_delay_s)) if self.ack_delay_s else None,
+            "unacknowledged_kicks": self.unacknowledged_kicks,
             "episodes": self.episodes,
         }
 
@@ -316,6 +343,8 @@ class RobotSim:
             self.close()
             raise RuntimeError(self.renderer.error)
         self.episode = -1
+        self.client_acked = False
+        """The connected keeper has acknowledged a shot (its cognition runs)."""
         self.commanded = puppet.default_positions()
         self.stiffness = [1.0] * NUM_LOLA_JOINTS
         self._prev_vel = np.zeros(3)
@@ -341,11 +370,30 @@ class RobotSim:
         self.ref = Referee(
             self.sim.field, p.ball_deceleration_m_s2, p.rest_speed_m_s, p.rest_time_s
         )
-        self.kick_time = self.sim.time + shot.rest_s
-        self.end_time = self.kick_time + p.time_after_kick_s
+        # The kick's countdown starts when the keeper has seen the new episode (its first answer
+        # naming it), at most `ACK_TIMEOUT_S` after the reset: a slow keeper is not shot at
+        # before its first frame of the shot.
+        self.acked = False
+        self.reset_time = self.sim.time
+        self._schedule_kick(self.sim.time + self._ack_timeout_s())
         self.kicked = False
         self.commanded = puppet.to_lola(stand.joints, puppet.default_positions())
         self._prev_vel = np.zeros(3)
+
+    def _ack_timeout_s(self) -> float:
+        return ACK_TIMEOUT_S if self.client_acked else FIRST_ACK_TIMEOUT_S
+
+    def _schedule_kick(self, countdown_from_s: float) -> None:
+        self.kick_time = countdown_from_s + self.shot.rest_s
+        self.end_time = self.kick_time + self.sim.params.time_after_kick_s
+
+    def _acknowledged(self) -> None:
+        """The keeper's first answer for this episode: the countdown to the kick starts."""
+        if not self.acked:
+            self.acked = True
+            self.stats.ack_delay_s.append(self.sim.time - self.reset_time)
+            self._schedule_kick(min(self.sim.time, self.reset_time + self._ack_timeout_s()))
+            self.client_acked = True
 
     def _advance(self, t_end: float) -> None:
         """Physics up to sim time `t_end` (whole steps), with the kick and the referee."""
@@ -353,6 +401,8 @@ class RobotSim:
         dt = sim.params.physics_dt_s
         while sim.time + 0.5 * dt < t_end:
             if not self.kicked and sim.time + 0.5 * dt >= self.kick_time:
+                if not self.acked:
+                    self.stats.unacknowledged_kicks += 1
                 sim.kick(*self.shot.velocity)
                 self.ref.kicked = True
                 self.kicked = True
@@ -369,6 +419,7 @@ class RobotSim:
         self.stats.shots += 1
         self.stats.outcomes[outcome] += 1
         s = self.shot
+        self.stats.shot_specs.append(s)
         self.stats.episodes.append(
             {
                 "episode": self.episode,
@@ -432,6 +483,7 @@ class RobotSim:
                 self.stats.rejected["stale_episode"] += 1
                 cmd = self.base_command
         else:
+            self._acknowledged()
             _, dx, dy, dth, ox, oy, oz, roll, pitch = body
             cmd = BodyCommand(
                 Pose2D(dx, dy, dth), (ox, oy, oz), roll, pitch, puppet.from_lola(a.position)
@@ -458,6 +510,7 @@ class RobotSim:
             except TimeoutError:
                 continue
             self.stats.clients += 1
+            self.client_acked = False
             log.info("LoLA client connected")
             try:
                 self._session(conn, t_stop, max_shots)
@@ -549,6 +602,10 @@ class RobotSim:
                 return True
             if left <= 0:
                 return False
+
+    def baseline(self) -> list[str]:
+        """Each finished shot's outcome with no keeper on the field."""
+        return baseline_outcomes(self.world, self.stats.shot_specs)
 
     def close(self) -> None:
         self.renderer.stop()
