@@ -216,6 +216,10 @@ def _camera_png(world: Any, shot: Any, path: Path) -> None:
         cv2.imwrite(str(path), frames[0][:, :, ::-1])
 
 
+def _fmt(v: object) -> str:
+    return f"{v:.3f}" if isinstance(v, float) else str(v)
+
+
 def _run_mode(args: argparse.Namespace) -> int:
     """`goalie sim --scenario NAME` for a registered run mode (goalie.sim.scenarios)."""
     from rich.console import Console
@@ -239,8 +243,17 @@ def _run_mode(args: argparse.Namespace) -> int:
             progress=lambda i, n: prog.update(task, completed=i, total=n),
             shots=args.shots,
         )
-    keys = ("shots", "goals", "saves", "misses", "clears", "invariant_violations")
-    Console().print("  ".join(f"{k} {summary[k]}" for k in keys))
+    keys = (
+        "shots",
+        "on_target",
+        "goals",
+        "saves",
+        "save_rate",
+        "misses",
+        "clears",
+        "invariant_violations",
+    )
+    Console().print("  ".join(f"{k} {_fmt(summary[k])}" for k in keys))
     console.print(f"wall time {time.perf_counter() - t0:.1f} s, perception {summary['perception']}")
     if args.json:
         write_json(Path(args.json), summary)

@@ -33,8 +33,9 @@ def test_keeper_finds_goal_defends_and_keeps_the_invariants(run4):
     s, in_goal = run4
     assert s["invariant_violations"] == 0, s["violations"]
     assert s["shots"] == 4
-    assert s["goals"] + s["saves"] + s["misses"] + s["timeouts"] == 4
-    assert s["saves"] >= 2
+    assert s["goals"] + s["referee_saves"] + s["misses"] + s["timeouts"] == 4
+    assert s["saves"] >= 2 and s["saves"] <= s["on_target"] <= 4
+    assert s["save_rate"] == s["saves"] / s["threats"]
     assert s["time_to_goal_s"] is not None and s["time_to_goal_s"] < 25.0
     assert set(s["states_seen"]) >= THESIS_STATES
     assert {"Saving", "Holding", "GettingUp"} <= set(s["states_seen"])

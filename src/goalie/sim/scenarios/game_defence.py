@@ -32,7 +32,7 @@ from goalie.representations.behavior import DEFENCE_MOTIONS
 from goalie.sim.episode import SimPort
 from goalie.sim.oracle import OracleParams, OraclePerception
 from goalie.sim.referee import Referee
-from goalie.sim.session import World, load_world
+from goalie.sim.session import World, baseline_outcomes, load_world
 from goalie.sim.shots import ShotSpec, random_shots
 from goalie.sim.simulator import Simulator
 
@@ -299,18 +299,36 @@ class GameDefence:
         self._set_phase("wait_keeper")
 
     def summary(self) -> dict[str, Any]:
+        """Counts of the referee's outcomes, and the benchmark's metrics (`bench.metrics.score`,
+        the one definition: each shot played is also run with no keeper on the field)."""
+        from goalie.bench.metrics import EpisodeSummary, score
+
         counts = {
             k: sum(o["outcome"] == k for o in self.outcomes)
             for k in ("goal", "save", "miss", "timeout")
         }
+        played = self.shots[: len(self.outcomes)]
+        base = baseline_outcomes(self.world, played) if played else []
+        m = score(
+            [
+                EpisodeSummary(i, "", o["outcome"], o["outcome"] == "save", math.nan, ())
+                for i, o in enumerate(self.outcomes)
+            ],
+            [b == "goal" for b in base],
+        )
         return {
             "scenario": NAME,
             "seed": self.seed,
             "perception": self.perception_name,
             "rendered": self.render,
             "shots": len(self.outcomes),
+            "on_target": m["on_target"],
+            "threats": m["threats"],
+            "saves": m["saves"],
+            "save_rate": m["save_rate"],
+            "own_goals": m["own_goals"],
             "goals": counts["goal"],
-            "saves": counts["save"],
+            "referee_saves": counts["save"],
             "misses": counts["miss"],
             "timeouts": counts["timeout"],
             "clears": self.clears,
