@@ -98,10 +98,26 @@ def test_outputs_and_html_replay_in_chromium(small_run, tmp_path):
         page.wait_for_timeout(600)
         f1 = int(page.inner_text("#frame"))
         n_options = page.locator("#episode option").count()
+        tables = page.locator("table")
+        first_rows = tables.nth(0).locator("tr")
+        head = [c.strip() for c in first_rows.nth(0).locator("th").all_inner_texts()]
+        body = [
+            [c.strip() for c in first_rows.nth(i).locator("td").all_inner_texts()]
+            for i in range(1, first_rows.count())
+        ]
+        paired = tables.nth(1).locator("tr").nth(1).locator("td").all_inner_texts()
         browser.close()
     assert errors == []
     assert f1 != f0  # the replay advances
     assert n_options >= 1
+    # The page's table is the Markdown report's, column for column (one definition).
+    md = (tmp_path / "out" / "report.md").read_text().splitlines()
+    md_rows = [[c.strip() for c in ln.strip("|").split("|")] for ln in md if ln.startswith("| ")]
+    assert head == md_rows[0]
+    assert "threats" in head and "timeouts" in head and "wrong side" in head
+    assert body == md_rows[1:3]  # ours, stand
+    p = small_run.result["policies"]["ours"]["mcnemar_p"]["stand"]
+    assert paired[1].strip().lstrip("+−=").replace("*", "") == f"{p:.2g}"
     json.dumps(small_run.result)
 
 

@@ -35,35 +35,82 @@ def crossing_of(rec: EpisodeRecord, goal_line_x: float) -> tuple[float, float]:
     return math.nan, math.nan
 
 
-def markdown_report(result: dict[str, Any]) -> str:
-    bound = result.get("bound")
+def _opt(v: Any, d: int = 3) -> str:
+    return "–" if v is None else f"{v:.{d}f}"
+
+
+METRIC_COLUMNS: tuple[tuple[str, Any], ...] = (
+    ("shots", lambda m: str(m["shots"])),
+    ("on target", lambda m: str(m["on_target"])),
+    ("threats", lambda m: str(m["threats"])),
+    ("saves", lambda m: str(m["saves"])),
+    ("save rate", lambda m: f"{m['save_rate']:.3f}"),
+    ("95 % CI", lambda m: f"[{m['save_rate_ci'][0]:.3f}, {m['save_rate_ci'][1]:.3f}]"),
+    ("oracle ratio", lambda m: _opt(m["oracle_ratio"])),
+    ("own goals", lambda m: str(m["own_goals"])),
+    ("timeouts", lambda m: str(m["timeouts"])),
+    ("false dives", lambda m: str(m["false_dives"])),
+    ("false-dive rate", lambda m: f"{m['false_dive_rate']:.3f}"),
+    ("wrong side", lambda m: str(m["wrong_side_dives"])),
+    ("errors", lambda m: str(m["errors"])),
+    ("mean reaction [s]", lambda m: _opt(m["mean_reaction_s"], 2)),
+)
+"""The per-policy table, one definition for the Markdown report and the HTML page."""
+
+
+def metric_rows(result: dict[str, Any]) -> list[list[str]]:
+    """One row of `METRIC_COLUMNS` cells per policy, the policy's name first."""
+    return [[n] + [fmt(m) for _, fmt in METRIC_COLUMNS] for n, m in result["policies"].items()]
+
+
+def paired_cells(result: dict[str, Any]) -> list[list[tuple[str, bool]]] | None:
+    """The paired McNemar table: per row policy, per column policy, (signed p, significant);
+    None without p-values. The sign says whether the row's policy saved more (+) or fewer (−)."""
     alpha = result.get("significance", 0.01)
-    lines = [
-        f"# Save-rate benchmark: suite `{result['suite']}`, tier `{result['tier']}`",
-        "",
+    pol = result["policies"]
+    names = list(pol)
+    if len(names) < 2 or not all("mcnemar_p" in m for m in pol.values()):
+        return None
+    table = []
+    for a in names:
+        row = []
+        for b in names:
+            if a == b:
+                row.append(("", False))
+                continue
+            p = pol[a]["mcnemar_p"][b]
+            d = pol[a]["saves"] - pol[b]["saves"]
+            sign = "+" if d > 0 else "−" if d < 0 else "="
+            row.append((f"{sign}{p:.2g}", p < alpha))
+        table.append(row)
+    return table
+
+
+def _definitions(result: dict[str, Any]) -> str:
+    bound = result.get("bound")
+    return (
         f"{result['n']} shots, seed {result['seed']}; on target = scores with no keeper on the "
         "field; threats = on target + own goals; save rate = saves / threats (timeouts are no "
         "saves); false dive = a falling or blocking motion on a shot that would not score; "
-        f"oracle ratio = saves / saves of `{bound or '-'}`.",
+        f"oracle ratio = saves / saves of `{bound or '-'}`."
+    )
+
+
+def markdown_report(result: dict[str, Any]) -> str:
+    alpha = result.get("significance", 0.01)
+    heads = ["policy"] + [h for h, _ in METRIC_COLUMNS]
+    lines = [
+        f"# Save-rate benchmark: suite `{result['suite']}`, tier `{result['tier']}`",
         "",
-        "| policy | shots | threats | saves | save rate | 95 % CI | oracle ratio | own goals "
-        "| timeouts | false dives | false-dive rate | wrong side | errors | mean reaction [s] |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        _definitions(result),
+        "",
+        "| " + " | ".join(heads) + " |",
+        "|---" * len(heads) + "|",
     ]
-
-    def f(v: Any, d: int = 3) -> str:
-        return "–" if v is None else f"{v:.{d}f}"
-
-    for name, m in result["policies"].items():
-        lo, hi = m["save_rate_ci"]
-        lines.append(
-            f"| {name} | {m['shots']} | {m['threats']} | {m['saves']} | {m['save_rate']:.3f} "
-            f"| [{lo:.3f}, {hi:.3f}] | {f(m['oracle_ratio'])} | {m['own_goals']} "
-            f"| {m['timeouts']} | {m['false_dives']} | {m['false_dive_rate']:.3f} "
-            f"| {m['wrong_side_dives']} | {m['errors']} | {f(m['mean_reaction_s'], 2)} |"
-        )
+    lines += ["| " + " | ".join(r) + " |" for r in metric_rows(result)]
     names = list(result["policies"])
-    if len(names) > 1 and all("mcnemar_p" in m for m in result["policies"].values()):
+    paired = paired_cells(result)
+    if paired is not None:
         lines += [
             "",
             f"Paired exact McNemar p (same shots; **bold** = significant at {alpha}; the sign "
@@ -72,17 +119,8 @@ def markdown_report(result: dict[str, Any]) -> str:
             "| | " + " | ".join(names) + " |",
             "|---" * (len(names) + 1) + "|",
         ]
-        for a in names:
-            cells = []
-            for b in names:
-                if a == b:
-                    cells.append("")
-                    continue
-                p = result["policies"][a]["mcnemar_p"][b]
-                d = result["policies"][a]["saves"] - result["policies"][b]["saves"]
-                sign = "+" if d > 0 else "−" if d < 0 else "="
-                txt = f"{sign}{p:.2g}"
-                cells.append(f"**{txt}**" if p < alpha else txt)
+        for a, row in zip(names, paired, strict=True):
+            cells = [f"**{t}**" if sig else t for t, sig in row]
             lines.append(f"| {a} | " + " | ".join(cells) + " |")
     lines += [
         "",
@@ -259,13 +297,31 @@ def html_page(
         {"field": {"segments": segs, "posts": posts, "view": view}, "episodes": episodes}
     )
     rows = "".join(
-        f"<tr><td>{html.escape(n)}</td><td>{m['shots']}</td><td>{m['on_target']}</td>"
-        f"<td>{m['saves']}</td><td>{m['save_rate']:.3f}</td>"
-        f"<td>[{m['save_rate_ci'][0]:.3f}, {m['save_rate_ci'][1]:.3f}]</td>"
-        f"<td>{'–' if m['oracle_ratio'] is None else format(m['oracle_ratio'], '.3f')}</td>"
-        f"<td>{m['false_dives']}</td><td>{m['false_dive_rate']:.3f}</td></tr>"
-        for n, m in result["policies"].items()
+        "<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>"
+        for r in metric_rows(result)
     )
+    heads = "".join(
+        f"<th>{html.escape(h)}</th>" for h in ["policy"] + [h for h, _ in METRIC_COLUMNS]
+    )
+    names = list(result["policies"])
+    paired = paired_cells(result)
+    paired_html = ""
+    if paired is not None:
+        ph = "".join(f"<th>{html.escape(n)}</th>" for n in names)
+        pr = "".join(
+            f"<tr><th>{html.escape(a)}</th>"
+            + "".join(
+                f"<td><b>{html.escape(t)}</b></td>" if sig else f"<td>{html.escape(t)}</td>"
+                for t, sig in row
+            )
+            + "</tr>"
+            for a, row in zip(names, paired, strict=True)
+        )
+        paired_html = (
+            f"<h2>Paired differences</h2><p>Exact McNemar p on the same shots; <b>bold</b>: "
+            f"significant at {result.get('significance', 0.01)}; + the row's policy saved more, "
+            f"− fewer.</p><table><tr><th></th>{ph}</tr>{pr}</table>"
+        )
     imgs = "\n".join(_img_tag(p) for p in images)
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8">
@@ -278,9 +334,9 @@ canvas {{ border: 1px solid #333; }}
 </style></head><body>
 <h1>Save-rate benchmark</h1>
 <p>suite <b>{html.escape(result["suite"])}</b>, tier <b>{html.escape(result["tier"])}</b>,
-{result["n"]} shots, seed {result["seed"]}. On target = scores with no keeper on the field.</p>
-<table><tr><th>policy</th><th>shots</th><th>on target</th><th>saves</th><th>save rate</th>
-<th>95 % CI</th><th>oracle ratio</th><th>false dives</th><th>false-dive rate</th></tr>{rows}</table>
+{html.escape(_definitions(result))}</p>
+<table><tr>{heads}</tr>{rows}</table>
+{paired_html}
 <h2>Replay</h2>
 <p><select id="episode"></select> <button id="play">pause</button> frame <span id="frame">0</span></p>
 <canvas id="replay" width="560" height="560"></canvas>
