@@ -194,12 +194,11 @@ def test_their_corner_kick_keeps_the_distance_and_never_plays_the_ball(keeper, s
 
 
 def test_keep_off_target_is_the_legal_distance_from_the_ball(keeper, field):
-    from goalie.behavior.keeper import KeeperContext, _keep_off
+    from goalie.behavior.keeper import keep_off_position
 
     def target(ball: FieldXY) -> Pose2D:
         inp = inputs(0.0, HOME, ball_at(HOME, (ball.x - HOME.x, ball.y - HOME.y)))
-        c = KeeperContext(inp, keeper.params, field, keeper.robot, keeper.policy)
-        return _keep_off(c, 0.75)
+        return keep_off_position(keeper.new_context(inp), 0.75)
 
     ball = FieldXY(-3.5, 0.1)
     t = target(ball)

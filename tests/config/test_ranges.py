@@ -25,7 +25,7 @@ MODULES = {
     "team_ball": "goalie.modeling.team_ball:TeamBallParams",
     "motion": "goalie.motion.engine:MotionParams",
     "agent": "goalie.agent:AgentParams",
-    "keeper": "goalie.behavior.keeper:KeeperParams",
+    "keeper": "goalie.behavior.keeper.parameters:KeeperParams",
     "penalty_keeper": "goalie.behavior.penalty_keeper:PenaltyKeeperParams",
     "penalty_striker": "goalie.behavior.penalty_striker:PenaltyStrikerParams",
     "gamecontroller": "goalie.net.params:GameControllerParams",

@@ -42,7 +42,7 @@ from goalie.representations.behavior import HeadRequest, MotionRequest, WalkRequ
 from goalie.representations.game import GameState
 
 if TYPE_CHECKING:
-    from goalie.behavior.keeper import KeeperContext
+    from goalie.behavior.keeper.context import KeeperContext
 
 Pred = Transition["KeeperContext"]
 Act = Activation["KeeperContext"]

@@ -353,7 +353,7 @@ RANGES: dict[str, dict[str, Range]] = {
         "accel_m_s2": NON_NEG,
         "stand_knee_rad": NON_NEG,
     },
-    "goalie.behavior.keeper.KeeperParams": {
+    "goalie.behavior.keeper.parameters.KeeperParams": {
         "camera_height_m": POSITIVE,
         "cover_half_width_m": POSITIVE,
         "min_from_goal_line_m": NON_NEG,
