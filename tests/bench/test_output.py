@@ -1,7 +1,7 @@
 import json
 import math
 
-from goalie.bench.output import write_json
+from goalie.output import write_json
 
 
 def test_write_json_turns_non_finite_numbers_into_null(tmp_path):

@@ -454,7 +454,7 @@ def write_toml(result: TuneResult, path: Path) -> list[Path]:
     """The parameters as a `policy_ours.toml` (its header: the tuning in brief) and the full
     report beside it as `<stem>.report.json`."""
     from goalie.behavior.policies.ours import OursParams
-    from goalie.bench.output import write_json
+    from goalie.output import write_json
 
     r = result.report
     b = r["best"]

@@ -21,7 +21,7 @@ def run(args: argparse.Namespace) -> int:
     import cv2
     import numpy as np
 
-    from goalie.cli import CliError
+    from goalie.commands.common import CliError
     from goalie.perception.calibration import calibrate, camera_toml
 
     try:

@@ -10,10 +10,10 @@ from typing import Any
 
 
 def cmd_replay(args: argparse.Namespace) -> int:
-    from goalie.bench.output import write_json
-    from goalie.cli import CliError
+    from goalie.commands.common import CliError
     from goalie.log.mcap_log import log_files
     from goalie.log.replay import replay, replay_html
+    from goalie.output import write_json
 
     path = Path(args.log)
     if not path.exists() or not log_files(path) or not all(p.is_file() for p in log_files(path)):

@@ -13,8 +13,8 @@ from typing import Any
 
 
 def cmd_robot_sim(args: argparse.Namespace) -> int:
-    from goalie.bench.output import write_json
-    from goalie.cli import CliError, _settings
+    from goalie.commands.common import CliError, settings_from_args
+    from goalie.output import write_json
     from goalie.port.camera_wire import camera_socket_path
     from goalie.port.robot_sim import RobotSim
     from goalie.sim.session import load_world
@@ -24,7 +24,7 @@ def cmd_robot_sim(args: argparse.Namespace) -> int:
     if len(args.socket) > 100:
         raise CliError(f"--socket path too long for a Unix socket: {args.socket}")
     logging.basicConfig(level=logging.INFO, stream=sys.stderr, format="goalie: %(message)s")
-    world = load_world(_settings(args))
+    world = load_world(settings_from_args(args))
     try:
         rs = RobotSim(world, args.socket, args.seed, args.camera_hz, args.lower_camera_hz)
     except OSError as e:

@@ -88,7 +88,7 @@ class PacedLink:
 def run(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from goalie.cli import CliError, _settings
+    from goalie.commands.common import CliError, settings_from_args
     from goalie.geometry.frames import Pose2D
     from goalie.net.link import GameLink
     from goalie.net.params import GameControllerParams, check_address
@@ -109,7 +109,7 @@ def run(args: argparse.Namespace) -> int:
         raise CliError(f"--player must be 1..20, got {args.player}")
     if args.speed <= 0:
         raise CliError(f"--speed must be positive, got {args.speed}")
-    settings = _settings(args)
+    settings = settings_from_args(args)
     gc = settings.load(GameControllerParams, "gamecontroller")
     bind = gc.bind_address if args.gc_bind is None else args.gc_bind
     check_address(bind, "--gc-bind")

@@ -10,13 +10,13 @@ from typing import Any
 def run(args: argparse.Namespace) -> int:
     from rich.console import Console
 
-    from goalie.bench.output import progress_bar
     from goalie.bench.runner import SettingsSpec
     from goalie.bench.suites import SUITES
     from goalie.bench.tune import SPACES, TuneError, parse_ranges, tune, write_toml
-    from goalie.cli import CliError, _settings
+    from goalie.commands.common import CliError, settings_from_args
+    from goalie.output import progress_bar
 
-    _settings(args)
+    settings_from_args(args)
     if args.policy != "ours":
         raise CliError(f"goalie tune tunes the policy 'ours' only, got '{args.policy}'")
     if args.suite not in SUITES:

@@ -13,7 +13,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from goalie.bench.output import write_json
+from goalie.output import write_json
 
 DEFAULT_HEAD_PITCH_RAD = 0.35
 
@@ -49,7 +49,7 @@ def run(args: argparse.Namespace) -> int:
     import cv2
     import numpy as np
 
-    from goalie.cli import CliError, _settings
+    from goalie.commands.common import CliError, settings_from_args
     from goalie.geometry.camera import CameraIntrinsics
     from goalie.geometry.field import FieldDimensions, FieldGeometry
     from goalie.geometry.frames import Pose2D
@@ -60,7 +60,7 @@ def run(args: argparse.Namespace) -> int:
     from goalie.perception.pipeline import VisionPerception
     from goalie.representations.sensor import CameraFrame, JointAngles, SensorFrame
 
-    settings = _settings(args)
+    settings = settings_from_args(args)
     field = FieldGeometry(settings.load(FieldDimensions, "field"))
     nao = settings.load(NaoDimensions, "robot")
     vp = VisionPerception.from_settings(settings, field)

@@ -12,9 +12,9 @@ from types import FrameType
 
 
 def run_lola(args: argparse.Namespace) -> int:
-    from goalie.bench.output import write_json
-    from goalie.cli import CliError, _settings
+    from goalie.commands.common import CliError, settings_from_args
     from goalie.log.mcap_log import LogLimits, McapLog
+    from goalie.output import write_json
     from goalie.port.client import KeeperRuntime, RuntimeParams, summary
 
     if args.duration is not None and args.duration <= 0:
@@ -22,7 +22,7 @@ def run_lola(args: argparse.Namespace) -> int:
     if args.log_image_every < 1:
         raise CliError("--log-image-every must be >= 1")
     logging.basicConfig(level=logging.INFO, stream=sys.stderr, format="goalie: %(message)s")
-    settings = _settings(args)
+    settings = settings_from_args(args)
     limits = LogLimits(
         file_bytes=int(args.log_file_mb * 1024 * 1024),
         max_bytes=int(args.log_max_mb * 1024 * 1024),

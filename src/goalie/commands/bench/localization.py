@@ -31,8 +31,8 @@ def run(args: argparse.Namespace) -> int:
         run_trajectory,
         score,
     )
-    from goalie.bench.output import progress_bar, write_json
-    from goalie.cli import CliError, _settings
+    from goalie.commands.common import CliError, settings_from_args
+    from goalie.output import progress_bar, write_json
     from goalie.sim.session import load_world
     from goalie.sim.simulator import Simulator
 
@@ -40,7 +40,7 @@ def run(args: argparse.Namespace) -> int:
         raise CliError("--seeds must be at least 1")
     if args.cycles is not None and args.cycles < 1:
         raise CliError("--cycles must be at least 1")
-    settings = _settings(args)
+    settings = settings_from_args(args)
     world = load_world(settings)
     console = Console(stderr=True)
     vision = _vision(settings, world.field)

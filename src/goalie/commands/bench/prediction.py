@@ -11,13 +11,13 @@ def run(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.table import Table
 
-    from goalie.bench.output import progress_bar, write_json
     from goalie.bench.prediction import run_prediction_bench
-    from goalie.cli import CliError, _settings
+    from goalie.commands.common import CliError, settings_from_args
+    from goalie.output import progress_bar, write_json
 
     if args.n < 1:
         raise CliError("--n must be at least 1")
-    settings = _settings(args)
+    settings = settings_from_args(args)
     console = Console(stderr=True)
     with progress_bar("prediction", console) as prog:
         task = prog.add_task("shots", total=args.n)

@@ -13,10 +13,10 @@ def run(args: argparse.Namespace) -> int:
     from rich.table import Table
 
     import goalie.bench.perf as perf
-    from goalie.bench.output import write_json
-    from goalie.cli import _settings
+    from goalie.commands.common import settings_from_args
+    from goalie.output import write_json
 
-    settings = _settings(args)
+    settings = settings_from_args(args)
     results: dict[str, float] = {}
     console = Console(stderr=True)
     for info in sorted(pkgutil.iter_modules(perf.__path__), key=lambda m: m.name):

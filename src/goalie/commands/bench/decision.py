@@ -13,8 +13,8 @@ def run(args: argparse.Namespace) -> int:
 
     from goalie.behavior.policies import POLICY_NAMES
     from goalie.bench.decision import run_decision_bench
-    from goalie.bench.output import progress_bar, write_json
-    from goalie.cli import CliError, _settings
+    from goalie.commands.common import CliError, settings_from_args
+    from goalie.output import progress_bar, write_json
 
     if args.n < 1:
         raise CliError("--n must be at least 1")
@@ -22,7 +22,7 @@ def run(args: argparse.Namespace) -> int:
     unknown = [p for p in names if p not in POLICY_NAMES]
     if unknown or not names:
         raise CliError(f"unknown policy {unknown} (known: {', '.join(POLICY_NAMES)})")
-    settings = _settings(args)
+    settings = settings_from_args(args)
     console = Console(stderr=True)
     with progress_bar("decision", console) as prog:
         task = prog.add_task("shots", total=args.n)

@@ -12,9 +12,9 @@ def run(args: argparse.Namespace) -> int:
     from rich.table import Table
 
     from goalie.bench.motions import run_motion_bench
-    from goalie.bench.output import progress_bar, write_json
-    from goalie.cli import CliError, _settings
+    from goalie.commands.common import CliError, settings_from_args
     from goalie.motion.joint_motion import load_joint_motions
+    from goalie.output import progress_bar, write_json
 
     if args.runs < 1:
         raise CliError("--runs must be at least 1")
@@ -22,7 +22,7 @@ def run(args: argparse.Namespace) -> int:
     for n in args.only or ():
         if n not in names and n != "walk":
             raise CliError(f"--only: unknown motion {n!r} (known: {', '.join(sorted(names))})")
-    settings = _settings(args)
+    settings = settings_from_args(args)
     console = Console(stderr=True)
     count = len([n for n in args.only or names if n not in ("walk", "fall_protect")])
     walks = 3 * max(1, args.runs // 4) if not args.only or "walk" in args.only else 0

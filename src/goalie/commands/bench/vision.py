@@ -46,11 +46,11 @@ def _print_table(title: str, results: dict[str, Any]) -> None:
 def run(args: argparse.Namespace) -> int:
     from rich.console import Console
 
-    from goalie.bench.output import progress_bar, write_json
-    from goalie.cli import CliError, _settings
+    from goalie.commands.common import CliError, settings_from_args
+    from goalie.output import progress_bar, write_json
 
     # Rendered frames: the realistic world unless --world clean (real images: no world).
-    settings = _settings(args, None if args.dataset else "realistic")
+    settings = settings_from_args(args, None if args.dataset else "realistic")
     console = Console(stderr=True)
     if args.dataset:
         from goalie.bench.vision_dataset import evaluate_dataset

@@ -10,18 +10,17 @@ from typing import Any
 
 def _spec(args: argparse.Namespace) -> Any:
     from goalie.bench.runner import SettingsSpec
-    from goalie.cli import _settings
+    from goalie.commands.common import settings_from_args
 
     # The pixels tier runs in the realistic world unless --world or --set says otherwise.
     world = "realistic" if args.tier == "pixels" else None
-    return SettingsSpec(args.robot, args.scenario, tuple(_settings(args, world).set_items))
+    return SettingsSpec(args.robot, args.scenario, tuple(settings_from_args(args, world).set_items))
 
 
 def run(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.table import Table
 
-    from goalie.bench.output import progress_bar, write_json
     from goalie.bench.shots import (
         ALL_POLICIES,
         default_workers,
@@ -29,7 +28,8 @@ def run(args: argparse.Namespace) -> int:
         write_outputs,
     )
     from goalie.bench.suites import SUITES
-    from goalie.cli import CliError
+    from goalie.commands.common import CliError
+    from goalie.output import progress_bar, write_json
     from goalie.sim.session import load_world
 
     # Validates --set / profiles and the world (robots, light, texture) before any work.
@@ -125,7 +125,7 @@ def check_policies(policies: list[str], settings: Any) -> None:
     """Build each policy once in this process: an unknown name or a plug-in that cannot be
     loaded is one CliError line naming it, before any work."""
     from goalie.behavior.policies import make_policy
-    from goalie.cli import CliError
+    from goalie.commands.common import CliError
     from goalie.sim.session import load_world
 
     field = load_world(settings).field

@@ -1,2 +1,0 @@
-"""`goalie bench <name>`: one module here per benchmark, each defining
-`register(bench_subparsers, common)` (found by listing this package)."""
