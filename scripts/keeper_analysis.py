@@ -31,7 +31,7 @@ from goalie.behavior.defence_policy import DefenceInputs, DefencePolicy
 from goalie.bench.runner import SettingsSpec
 from goalie.bench.suites import make_suite
 from goalie.modeling.prediction import line_crossing
-from goalie.motion.keyframes import load_motion_reaches
+from goalie.motion.reach import load_motion_reaches
 from goalie.representations.behavior import DefenceDecision
 from goalie.representations.sensor import SensorFrame
 from goalie.sim.episode import run_episode

@@ -4,7 +4,7 @@
     python scripts/reach_tables.py out/motions.json [more.json ...] [--name dynamic]
 
 writes src/goalie/motion/data/reach/NAME.json, which `--set motion.reach_table="NAME"` makes the
-keeper and every peer policy use (goalie.motion.keyframes.load_reach_table): per defence motion
+keeper and every peer policy use (goalie.motion.reach.load_reach_table): per defence motion
 the reach at ball height over time (the 10th percentile over the runs, so a defence can count
 on it), its side, duration and the time it keeps the keeper on the ground; and the walk's
 measured sideways speed. Several bench files (e.g. the dives at 100 runs, the rest at fewer) are

@@ -31,7 +31,7 @@ from goalie.modeling.localization import (
 from goalie.modeling.shot_prediction import ShotPredictionParams, ShotPredictor
 from goalie.modeling.team_ball import TeamBallParams, team_ball
 from goalie.motion.engine import MotionEngine, MotionParams
-from goalie.motion.keyframes import load_motion_reaches
+from goalie.motion.reach import load_motion_reaches
 from goalie.representations.behavior import BehaviorOutput
 from goalie.representations.game import DEFAULT_PLAYING, GameState
 from goalie.representations.modeling import BallModel, RobotPoseEstimate, ShotPrediction

@@ -11,7 +11,7 @@ from goalie.behavior.policies.own_body import (
     time_scales,
     time_to_full_reach,
 )
-from goalie.motion.keyframes import load_motion_reaches
+from goalie.motion.reach import load_motion_reaches
 
 
 def test_scaled_reach_reaches_full_at_the_published_time(settings):

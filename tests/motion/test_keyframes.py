@@ -11,13 +11,13 @@ from hypothesis import strategies as st
 from goalie.motion.keyframes import (
     MotionDataError,
     ease,
-    load_motion_reaches,
     load_motions,
     parse_motion,
     pose_at,
     resolve,
     standing_pose,
 )
+from goalie.motion.reach import load_motion_reaches
 
 
 @pytest.fixture(scope="module")

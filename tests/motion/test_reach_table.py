@@ -8,8 +8,9 @@ from pathlib import Path
 
 import pytest
 
-import goalie.motion.keyframes as kf
-from goalie.motion.keyframes import MotionDataError, load_reach_table
+import goalie.motion.reach as kf
+from goalie.motion.keyframes import MotionDataError
+from goalie.motion.reach import load_reach_table
 
 SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "reach_tables.py"
 

@@ -8,14 +8,11 @@ import cv2
 import numpy as np
 
 from goalie.config import Settings
-from goalie.perception.corners import (
-    detect_corners,
-    mask_ball_shadow,
-    mask_posts,
-    square_runs,
-)
+from goalie.perception.corner_candidates import square_runs
+from goalie.perception.corners import detect_corners
 from goalie.perception.ipm import IpmView
 from goalie.perception.params import VisionParams
+from goalie.perception.shadows import mask_ball_shadow, mask_posts
 
 S = 0.02  # metres per IPM pixel
 

@@ -68,9 +68,9 @@ def _ball_state(
 def motion_reaches() -> tuple[MotionReach, ...]:
     """The motion data files' reaches if the motion package provides them, else the stand-in."""
     try:
-        from goalie.motion import keyframes  # type: ignore[attr-defined, unused-ignore]
+        from goalie.motion.reach import load_motion_reaches
 
-        r = keyframes.load_motion_reaches()
+        r = load_motion_reaches()
         return tuple(r)
     except Exception:
         return default_reaches()

@@ -112,7 +112,6 @@ RANGES: dict[str, dict[str, Range]] = {
         "tilt_rad": NON_NEG,
         "width": POS_INT,
         "height": POS_INT,
-        "hfov_rad": NON_NEG,
         "vfov_rad": NON_NEG,
     },
     "goalie.sim.params.SimParams": {
@@ -130,7 +129,6 @@ RANGES: dict[str, dict[str, Range]] = {
         "servo_kv": NON_NEG,
         "joint_armature": NON_NEG,
         "keeper_mass_kg": POSITIVE,
-        "start_settle_s": NON_NEG,
         "time_after_kick_s": NON_NEG,
         "rest_speed_m_s": NON_NEG,
         "rest_time_s": NON_NEG,
@@ -272,7 +270,7 @@ RANGES: dict[str, dict[str, Range]] = {
         "resting_probability": PROB,
         "max_abs_value": NON_NEG,
     },
-    "goalie.modeling.localization.mcl.LocalizationParams": {
+    "goalie.modeling.localization.params.LocalizationParams": {
         "num_particles": POS_INT,
         "min_particles": POS_INT,
         "kld_epsilon": NON_NEG,
@@ -346,7 +344,7 @@ RANGES: dict[str, dict[str, Range]] = {
         "decel_m_s2": NON_NEG,
         "position_std_m": NON_NEG,
     },
-    "goalie.motion.engine.MotionParams": {
+    "goalie.motion.params.MotionParams": {
         "max_vx_m_s": NON_NEG,
         "max_vy_m_s": NON_NEG,
         "max_vtheta_rad_s": NON_NEG,
@@ -517,7 +515,7 @@ CHECKS: dict[str, tuple[Check, ...]] = {
             "cycle_steps must be a multiple of motion_steps (motion ticks per cycle)",
         ),
     ),
-    "goalie.modeling.localization.mcl.LocalizationParams": (
+    "goalie.modeling.localization.params.LocalizationParams": (
         (lambda p: p.min_particles <= p.num_particles, "min_particles must be <= num_particles"),
     ),
 }

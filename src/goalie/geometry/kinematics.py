@@ -43,8 +43,8 @@ class CameraMount:
     tilt_rad: float
     width: int
     height: int
-    hfov_rad: float
     vfov_rad: float
+    """Vertical field of view, rad (the horizontal one follows from the aspect, square pixels)."""
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,6 @@ base motion only, so odometry error = true - commanded, as on a robot whose feet
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 from goalie.geometry.frames import Pose2D
 from goalie.geometry.kinematics import NaoDimensions
@@ -31,25 +30,9 @@ from goalie.motion.keyframes import (
     resolve,
     standing_pose,
 )
+from goalie.motion.params import MotionParams as MotionParams  # re-exported: its old home
 from goalie.representations.behavior import HeadRequest, MotionRequest, WalkRequest
 from goalie.representations.motion import BodyCommand, MotionStatus
-
-
-@dataclass(frozen=True)
-class MotionParams:
-    max_vx_m_s: float
-    """Forward walk speed limit (backwards: half)."""
-    max_vy_m_s: float
-    max_vtheta_rad_s: float
-    accel_m_s2: float
-    """Walk acceleration limit."""
-    stand_knee_rad: float
-    """Knee bend of the standing / walking posture."""
-    arm_pitch_rad: float
-    """Shoulder pitch of the standing posture (0 = arms hanging down, negative = forward)."""
-    reach_table: str = ""
-    """'' : the defence motions' reach from forward kinematics of their keyframes; a name: the
-    reach measured under physics (motion/data/reach/NAME.json, scripts/reach_tables.py)."""
 
 
 def _clip(v: float, lo: float, hi: float) -> float:

@@ -11,6 +11,8 @@ body's sensors into 25 joint targets and stiffnesses, as LoLA takes them.
 
 from __future__ import annotations
 
+from types import MappingProxyType
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -22,7 +24,7 @@ from goalie.motion.walk import Walk, WalkParams
 from goalie.representations.motion import BodyCommand
 from goalie.representations.sensor import FootPressure, ImuReading
 
-_HEAD = {"head_yaw": "HeadYaw", "head_pitch": "HeadPitch"}
+_HEAD = MappingProxyType({"head_yaw": "HeadYaw", "head_pitch": "HeadPitch"})
 
 
 class JointController:

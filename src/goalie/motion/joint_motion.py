@@ -28,6 +28,7 @@ import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -40,28 +41,28 @@ from goalie.motion.keyframes import MotionDataError, ease
 DATA_DIR = Path(__file__).resolve().parent / "data" / "joint"
 
 _INTERP = ("linear", "smooth", "ease_in", "ease_out", "step")
-_GROUPS: dict[str, tuple[str, ...]] = {
-    "all": LOLA_JOINTS,
-    "head": ("HeadYaw", "HeadPitch"),
-    "larm": tuple(
-        j
-        for j in LOLA_JOINTS
-        if j[0] == "L" and ("Shoulder" in j or "Elbow" in j or "Wrist" in j or j == "LHand")
-    ),
-    "rarm": tuple(
-        j
-        for j in LOLA_JOINTS
-        if j[0] == "R" and ("Shoulder" in j or "Elbow" in j or "Wrist" in j or j == "RHand")
-    ),
-    "lleg": tuple(
-        j for j in LOLA_JOINTS if j[0] == "L" and ("Hip" in j or "Knee" in j or "Ankle" in j)
-    ),
-    "rleg": tuple(
-        j for j in LOLA_JOINTS if j[0] == "R" and ("Hip" in j or "Knee" in j or "Ankle" in j)
-    ),
-}
-_GROUPS["arms"] = _GROUPS["larm"] + _GROUPS["rarm"]
-_GROUPS["legs"] = _GROUPS["lleg"] + _GROUPS["rleg"]
+_ARM_PARTS = ("Shoulder", "Elbow", "Wrist")
+_LEG_PARTS = ("Hip", "Knee", "Ankle")
+_LARM = tuple(
+    j for j in LOLA_JOINTS if j[0] == "L" and (any(p in j for p in _ARM_PARTS) or j == "LHand")
+)
+_RARM = tuple(
+    j for j in LOLA_JOINTS if j[0] == "R" and (any(p in j for p in _ARM_PARTS) or j == "RHand")
+)
+_LLEG = tuple(j for j in LOLA_JOINTS if j[0] == "L" and any(p in j for p in _LEG_PARTS))
+_RLEG = tuple(j for j in LOLA_JOINTS if j[0] == "R" and any(p in j for p in _LEG_PARTS))
+_GROUPS: Mapping[str, tuple[str, ...]] = MappingProxyType(
+    {
+        "all": LOLA_JOINTS,
+        "head": ("HeadYaw", "HeadPitch"),
+        "larm": _LARM,
+        "rarm": _RARM,
+        "lleg": _LLEG,
+        "rleg": _RLEG,
+        "arms": _LARM + _RARM,
+        "legs": _LLEG + _RLEG,
+    }
+)
 _ORDER = ("all", "head", "arms", "legs", "larm", "rarm", "lleg", "rleg")  # general -> specific
 
 # Mirroring left <-> right: these joints change sign (rotations about x or z).
@@ -120,7 +121,7 @@ def _stiffness(d: Any, src: str, where: str) -> tuple[tuple[str, float], ...]:
     return tuple(out.items())
 
 
-_KF_KEYS = {"t_s", "interpolation", "stiffness", "deg"}
+_KF_KEYS = frozenset({"t_s", "interpolation", "stiffness", "deg"})
 
 
 def _check_limits(

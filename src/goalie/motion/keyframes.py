@@ -26,8 +26,8 @@ Keys left out of a keyframe keep the previous keyframe's value; the first keyfra
 wherever the body is when the motion starts. Head joints are left to head control unless a
 keyframe names them.
 
-Each defence motion publishes its reach over time (`MotionReach`), derived by forward
-kinematics of the keyframed body (`motion/body.py`) from the standing posture."""
+Each defence motion publishes its reach over time (`MotionReach`, `motion/reach.py`), derived by
+forward kinematics of the keyframed body (`motion/body.py`) from the standing posture."""
 
 from __future__ import annotations
 
@@ -39,8 +39,6 @@ from pathlib import Path
 from typing import Any, Literal, cast
 
 from goalie.geometry.kinematics import KEEPER_JOINTS, NaoDimensions
-from goalie.motion.body import body_points, lateral_cover
-from goalie.representations.motion import MotionReach
 
 DATA_DIR = Path(__file__).resolve().parent / "data"
 
@@ -120,18 +118,20 @@ def _vec3(v: Any, src: str, key: str) -> tuple[float, float, float]:
     return (_num(v[0], src, key), _num(v[1], src, key), _num(v[2], src, key))
 
 
-_TOP_KEYS = {"name", "defence", "side", "falls", "rebase", "mirror", "keyframes"}
-_KF_KEYS = {
-    "duration_s",
-    "interpolation",
-    "torso_offset_m",
-    "torso_roll_rad",
-    "torso_pitch_rad",
-    "base_delta",
-    "stand",
-    "on_ground",
-    "joints",
-}
+_TOP_KEYS = frozenset({"name", "defence", "side", "falls", "rebase", "mirror", "keyframes"})
+_KF_KEYS = frozenset(
+    {
+        "duration_s",
+        "interpolation",
+        "torso_offset_m",
+        "torso_roll_rad",
+        "torso_pitch_rad",
+        "base_delta",
+        "stand",
+        "on_ground",
+        "joints",
+    }
+)
 
 
 def _keyframe(d: Mapping[str, Any], src: str, i: int) -> Keyframe:
@@ -369,145 +369,3 @@ def standing_pose(dims: NaoDimensions, knee_rad: float, arm_pitch_rad: float) ->
         ("r_ankle_pitch", -k / 2),
     )
     return BodyPose((0.0, 0.0, dims.torso_height(k)), 0.0, 0.0, joints)
-
-
-# --- reach ---------------------------------------------------------------------------------
-
-
-def motion_reach(
-    m: MotionData,
-    dims: NaoDimensions,
-    stand: BodyPose,
-    block_height_m: float,
-    get_up: MotionData | None,
-    step_s: float = 0.05,
-) -> MotionReach:
-    """The reach over time of motion `m` started from the standing posture, by forward
-    kinematics: at each sample, how far out on its side the body parts low enough to stop a
-    rolling ball (below `block_height_m`) extend (ball radius not included)."""
-    poses = resolve(m, stand, stand)
-    dur = m.duration_s
-    n = max(1, math.ceil(dur / step_s - 1e-9))
-    times = [min(dur, i * step_s) for i in range(n + 1)]
-    reach = []
-    for t in times:
-        p = pose_at(m, poses, stand, t)
-        pts = body_points(
-            dims, p.torso_offset_m, p.torso_roll_rad, p.torso_pitch_rad, p.joint_map()
-        )
-        reach.append(lateral_cover(pts, block_height_m, m.side)[1])
-    final = poses[-1]
-    pts = body_points(
-        dims, final.torso_offset_m, final.torso_roll_rad, final.torso_pitch_rad, final.joint_map()
-    )
-    inner = lateral_cover(pts, block_height_m, m.side)[0]
-    total = dur
-    ground = 0.0
-    if m.falls:
-        ground = dur - min(dur, ground_from_s(m))
-        if get_up is not None:
-            total += get_up.duration_s
-            t_up = 0.0
-            for k in get_up.keyframes:
-                t_up += k.duration_s
-                if k.on_ground is False:
-                    break
-            ground += t_up
-    return MotionReach(
-        name=m.name,
-        side=m.side,
-        times_s=tuple(times),
-        lateral_reach_m=tuple(reach),
-        min_lateral_m=inner,
-        duration_s=total,
-        ground_time_s=ground,
-        falls=m.falls,
-    )
-
-
-def walk_reach(
-    name: str,
-    stand_reach_m: float,
-    max_vy_m_s: float,
-    accel_m_s2: float,
-    horizon_s: float = 3.0,
-    step_s: float = 0.1,
-) -> MotionReach:
-    """Reach over time of stepping sideways with the walk (from standing still): the standing
-    reach plus the distance walked with acceleration `accel_m_s2` up to `max_vy_m_s`."""
-    t_acc = max_vy_m_s / accel_m_s2
-    times, reach = [], []
-    for i in range(round(horizon_s / step_s) + 1):
-        t = i * step_s
-        if t <= t_acc:
-            d = 0.5 * accel_m_s2 * t * t
-        else:
-            d = 0.5 * accel_m_s2 * t_acc * t_acc + max_vy_m_s * (t - t_acc)
-        times.append(t)
-        reach.append(stand_reach_m + d)
-    return MotionReach(name, "both", tuple(times), tuple(reach), 0.0, horizon_s, 0.0, False)
-
-
-def load_motion_reaches(settings: Any = None) -> tuple[MotionReach, ...]:
-    """The reach over time of every defence motion (the motion files with `defence = true`),
-    and of stepping sideways with the walk ('sidestep' and 'walk', the same walk here), from
-    the default configuration or `settings` (a `goalie.config.Settings`)."""
-    from goalie.config import Settings
-    from goalie.geometry.field import FieldDimensions
-    from goalie.motion.engine import MotionParams
-
-    s = settings if settings is not None else Settings()
-    dims = s.load(NaoDimensions, "robot")
-    mp = s.load(MotionParams, "motion")
-    ball_d = s.load(FieldDimensions, "field").ball_diameter_m
-    motions = load_motions()
-    stand = standing_pose(dims, mp.stand_knee_rad, mp.arm_pitch_rad)
-    out = [
-        motion_reach(m, dims, stand, ball_d, motions.get("get_up"))
-        for m in motions.values()
-        if m.defence
-    ]
-    vy = mp.max_vy_m_s
-    if mp.reach_table:
-        measured, vy_measured = load_reach_table(mp.reach_table)
-        out = [measured.get(r.name, r) for r in out]
-        vy = min(vy, vy_measured)
-    stand_reach = next((r.lateral_reach_m[0] for r in out if r.name == "stand"), 0.0)
-    out += [walk_reach(n, stand_reach, vy, mp.accel_m_s2) for n in ("sidestep", "walk")]
-    return tuple(out)
-
-
-REACH_DIR = DATA_DIR / "reach"
-
-
-def load_reach_table(name: str) -> tuple[dict[str, MotionReach], float]:
-    """A reach table measured under physics (written by scripts/reach_tables.py from
-    `goalie bench motions`): the motions' reaches by name, and the walk's sideways speed (m/s)."""
-    import json
-
-    path = REACH_DIR / f"{name}.json"
-    try:
-        d = json.loads(path.read_text())
-        motions = {
-            n: MotionReach(
-                name=n,
-                side=str(m["side"]),
-                times_s=tuple(float(t) for t in m["times_s"]),
-                lateral_reach_m=tuple(float(r) for r in m["lateral_reach_m"]),
-                min_lateral_m=float(m["min_lateral_m"]),
-                duration_s=float(m["duration_s"]),
-                ground_time_s=float(m["ground_time_s"]),
-                falls=bool(m["falls"]),
-            )
-            for n, m in d["motions"].items()
-        }
-        vy = float(d["walk"]["sideways_mps"])
-    except (OSError, ValueError, KeyError, TypeError) as e:
-        raise MotionDataError(f"{path}: not a reach table ({e})") from None
-    for r in motions.values():
-        ok = len(r.times_s) == len(r.lateral_reach_m) > 0 and all(
-            math.isfinite(v) for v in (*r.times_s, *r.lateral_reach_m)
-        )
-        if not ok or any(b <= a for a, b in zip(r.times_s, r.times_s[1:], strict=False)):
-            raise MotionDataError(f"{path}: motion {r.name!r}: bad times or reaches")
-    return motions, vy

@@ -10,13 +10,21 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
 
 import cv2
 import numpy as np
 from numpy.typing import NDArray
 
 from goalie.geometry.field import IntersectionType
+from goalie.perception.corner_candidates import (
+    Squares,
+    angle_diff,
+    defect_candidates,
+    merge_points,
+    nested_arms,
+    polygon_corner_candidates,
+    white_mask,
+)
 from goalie.perception.cvtypes import U8, u8
 from goalie.perception.ipm import IpmView
 from goalie.perception.params import CornerParams
@@ -34,222 +42,8 @@ class Corner:
     ipm_px: tuple[float, float]
 
 
-def white_mask(ipm_rgb: U8, p: CornerParams) -> U8:
-    """Line pixels: bright in every channel (the minimum channel measures whiteness)."""
-    r, g, b = cv2.split(ipm_rgb)
-    mn = cv2.min(cv2.min(r, g), b)
-    mx = cv2.max(cv2.max(r, g), b)
-    _, bright = cv2.threshold(mn, p.white_value_min - 1, 255, cv2.THRESH_BINARY)
-    _, grey = cv2.threshold(
-        cv2.subtract(mx, mn), p.white_saturation_max, 255, cv2.THRESH_BINARY_INV
-    )
-    return u8(cv2.bitwise_and(bright, grey))
-
-
-def defect_candidates(mask: U8, depth_px: float) -> list[tuple[float, float]]:
-    """Far points of convexity defects deeper than `depth_px` on the outer contours of `mask`."""
-    contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
-    out: list[tuple[float, float]] = []
-    for c in contours:
-        if len(c) < 5:
-            continue
-        hull = cv2.convexHull(c, returnPoints=False)
-        if hull is None or len(hull) < 3:
-            continue
-        try:
-            defects = cv2.convexityDefects(c, hull)
-        except cv2.error:  # self-intersecting simplified contours
-            continue
-        if defects is None:
-            continue
-        for _s, _e, f, d in defects.reshape(-1, 4):
-            if d / 256.0 >= depth_px:
-                x, y = c[f, 0]
-                out.append((float(x), float(y)))
-    return out
-
-
-def polygon_corner_candidates(mask: U8, epsilon_px: float) -> list[tuple[float, float]]:
-    """Vertices with a turn of 45-135 degrees of the simplified contours (outer and holes) of
-    `mask`, largest contours first."""
-    contours, _ = cv2.findContours(mask, cv2.RETR_LIST, cv2.CHAIN_APPROX_SIMPLE)
-    out: list[tuple[float, float]] = []
-    for c in sorted(contours, key=lambda q: -len(q)):
-        if len(c) < 4:
-            continue
-        poly = np.asarray(cv2.approxPolyDP(c, epsilon_px, True), np.float64).reshape(-1, 2)
-        n = len(poly)
-        if n < 3:
-            continue
-        prev = poly - np.roll(poly, 1, axis=0)
-        nxt = np.roll(poly, -1, axis=0) - poly
-        turn = np.abs(
-            np.arctan2(
-                prev[:, 0] * nxt[:, 1] - prev[:, 1] * nxt[:, 0],
-                prev[:, 0] * nxt[:, 0] + prev[:, 1] * nxt[:, 1],
-            )
-        )
-        sel = (turn > math.pi / 4) & (turn < 3 * math.pi / 4)
-        out += [(float(x), float(y)) for x, y in poly[sel]]
-    return out
-
-
-def _merge(points: list[tuple[float, float]], radius: float) -> list[tuple[float, float]]:
-    out: list[list[float]] = []
-    for x, y in points:
-        for m in out:
-            if (m[0] / m[2] - x) ** 2 + (m[1] / m[2] - y) ** 2 <= radius * radius:
-                m[0] += x
-                m[1] += y
-                m[2] += 1
-                break
-        else:
-            out.append([x, y, 1.0])
-    return [(m[0] / m[2], m[1] / m[2]) for m in out]
-
-
-@lru_cache(maxsize=64)
-def _perimeter(half: int) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-    """Offsets (dx, dy) of the pixels of a square of half side `half`, clockwise from the
-    top-left corner."""
-    n = 2 * half
-    r = np.arange(-half, half)
-    xs = np.concatenate([r, np.full(n, half), -r, np.full(n, -half)])
-    ys = np.concatenate([np.full(n, -half), r, np.full(n, half), -r])
-    return xs, ys
-
-
-def square_crossings(
-    white: U8,
-    valid: U8,
-    cx: float,
-    cy: float,
-    half: int,
-    min_run: int,
-    max_run: int,
-    min_valid: float = 0.97,
-) -> list[tuple[float, float]] | None:
-    """Midpoints (col, row) of the white runs on the square of half side `half` around
-    (cx, cy); None when less than `min_valid` of the square lies in the valid region or a run
-    touches the unseen part."""
-    frac, runs = square_runs(white, valid, cx, cy, half, min_run, max_run)
-    return runs if frac >= min_valid else None
-
-
-def square_runs(
-    white: U8,
-    valid: U8,
-    cx: float,
-    cy: float,
-    half: int,
-    min_run: int,
-    max_run: int,
-) -> tuple[float, list[tuple[float, float]] | None]:
-    """The fraction of the square of half side `half` around (cx, cy) that lies in the valid
-    region, and the midpoints (col, row) of the white runs on it (None when the square leaves
-    the image, is all white or all dark, or a run is longer than `max_run`). A run next to the
-    unseen part of the square may be cut: it is not listed."""
-    h, w = white.shape
-    rx, ry = round(cx), round(cy)
-    if rx - half < 0 or ry - half < 0 or rx + half >= w or ry + half >= h:
-        return 0.0, None
-    px, py = _perimeter(half)
-    flat = (py + ry) * w + (px + rx)
-    on = white.ravel()[flat] > 0
-    n_on = int(np.count_nonzero(on))
-    nper = len(on)
-    if n_on == 0 or n_on == nper:
-        return 0.0, None
-    ok = valid.ravel()[flat] > 0
-    frac = float(np.count_nonzero(ok)) / nper
-    # Runs on the closed perimeter: begins where dark -> white, ends where white -> dark.
-    prev = np.empty_like(on)
-    prev[0] = on[-1]
-    prev[1:] = on[:-1]
-    begins = np.flatnonzero(on & ~prev)
-    ends = np.flatnonzero(~on & prev)
-    if ends[0] < begins[0]:
-        ends = np.concatenate([ends[1:], ends[:1]])
-    out = []
-    for b, e in zip(begins.tolist(), ends.tolist(), strict=True):
-        length = (e - b) % nper
-        if length < min_run:
-            continue
-        if length > max_run:
-            return frac, None
-        # A run next to the unseen part of the square may be cut: it is not counted (the
-        # absent-arm check then rejects a junction whose missing arm would lie there).
-        if not (ok[(b - 2) % nper] and ok[(e + 1) % nper]):
-            continue
-        m = (b + (length - 1) // 2) % nper
-        # The midpoint of a run that wraps a square corner: take the pixel position itself.
-        out.append((float(px[m] + rx), float(py[m] + ry)))
-    return frac, out
-
-
-class _Squares:
-    """Square readings around one candidate, each half side read once."""
-
-    def __init__(
-        self, white: U8, valid: U8, cx: float, cy: float, min_run: int, max_run: int
-    ) -> None:
-        self.args = (white, valid, cx, cy)
-        self.runs = (min_run, max_run)
-        self.cache: dict[int, tuple[float, list[tuple[float, float]] | None]] = {}
-
-    def get(self, half: int, min_valid: float) -> list[tuple[float, float]] | None:
-        r = self.cache.get(half)
-        if r is None:
-            r = square_runs(*self.args, half, *self.runs)
-            self.cache[half] = r
-        return r[1] if r[0] >= min_valid else None
-
-
-def nested_arms(
-    squares: _Squares, halves: list[int], min_valid: float
-) -> tuple[list[tuple[tuple[float, float], tuple[float, float]]], int]:
-    """Arms crossing nested squares of half sides `halves` (pixels, largest first) around
-    the candidate of `squares`, using only the visible part of each square: every arm is
-    (outermost, innermost) crossing (col, row) and must cross at least two of the squares.
-    Also returns the largest half side whose square was usable (0 if none). A square off the
-    image, too little in view or lying along a line gives no crossings; a run next to the
-    unseen part is not used."""
-    cx, cy = squares.args[2], squares.args[3]
-    arms: list[list[tuple[float, float]]] = []
-    used_half = 0
-    for half in halves:
-        cr = squares.get(half, min_valid)
-        if cr is None:
-            continue
-        used_half = max(used_half, half)
-        taken: set[int] = set()
-        for x, y in cr:
-            a = math.atan2(y - cy, x - cx)
-            best, best_d = -1, 0.6
-            for k, arm in enumerate(arms):
-                if k in taken:
-                    continue
-                lx, ly = arm[-1]
-                d = _adiff(math.atan2(ly - cy, lx - cx), a)
-                if d < best_d:
-                    best, best_d = k, d
-            if best >= 0:
-                arms[best].append((x, y))
-                taken.add(best)
-            else:
-                arms.append([(x, y)])
-                taken.add(len(arms) - 1)
-    return [(a[0], a[-1]) for a in arms if len(a) >= 2], used_half
-
-
 def _angle(v: Array) -> float:
     return math.atan2(float(v[1]), float(v[0]))
-
-
-def _adiff(a: float, b: float) -> float:
-    """Absolute difference of two angles, 0..pi."""
-    d = (a - b + math.pi) % (2 * math.pi) - math.pi
-    return abs(d)
 
 
 def _fit_line(points: Array) -> tuple[Array, Array]:
@@ -282,14 +76,14 @@ def classify(
     angs: list[float] = []
     for o in outer:
         a = _angle(o - centre)
-        best = min(inner, key=lambda q: _adiff(_angle(q - centre), a), default=None)
-        if best is None or _adiff(_angle(best - centre), a) > 0.6:
+        best = min(inner, key=lambda q: angle_diff(_angle(q - centre), a), default=None)
+        if best is None or angle_diff(_angle(best - centre), a) > 0.6:
             return None
         arms.append(np.vstack([best, o]))
         angs.append(_angle(o - best))
     perp = math.pi / 2
     if n == 2:
-        if abs(_adiff(angs[0], angs[1]) - perp) > tol:
+        if abs(angle_diff(angs[0], angs[1]) - perp) > tol:
             return None
         x = _intersect(_fit_line(arms[0]), _fit_line(arms[1]))
         if x is None:
@@ -303,8 +97,8 @@ def classify(
     if n == 3:
         for i in range(3):
             j, k = [m for m in range(3) if m != i]
-            if abs(_adiff(angs[j], angs[k]) - math.pi) <= tol and (
-                abs(_adiff(angs[i], angs[j]) - perp) <= tol
+            if abs(angle_diff(angs[j], angs[k]) - math.pi) <= tol and (
+                abs(angle_diff(angs[i], angs[j]) - perp) <= tol
             ):
                 bar = _fit_line(np.vstack([arms[j], arms[k]]))
                 x = _intersect(bar, _fit_line(arms[i]))
@@ -315,7 +109,7 @@ def classify(
     order = np.argsort([_angle(o - centre) for o in outer])
     a4 = [angs[i] for i in order]
     arms4 = [arms[i] for i in order]
-    if not all(abs(_adiff(a4[i], a4[(i + 2) % 4]) - math.pi) <= tol_x for i in range(2)):
+    if not all(abs(angle_diff(a4[i], a4[(i + 2) % 4]) - math.pi) <= tol_x for i in range(2)):
         return None
     l1 = _fit_line(np.vstack([arms4[0], arms4[2]]))
     l2 = _fit_line(np.vstack([arms4[1], arms4[3]]))
@@ -335,82 +129,6 @@ def classify(
         else l2
     )
     return "X", x, _angle(straight[1])
-
-
-def mask_posts(
-    valid: U8,
-    view: IpmView,
-    camera_xy: Array,
-    posts_xy: list[tuple[float, float]],
-    radius_m: float,
-    margin_m: float,
-    length_m: float = 8.0,
-) -> None:
-    """Mark as invalid, in place, the ground each goal post hides (where the IPM stretches the
-    post away from the camera): from the near side of its base, as wide as the post's
-    silhouette (widening with distance), `margin_m` around it for the base's position error.
-    Flat at the near end, so the goal line beside the base stays readable."""
-    for x, y in posts_xy:
-        _fill_shadow(valid, view, camera_xy, (x, y), radius_m, radius_m, length_m, margin_m)
-
-
-def _fill_shadow(
-    valid: U8,
-    view: IpmView,
-    camera_xy: Array,
-    xy: tuple[float, float],
-    half_width_m: float,
-    before_m: float,
-    after_m: float,
-    margin_m: float,
-) -> None:
-    """Fill with 0 the quadrilateral from `before_m` nearer than `xy` to `after_m` beyond it
-    along the ray from the camera, `half_width_m` wide at `xy` and widening in proportion to
-    the distance (a constant angular width), `margin_m` added around."""
-    c = np.asarray(camera_xy[:2], float)
-    d = np.array(xy, float) - c
-    n = float(np.hypot(d[0], d[1]))
-    if n < 1e-6:
-        return
-    u = d / n
-    v = np.array([-u[1], u[0]])
-    near = max(0.0, n - before_m - margin_m)
-    far = n + after_m + margin_m
-    w_near = half_width_m * near / n + margin_m
-    w_far = half_width_m * far / n + margin_m
-    quad = np.array(
-        [
-            c + near * u + w_near * v,
-            c + far * u + w_far * v,
-            c + far * u - w_far * v,
-            c + near * u - w_near * v,
-        ]
-    )
-    px = np.round(view.from_robot(quad)).astype(np.int32)
-    cv2.fillConvexPoly(valid, px, 0)
-
-
-def mask_ball_shadow(
-    valid: U8,
-    view: IpmView,
-    camera_xyz: Array,
-    balls_xy: list[tuple[float, float]],
-    radius_m: float,
-    margin_m: float,
-) -> None:
-    """Mark as invalid, in place, the ground each ball hides from the camera (where the IPM
-    paints the ball): from just before its contact point, r tan(a/2) nearer, to
-    r (1 + cos a) / sin a beyond it, a the elevation of the ball seen from the camera, and as
-    wide as the ball's silhouette; `margin_m` around it for the ball's position error."""
-    h_cam = float(camera_xyz[2])
-    if h_cam <= 2 * radius_m:
-        return
-    for x, y in balls_xy:
-        n = math.hypot(x - float(camera_xyz[0]), y - float(camera_xyz[1]))
-        a = math.atan2(h_cam - radius_m, n)
-        before = radius_m * math.tan(a / 2)
-        after = min(8.0, radius_m * (1 + math.cos(a)) / max(math.sin(a), 1e-3))
-        _fill_shadow(valid, view, camera_xyz[:2], (x, y), radius_m, before, after, margin_m)
 
 
 def arm_directions(kind: str, ori: float) -> list[float]:
@@ -541,7 +259,7 @@ def detect_corners(
         cands += polygon_corner_candidates(white, 0.03 / s)[: p.extra_candidates]
     # Candidates are merged only when very close: an average over a wide radius can land off
     # the junction, where the squares then fail.
-    cands = _merge(cands, p.candidate_merge_m / s)
+    cands = merge_points(cands, p.candidate_merge_m / s)
     min_run = max(1, round(p.min_run_m / s))
     max_run = max(min_run + 1, round(p.max_run_m / s))
     out: list[Corner] = []
@@ -553,7 +271,7 @@ def detect_corners(
         if any((cx - k.ipm_px[0]) ** 2 + (cy - k.ipm_px[1]) ** 2 <= merge_px**2 for k in out):
             continue
         centre = view.to_robot(np.array([[cx, cy]]))[0]
-        sq = _Squares(white, valid, cx, cy, min_run, max_run)
+        sq = Squares(white, valid, cx, cy, min_run, max_run)
         c = _classify_squares(sq, valid, view, p, centre, white, posts_xy)
         if c is None and halves:
             c = _classify_nested(sq, valid, view, p, centre, white, halves, posts_xy)
@@ -573,7 +291,7 @@ def _corner(kind: IntersectionType, pos: Array, ori: float, view: IpmView) -> Co
 
 
 def _classify_nested(
-    sq: _Squares,
+    sq: Squares,
     valid: U8,
     view: IpmView,
     p: CornerParams,
@@ -608,7 +326,7 @@ def _classify_nested(
 
 
 def _classify_squares(
-    sq: _Squares,
+    sq: Squares,
     valid: U8,
     view: IpmView,
     p: CornerParams,

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from types import MappingProxyType
+
 import cv2
 import numpy as np
 from numpy.typing import NDArray
@@ -10,7 +12,7 @@ from goalie.representations.perception import Percepts
 
 U8 = NDArray[np.uint8]
 
-_TYPE_COLOUR = {"L": (255, 60, 60), "T": (60, 160, 255), "X": (255, 0, 255)}
+_TYPE_COLOUR = MappingProxyType({"L": (255, 60, 60), "T": (60, 160, 255), "X": (255, 0, 255)})
 
 
 def draw_overlay(image: U8, percepts: Percepts) -> U8:

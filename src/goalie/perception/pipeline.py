@@ -21,13 +21,14 @@ from goalie.geometry.field import FieldGeometry
 from goalie.geometry.frames import RobotXY
 from goalie.perception.ball import BallCandidate, detect_balls
 from goalie.perception.ball_classifier import BallClassifier
-from goalie.perception.corners import Corner, detect_corners, mask_ball_shadow, mask_posts
+from goalie.perception.corners import Corner, detect_corners
 from goalie.perception.cvtypes import U8, u8
 from goalie.perception.field_boundary import FieldExtraction, extract_field
 from goalie.perception.image_format import yuyv_to_rgb
 from goalie.perception.ipm import IpmView, ipm_view
 from goalie.perception.params import VisionParams
 from goalie.perception.posts import Post, detect_posts
+from goalie.perception.shadows import mask_ball_shadow, mask_posts
 from goalie.representations.perception import (
     BallPercept,
     FieldBoundary,

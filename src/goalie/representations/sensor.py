@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
@@ -103,8 +103,6 @@ class SensorFrame:
     """Only in simulation."""
     lower_camera_model: CameraModel | None = None
     """The lower head camera (it sees the ground at the feet, where the upper one cannot)."""
-    extras: dict[str, float] = field(default_factory=dict)
-    """Port-specific diagnostics (not read by the keeper's modules)."""
     game_state: GameState | None = None
     """The game as the GameController tells it (goalie.net); None: no link, play as if
     'playing' (representations.game.DEFAULT_PLAYING)."""

@@ -34,8 +34,6 @@ class SimParams:
     servo_kv: float
     joint_armature: float
     keeper_mass_kg: float
-    start_settle_s: float
-    """Seconds simulated before a shot episode starts, so the body settles."""
     time_after_kick_s: float
     """An episode ends this long after the kick at the latest (timeout)."""
     rest_speed_m_s: float

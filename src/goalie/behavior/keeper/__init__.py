@@ -38,7 +38,7 @@ Order of evaluation (first true wins): fallen, then shotIncoming, then the thesi
 in its order, then the added ones. shotIncoming also needs a ball in play (tracked without
 jumps for `shot_min_track_s`, seen within `shot_seen_within_s`, rolling towards the goal) and
 the keeper inside its penalty area, whatever the policy says. Near the feet the ball is below
-the upper camera (the simulated keeper has no lower camera), so a ball lost there is kept at
+the upper camera (the vision reads only that one), so a ball lost there is kept at
 its last seen position for `ball_memory_s` (ballFound / ballAtFeet / clearing use it).
 
 The thesis uses one name, ballNear, for two different distances; here Defending --ballNear-->

@@ -52,11 +52,12 @@ class KeeperParams:
     kick_tol_rad: float
     clear_timeout_s: float
     ball_memory_s: float
+    """Near the feet the ball is below the upper camera's view (the vision reads the upper
+    camera only; the oracle percepts also see through the lower one): clearing goes on from
+    its last seen position this long."""
     blind_spot_max_speed_m_s: float
     """A ball that vanished in the blind spot faster than this was a shot passing by, not a
     ball waiting at the feet to be cleared, m/s."""
-    """Near the feet the ball is below the upper camera's view (the simulated keeper has no
-    lower camera): clearing goes on from its last seen position (moved by odometry) this long."""
     blind_spot_m: float
     """A ball lost closer than this to the feet is below the camera's view, not gone."""
     # localization

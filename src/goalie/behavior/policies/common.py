@@ -4,19 +4,23 @@ and the probability that it covers an uncertain crossing point."""
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
+from types import MappingProxyType
 
 from goalie.representations.behavior import DefenceAction
 from goalie.representations.motion import MotionReach
 
-ACTION_OF_MOTION: dict[str, DefenceAction] = {
-    "stand": "none",
-    "squat": "squat",
-    "plant": "plant",
-    "dive_left": "dive_left",
-    "dive_right": "dive_right",
-    "sidestep": "sidestep",
-    "walk": "walk_intercept",
-}
+ACTION_OF_MOTION: Mapping[str, DefenceAction] = MappingProxyType(
+    {
+        "stand": "none",
+        "squat": "squat",
+        "plant": "plant",
+        "dive_left": "dive_left",
+        "dive_right": "dive_right",
+        "sidestep": "sidestep",
+        "walk": "walk_intercept",
+    }
+)
 """Motion name (MotionReach.name) -> the decision's action."""
 
 WALKING = frozenset({"sidestep", "walk"})

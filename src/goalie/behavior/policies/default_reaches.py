@@ -1,5 +1,5 @@
 """A stand-in table of defence-motion reaches, built from the numbers in FACTS §4, for tests and
-benchmarks until the motion data files publish their own (`goalie.motion.keyframes.
+benchmarks until the motion data files publish their own (`goalie.motion.reach.
 load_motion_reaches()`, issue 6). Lateral reach excludes the ball radius, as `MotionReach` says.
 
 | motion | source (FACTS §4) |

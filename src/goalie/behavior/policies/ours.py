@@ -34,7 +34,9 @@ and aim at the crossing point."""
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, fields
+from types import MappingProxyType
 
 import numpy as np
 
@@ -45,28 +47,30 @@ from goalie.geometry.field import FieldGeometry
 from goalie.representations.behavior import DefenceDecision
 from goalie.representations.motion import MotionReach
 
-PARAM_BOUNDS: dict[str, tuple[float, float]] = {
-    "min_goal_probability": (0.0, 1.0),
-    "min_goal_probability_fall": (0.0, 1.0),
-    "ground_cost_per_s": (0.0, 1.0),
-    "wait_s": (0.005, 0.5),
-    "defer_margin": (-0.5, 0.5),
-    "penalty_defer_margin": (-0.5, 0.5),
-    "penalty_ground_cost_per_s": (0.0, 1.0),
-    "penalty_min_time_std_s": (0.0, 1.0),
-    "min_std_m": (0.001, 1.0),
-    "min_time_std_s": (0.0, 1.0),
-    "early_inflation": (0.0, 10.0),
-    "early_s": (0.0, 1.0),
-    "info_shrink": (0.0, 1.0),
-    "start_latency_s": (0.0, 0.5),
-    "max_time_s": (0.1, 10.0),
-    "min_gain": (0.0, 1.0),
-    "ball_radius_m": (0.0, 0.2),
-    "max_ball_age_s": (0.0, 5.0),
-    "penalty_prior_margin_m": (0.0, 2.0),
-    "penalty_mark_radius_m": (0.0, 2.0),
-}
+PARAM_BOUNDS: Mapping[str, tuple[float, float]] = MappingProxyType(
+    {
+        "min_goal_probability": (0.0, 1.0),
+        "min_goal_probability_fall": (0.0, 1.0),
+        "ground_cost_per_s": (0.0, 1.0),
+        "wait_s": (0.005, 0.5),
+        "defer_margin": (-0.5, 0.5),
+        "penalty_defer_margin": (-0.5, 0.5),
+        "penalty_ground_cost_per_s": (0.0, 1.0),
+        "penalty_min_time_std_s": (0.0, 1.0),
+        "min_std_m": (0.001, 1.0),
+        "min_time_std_s": (0.0, 1.0),
+        "early_inflation": (0.0, 10.0),
+        "early_s": (0.0, 1.0),
+        "info_shrink": (0.0, 1.0),
+        "start_latency_s": (0.0, 0.5),
+        "max_time_s": (0.1, 10.0),
+        "min_gain": (0.0, 1.0),
+        "ball_radius_m": (0.0, 0.2),
+        "max_ball_age_s": (0.0, 5.0),
+        "penalty_prior_margin_m": (0.0, 2.0),
+        "penalty_mark_radius_m": (0.0, 2.0),
+    }
+)
 """Valid range of every parameter (inclusive); config/policy_ours.toml and `goalie tune`'s
 search ranges must stay inside."""
 

@@ -17,18 +17,22 @@ Nao Devils' 700 mm, and a team's reach numbers are already in its rules' thresho
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
+from types import MappingProxyType
 from typing import Any
 
 from goalie.representations.motion import MotionReach
 
 SUFFIX = "@own-body"
 
-OWN_BODY_TIMES_S: dict[str, dict[str, float]] = {
-    "bhuman": {"dive_left": 0.5, "dive_right": 0.5, "squat": 0.353},
-    "hulks": {"dive_left": 0.4, "dive_right": 0.4},
-    "naodevils": {},
-    "runswift": {"plant": 0.9},
-}
+OWN_BODY_TIMES_S: Mapping[str, Mapping[str, float]] = MappingProxyType(
+    {
+        "bhuman": MappingProxyType({"dive_left": 0.5, "dive_right": 0.5, "squat": 0.353}),
+        "hulks": MappingProxyType({"dive_left": 0.4, "dive_right": 0.4}),
+        "naodevils": MappingProxyType({}),
+        "runswift": MappingProxyType({"plant": 0.9}),
+    }
+)
 """Team -> motion -> seconds from the motion's start to its widest cover."""
 
 

@@ -18,7 +18,7 @@ def measure(settings: Settings) -> dict[str, float]:
     from goalie.geometry.kinematics import NaoDimensions
     from goalie.modeling.shot_prediction import ShotPredictionParams, ShotPredictor
     from goalie.motion.engine import MotionEngine, MotionParams
-    from goalie.motion.keyframes import load_motion_reaches
+    from goalie.motion.reach import load_motion_reaches
     from goalie.representations.behavior import HeadRequest, MotionRequest
     from goalie.representations.modeling import BallModel, RobotPoseEstimate
     from goalie.representations.motion import MotionStatus

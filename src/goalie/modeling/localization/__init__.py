@@ -2,11 +2,11 @@
 (thesis §4.2). `MonteCarloLocalization` is the module; the maths is in `models`, the map in
 `landmark_map`, the percept checks in `observations`."""
 
-from goalie.modeling.localization.mcl import (
+from goalie.modeling.localization.mcl import MonteCarloLocalization
+from goalie.modeling.localization.params import (
     LocalizationDebug,
     LocalizationInputs,
     LocalizationParams,
-    MonteCarloLocalization,
 )
 
 __all__ = [

@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import cached_property
+from types import MappingProxyType
 
 import numpy as np
 from numpy.typing import NDArray
@@ -41,7 +42,9 @@ SIDE_NONE = 0
 SIDE_LEFT = 1
 SIDE_RIGHT = 2
 
-ORIENTATION_PERIOD_RAD = {GROUP_L: 2 * math.pi, GROUP_T: 2 * math.pi, GROUP_X: math.pi / 2}
+ORIENTATION_PERIOD_RAD = MappingProxyType(
+    {GROUP_L: 2 * math.pi, GROUP_T: 2 * math.pi, GROUP_X: math.pi / 2}
+)
 """Period of a group's orientation; groups not listed have no orientation."""
 
 

@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 from collections import Counter
 from dataclasses import dataclass, replace
+from types import MappingProxyType
 
 import numpy as np
 from numpy.typing import NDArray
@@ -155,8 +156,10 @@ def shift_percepts(
     return tuple(out)
 
 
-_GROUPS = {"L": GROUP_L, "T": GROUP_T, "X": GROUP_X, "penalty_mark": GROUP_PENALTY_MARK}
-_SIDES = {"left": SIDE_LEFT, "right": SIDE_RIGHT}
+_GROUPS = MappingProxyType(
+    {"L": GROUP_L, "T": GROUP_T, "X": GROUP_X, "penalty_mark": GROUP_PENALTY_MARK}
+)
+_SIDES = MappingProxyType({"left": SIDE_LEFT, "right": SIDE_RIGHT})
 
 
 def _group_of(p: LandmarkPercept) -> int | None:

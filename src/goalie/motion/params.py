@@ -1,0 +1,22 @@
+"""The motion engine's parameters (`motion.toml`)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class MotionParams:
+    max_vx_m_s: float
+    """Forward walk speed limit (backwards: half)."""
+    max_vy_m_s: float
+    max_vtheta_rad_s: float
+    accel_m_s2: float
+    """Walk acceleration limit."""
+    stand_knee_rad: float
+    """Knee bend of the standing / walking posture."""
+    arm_pitch_rad: float
+    """Shoulder pitch of the standing posture (0 = arms hanging down, negative = forward)."""
+    reach_table: str = ""
+    """'' : the defence motions' reach from forward kinematics of their keyframes; a name: the
+    reach measured under physics (motion/data/reach/NAME.json, scripts/reach_tables.py)."""
