@@ -7,6 +7,7 @@ import pytest
 
 from goalie.modeling import ball_filter_kernels as bk
 from goalie.modeling import kalman
+from tests.modeling import kalman_reference as kref
 
 H = np.hstack([np.eye(2), np.zeros((2, 2))])
 
@@ -17,7 +18,7 @@ def _spd(rng: np.random.Generator, n: int, scale: float) -> np.ndarray:
 
 
 def _reference_predict(x, p, mu, dt, prm):
-    """IMM mixing and prediction written with the numpy functions of kalman.py."""
+    """IMM mixing and prediction written with the numpy reference (kalman_reference.py)."""
     (decel, q_roll, kick_var, rest_q, rest_vv, p_rr, p_rs, p_rs_fast, stop, ref) = prm
     k = max(dt, 0.0) / ref
     b0 = p_rs if math.hypot(*x[0, 2:4]) < stop else p_rs_fast
@@ -30,10 +31,10 @@ def _reference_predict(x, p, mu, dt, prm):
         x0 = w[0] * x[0] + w[1] * x[1]
         p0 = sum(w[i] * (p[i] + np.outer(x[i] - x0, x[i] - x0)) for i in (0, 1))
         if j == 0:
-            xp, f = kalman.rolling_model(x0, dt, decel)
+            xp, f = kref.rolling_model(x0, dt, decel)
             g = np.vstack([dt * np.eye(2), np.eye(2)])
-            q = kalman.white_accel_q(dt, q_roll) + w[1] * kick_var * g @ g.T
-            xo[0], po[0] = kalman.predict(x0, p0, f, q, xp)
+            q = kref.white_accel_q(dt, q_roll) + w[1] * kick_var * g @ g.T
+            xo[0], po[0] = kref.predict(x0, p0, f, q, xp)
         else:
             xo[1] = x0 * np.array([1.0, 1.0, 0.0, 0.0])
             pp = np.zeros((4, 4))
@@ -67,14 +68,14 @@ def test_position_update_and_gate_match_the_kalman_functions() -> None:
     p = np.stack([_spd(rng, 4, 0.3), _spd(rng, 4, 0.2)])
     z, r = np.array([0.4, -0.2]), _spd(rng, 2, 0.05)
     d2 = bk.gate_d2(x, p, float(z[0]), float(z[1]), r)
-    ref_d2 = min(kalman.mahalanobis2(*kalman.innovation(x[j], p[j], z, H, r)) for j in (0, 1))
+    ref_d2 = min(kref.mahalanobis2(*kref.innovation(x[j], p[j], z, H, r)) for j in (0, 1))
     assert d2 == pytest.approx(ref_d2, rel=1e-12)
     xs, ps, lik = x.copy(), p.copy(), np.empty(2)
     bk.position_update(xs, ps, float(z[0]), float(z[1]), r, lik)
     for j in (0, 1):
-        nu, s = kalman.innovation(x[j], p[j], z, H, r)
-        assert lik[j] == pytest.approx(kalman.log_likelihood(nu, s), rel=1e-12)
-        rx, rp = kalman.update(x[j], p[j], z, H, r)
+        nu, s = kref.innovation(x[j], p[j], z, H, r)
+        assert lik[j] == pytest.approx(kref.log_likelihood(nu, s), rel=1e-12)
+        rx, rp = kref.update(x[j], p[j], z, H, r)
         np.testing.assert_allclose(xs[j], rx, rtol=1e-10, atol=1e-12)
         np.testing.assert_allclose(ps[j], rp, rtol=1e-9, atol=1e-12)
     # the update pulls the position towards the measurement and shrinks its variance

@@ -16,16 +16,15 @@ from goalie.modeling.thesis_tracker import ThesisTracker
 
 
 def test_eq1_distance():
-    assert th.distance_from_vertical_angle(0.5, math.radians(45)) == pytest.approx(0.5)
-    assert th.distance_from_vertical_angle(0.5, math.radians(60)) == pytest.approx(0.866, 1e-3)
-    assert math.isnan(th.distance_from_vertical_angle(0.5, math.pi / 2))
+    assert th.ball_from_head_angles(0.5, 0.0, math.radians(45))[1] == pytest.approx(0.5)
+    assert th.ball_from_head_angles(0.5, 0.0, math.radians(60))[1] == pytest.approx(0.866, 1e-3)
+    assert all(math.isnan(v) for v in th.ball_from_head_angles(0.5, 0.0, math.pi / 2))
 
 
 def test_eq2_eq3_lateral():
     h, tv, thh = 0.5, math.radians(45), math.radians(30)
-    r = th.slant_range(h, tv)
-    assert r == pytest.approx(0.5 * math.sqrt(2))
-    assert th.lateral_from_angles(h, thh, tv) == pytest.approx(r * math.tan(thh))
+    r = 0.5 * math.sqrt(2)  # the slant range H / cos(theta_v)
+    assert th.ball_from_head_angles(h, thh, tv)[0] == pytest.approx(r * math.tan(thh))
     assert th.ball_from_head_angles(h, 0.0, tv) == pytest.approx((0.0, 0.5))
 
 
@@ -43,7 +42,7 @@ def test_eq1_agrees_with_the_camera_model_straight_ahead(pitch_deg):
     p = th.ball_from_camera(cam, (k.cx, k.cy), 0.0)
     _, tv = th.head_to_thesis_angles(0.0, pitch)
     assert p is not None
-    assert p.x == pytest.approx(th.distance_from_vertical_angle(h, tv), rel=1e-9)
+    assert p.x == pytest.approx(th.ball_from_head_angles(h, 0.0, tv)[1], rel=1e-9)
     assert p.y == pytest.approx(0.0, abs=1e-9)
 
 

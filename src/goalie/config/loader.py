@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import re
 import tomllib
 import types
 import typing
@@ -15,6 +16,12 @@ from goalie.config.ranges import CHECKS, class_key, declared_range, range_error
 
 CONFIG_DIR = Path(__file__).resolve().parent
 T = TypeVar("T")
+
+REFERENCE = re.compile(r"@([a-z_][a-z0-9_]*)\.([a-z_][a-z0-9_.]*?)(?:\s*/\s*([1-9][0-9]*))?")
+"""A value that is another module's: `"@field.ball_rolling_decel_m_s2"`, or a part of it,
+`"@field.ball_diameter_m/2"`. Physical constants live in one file and every module that
+needs one names it so (a `--set` of the constant reaches all of them; a `--set` of the
+module's own key still overrides it there alone)."""
 
 
 class ConfigError(ValueError):
@@ -222,9 +229,40 @@ class Settings:
             out.append((f"--set {module}.*", self.overrides[module]))
         return out
 
+    def raw(self, module: str, key: str, _depth: int = 0) -> Any:
+        """Module `module`'s value of the (dotted) `key` after layering, references resolved."""
+        merged: dict[str, Any] = {}
+        for _, data in self.layers(module):
+            merged = _deep_merge(merged, data)
+        v: Any = merged
+        for k in key.split("."):
+            if not isinstance(v, Mapping) or k not in v:
+                raise ConfigError(f"reference '@{module}.{key}': no such key")
+            v = v[k]
+        return self._resolve(v, f"{module}.{key}", _depth + 1)
+
+    def _resolve(self, value: Any, where: str, depth: int = 0) -> Any:
+        """`value`, or the value of the module key it references (`REFERENCE`)."""
+        if isinstance(value, Mapping):
+            return {k: self._resolve(v, f"{where}.{k}", depth) for k, v in value.items()}
+        if not (isinstance(value, str) and value.startswith("@")):
+            return value
+        m = REFERENCE.fullmatch(value)
+        if m is None:
+            raise ConfigError(f"{where}: bad reference {value!r} (expected '@module.key[/N]')")
+        if depth > 8:
+            raise ConfigError(f"{where}: references nest too deep (a cycle?)")
+        target = self.raw(m.group(1), m.group(2), depth)
+        if m.group(3) is None:
+            return target
+        if isinstance(target, bool) or not isinstance(target, int | float):
+            raise ConfigError(f"{where}: {value!r} divides {target!r}, not a number")
+        return target / int(m.group(3))
+
     def load(self, cls: type[T], module: str) -> T:
-        """Parse module `module`'s parameters into `cls`, layering every source."""
-        layers = self.layers(module)
+        """Parse module `module`'s parameters into `cls`, layering every source (references
+        to other modules' values resolved, see `REFERENCE`)."""
+        layers = [(s, self._resolve(d, module)) for s, d in self.layers(module)]
         merged: dict[str, Any] = {}
         for source, data in layers:
             _check_partial(cls, data, source)

@@ -90,6 +90,7 @@ RANGES: dict[str, dict[str, Range]] = {
         "post_x_offset_m": NON_NEG,
         "ball_diameter_m": POSITIVE,
         "ball_mass_kg": POSITIVE,
+        "ball_rolling_decel_m_s2": NON_NEG,
     },
     "goalie.geometry.kinematics.NaoDimensions": {
         "neck_offset_z_m": NON_NEG,

@@ -44,6 +44,8 @@ class FieldDimensions:
     """Post centre relative to the goal-line centre, towards the field (B-Human: line width / 2)."""
     ball_diameter_m: float
     ball_mass_kg: float
+    ball_rolling_decel_m_s2: float
+    """Deceleration of the rolling ball on this carpet (rolling friction), m/s^2 (FACTS §3)."""
 
 
 @dataclass(frozen=True)

@@ -2,10 +2,10 @@
 hypotheses, gating, and the measurement update, on stacked arrays x (2, 4) and P (2, 4, 4)
 (hypothesis 0 rolling, 1 resting; state (x, y, vx, vy), metres and m/s).
 
-The maths is that of `kalman.py` (rolling model with its Jacobian, white-acceleration process
-noise, Joseph-form update with H = [I 0]) written out for 4x4 matrices: numpy's per-call
-overhead on matrices this small was most of the filter's time. Tests hold these kernels to the
-`kalman.py` functions."""
+The maths is that of the numpy reference in the tests, `tests/modeling/kalman_reference.py`
+(rolling model with its Jacobian, white-acceleration process noise, Joseph-form update with
+H = [I 0]), written out for 4x4 matrices: numpy's per-call overhead on matrices this small was
+most of the filter's time. The tests hold these kernels to that reference."""
 
 from __future__ import annotations
 
@@ -59,7 +59,8 @@ def imm_mixture(x: F64, p: F64, mu: F64, x_out: F64, p_out: F64) -> None:
 
 @njit
 def rolling_predict(x: F64, dt: float, decel_m_s2: float, xp: F64, f: F64) -> None:
-    """`kalman.rolling_model`: the rolled state into `xp` (4,), its Jacobian into `f` (4, 4)."""
+    """The reference `rolling_model`: the rolled state into `xp` (4,), its Jacobian into `f`
+    (4, 4)."""
     px, py, vx, vy = x[0], x[1], x[2], x[3]
     speed = math.hypot(vx, vy)
     a = max(decel_m_s2, 0.0)

@@ -39,6 +39,7 @@ import numpy as np
 from goalie.geometry.camera import CameraModel
 from goalie.geometry.frames import FieldXY, RobotXY
 from goalie.modeling.prediction import stop_distance, time_to_travel
+from goalie.perception.head_angle import head_angle_ball
 
 # --- frames ----------------------------------------------------------------------------------
 
@@ -69,33 +70,13 @@ def head_to_thesis_angles(
     return head_yaw_rad, math.pi / 2.0 - (head_pitch_rad + camera_tilt_rad)
 
 
-def distance_from_vertical_angle(height_m: float, theta_v_rad: float) -> float:
-    """Eq. (1): Y = H tan(theta_v), metres. NaN at or beyond the horizon."""
-    if not (0.0 <= theta_v_rad < math.pi / 2.0):
-        return math.nan
-    return height_m * math.tan(theta_v_rad)
-
-
-def slant_range(height_m: float, theta_v_rad: float) -> float:
-    """R = H / cos(theta_v), metres (the line of sight to the ball)."""
-    c = math.cos(theta_v_rad)
-    return math.nan if c <= 0.0 else height_m / c
-
-
-def lateral_from_angles(height_m: float, theta_h_rad: float, theta_v_rad: float) -> float:
-    """Eqs. (2)/(3): X = R tan(theta_h) = H tan(theta_h) / cos(theta_v), metres."""
-    return slant_range(height_m, theta_v_rad) * math.tan(theta_h_rad)
-
-
 def ball_from_head_angles(
     height_m: float, theta_h_rad: float, theta_v_rad: float
 ) -> tuple[float, float]:
     """Eqs. (1)-(3): the ball's thesis (X, Y) from the motor angles when the camera looks at the
-    ball. NaN beyond the horizon."""
-    y = distance_from_vertical_angle(height_m, theta_v_rad)
-    if math.isnan(y):
-        return math.nan, math.nan
-    return lateral_from_angles(height_m, theta_h_rad, theta_v_rad), y
+    ball (`perception.head_angle`, the one implementation). NaN beyond the horizon."""
+    forward, left = head_angle_ball(height_m, theta_v_rad, theta_h_rad)
+    return left, forward
 
 
 def ball_from_camera(

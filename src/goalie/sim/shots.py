@@ -65,10 +65,12 @@ def random_shots(
     target_abs_y_m: float = 1.0,
     speed_range_m_s: tuple[float, float] = (0.8, 2.5),
     rest_s: float = 1.0,
-    decel_m_s2: float = 0.30,
+    decel_m_s2: float | None = None,
 ) -> list[ShotSpec]:
     """`n` seeded shots from the own half towards (and beside) the own goal, each fast enough
-    to reach the goal line (rolling deceleration `decel_m_s2`)."""
+    to reach the goal line (rolling deceleration `decel_m_s2`, default the field's)."""
+    if decel_m_s2 is None:
+        decel_m_s2 = field.dims.ball_rolling_decel_m_s2
     rng = np.random.default_rng(seed)
     gx = field.own_goal_line_x
     out = []
