@@ -1,14 +1,18 @@
-"""Wires the modules into the cycle of DESIGN.md:
+"""The keeper's cycle of DESIGN.md for one robot:
 SensorFrame -> perception -> modeling -> behaviour -> motion request -> (motion ticks) -> port.
 
-Which perception provides `Percepts` is the caller's choice (the simulator's oracle or the
-OpenCV pipeline); the keeper's modules never import the simulator."""
+The cycle is assembled (`goalie.cycle`) from each stage's declared `Contract` (the
+representations it requires and provides, its parameter section) and the providers that
+`agent.toml` names; every representation of the newest cycle is in `Agent.representations` by
+name. The perception provider object is the caller's (the simulator's oracle or the OpenCV
+pipeline, both providing `percepts`); the keeper's modules never import the simulator."""
 
 from __future__ import annotations
 
 from collections import Counter
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Literal, Protocol
+from typing import Any, Literal, Protocol
 
 import numpy as np
 
@@ -18,6 +22,7 @@ from goalie.behavior.penalty_keeper import PenaltyKeeperParams
 from goalie.behavior.penalty_striker import PenaltyStrikerParams
 from goalie.behavior.policies import make_policy, truth_channel
 from goalie.config import Settings
+from goalie.cycle import CycleError, Representations, Stage, assemble, run
 from goalie.fast_init import fast_init
 from goalie.geometry.field import FieldGeometry
 from goalie.geometry.frames import Pose2D
@@ -29,7 +34,9 @@ from goalie.modeling.localization import (
     MonteCarloLocalization,
 )
 from goalie.modeling.shot_prediction import ShotPredictionParams, ShotPredictor
+from goalie.modeling.team_ball import CONTRACT as TEAM_BALL
 from goalie.modeling.team_ball import TeamBallParams, team_ball
+from goalie.module import Contract
 from goalie.motion.engine import MotionEngine, MotionParams
 from goalie.motion.reach import load_motion_reaches
 from goalie.representations.behavior import BehaviorOutput
@@ -42,10 +49,26 @@ from goalie.representations.sensor import SensorFrame
 
 @dataclass(frozen=True)
 class AgentParams:
+    """Which provider runs for each representation of the cycle (`agent.toml`, per robot)."""
+
     policy: str
     """Defence policy name (see goalie.behavior.policies)."""
     perception: Literal["auto", "oracle", "vision"]
-    """auto: the vision pipeline when the camera is rendered, else oracle percepts."""
+    """Provider of `percepts` in the simulator: auto, the vision pipeline when the camera is
+    rendered, else oracle percepts; oracle or vision, always that one (vision needs images)."""
+    ball_model: Literal["team_ball", "own_ball"] = "team_ball"
+    """Provider of `ball_model`: team_ball, the own ball model or else a teammate's (team
+    messages); own_ball, the own ball model only."""
+
+
+CYCLE_INPUTS = ("sensor_frame", "controller_game", "motion_status", "motion_reaches")
+"""What the cycle starts with: the port's sensor frame, the GameController's state (None: the
+frame's or playing), the motion layer's status, the motions' reaches."""
+
+PERCEPTION = Contract(("sensor_frame",), ("percepts",), "oracle|vision")
+"""What every perception provider declares (`OraclePerception`, `VisionPerception`)."""
+GAME_STATE = Contract(("sensor_frame", "controller_game"), ("game_state",))
+OWN_BALL = Contract(("own_ball_model",), ("ball_model",))
 
 
 class PerceptionProvider(Protocol):
@@ -54,6 +77,21 @@ class PerceptionProvider(Protocol):
     def step(self, frame: SensorFrame) -> Percepts: ...
 
     def reset(self) -> None: ...
+
+
+def _perception_contract(p: object) -> Contract:
+    c = getattr(type(p), "CONTRACT", None)
+    return c if isinstance(c, Contract) else PERCEPTION
+
+
+def _check_perception(p: object) -> None:
+    """A perception provider must provide `percepts` from the sensor frame."""
+    c = _perception_contract(p)
+    if (c.requires, c.provides) != (PERCEPTION.requires, PERCEPTION.provides):
+        raise CycleError(
+            f"cycle: perception provider {type(p).__name__} declares {c.requires} -> "
+            f"{c.provides}, the cycle needs {PERCEPTION.requires} -> {PERCEPTION.provides}"
+        )
 
 
 def _game_state(frame: SensorFrame, game: GameState | None) -> GameState:
@@ -96,7 +134,8 @@ class Agent:
         self.field = field
         self.robot = robot
         self.params = settings.load(AgentParams, "agent")
-        self.perception = perception
+        self._perception = perception
+        _check_perception(perception)
         self.localization = MonteCarloLocalization(
             settings.load(LocalizationParams, MonteCarloLocalization.NAME),
             field,
@@ -128,6 +167,96 @@ class Agent:
             self._own_body(team)
         self.rejected: Counter[str] = Counter()
         self.last: CycleRecord | None = None
+        self.stages = assemble(self._stages(), CYCLE_INPUTS)
+        """The cycle's stages in running order (from their contracts and `agent.toml`)."""
+        self.representations: Representations = {}
+        """The newest cycle's representations by name (for logs and traces)."""
+
+    @property
+    def perception(self) -> PerceptionProvider:
+        """The provider of `percepts` (swapped by the simulator session: oracle or vision)."""
+        return self._perception
+
+    @perception.setter
+    def perception(self, provider: PerceptionProvider) -> None:
+        _check_perception(provider)
+        self._perception = provider
+
+    def _stages(self) -> list[Stage]:
+        """Every stage of the cycle with the providers `agent.toml` names (in the order the
+        cycle ran before it was assembled from declarations: `assemble` keeps it)."""
+        stages = [
+            Stage("game_state", GAME_STATE, self._game_state_stage),
+            Stage("perception", PERCEPTION, self._perception_stage),
+            Stage("localization", MonteCarloLocalization.CONTRACT, self._localization_stage),
+            Stage("ball_filter", BallFilter.CONTRACT, self._ball_filter_stage),
+        ]
+        if self.params.ball_model == "team_ball":
+            stages.append(Stage("team_ball", TEAM_BALL, self._team_ball_stage))
+        else:
+            stages.append(Stage("own_ball", OWN_BALL, lambda r: (r["own_ball_model"],)))
+        stages += [
+            Stage("shot_prediction", ShotPredictor.CONTRACT, self._shot_stage),
+            Stage("keeper", Keeper.CONTRACT, self._keeper_stage),
+            Stage("motion", MotionEngine.CONTRACT, self._motion_stage),
+        ]
+        return stages
+
+    # --- the stages (each reads only what its contract requires) ---------------------------
+    def _game_state_stage(self, r: Mapping[str, Any]) -> tuple[Any, ...]:
+        return (_game_state(r["sensor_frame"], r["controller_game"]),)
+
+    def _perception_stage(self, r: Mapping[str, Any]) -> tuple[Any, ...]:
+        percepts = self._perception.step(r["sensor_frame"])
+        for k, v in percepts.rejected.items():
+            self.rejected[k] += v
+        return (percepts,)
+
+    def _localization_stage(self, r: Mapping[str, Any]) -> tuple[Any, ...]:
+        f: SensorFrame = r["sensor_frame"]
+        inp = LocalizationInputs(f.time_s, f.odometry, r["percepts"], f.fallen, r["game_state"])
+        return (self.localization.step(inp),)
+
+    def _ball_filter_stage(self, r: Mapping[str, Any]) -> tuple[Any, ...]:
+        f: SensorFrame = r["sensor_frame"]
+        ball = self.ball_filter.step(
+            BallFilterInputs(r["percepts"], f.odometry, r["robot_pose"], f.time_s)
+        )
+        for k, v in self.ball_filter.cycle_rejected.items():
+            self.rejected[f"ball_filter.{k}"] += v
+        return (ball,)
+
+    def _team_ball_stage(self, r: Mapping[str, Any]) -> tuple[Any, ...]:
+        f: SensorFrame = r["sensor_frame"]
+        ball = r["own_ball_model"]
+        if f.teammates:
+            ball = team_ball(ball, f.teammates, r["robot_pose"].pose, f.time_s, self.team_ball)
+        return (ball,)
+
+    def _shot_stage(self, r: Mapping[str, Any]) -> tuple[Any, ...]:
+        return (self.shot_predictor.step(r["ball_model"], r["robot_pose"]),)
+
+    def _keeper_stage(self, r: Mapping[str, Any]) -> tuple[Any, ...]:
+        f: SensorFrame = r["sensor_frame"]
+        out = self.behavior.step(
+            KeeperInputs(
+                time_s=f.time_s,
+                ball=r["ball_model"],
+                pose=r["robot_pose"],
+                shot=r["shot_prediction"],
+                percepts=r["percepts"],
+                motion=r["motion_status"],
+                game=r["game_state"],
+                fallen=f.fallen,
+                motions=r["motion_reaches"],
+            )
+        )
+        return (out,)
+
+    def _motion_stage(self, r: Mapping[str, Any]) -> tuple[Any, ...]:
+        out: BehaviorOutput = r["behavior_output"]
+        self.motion.set_request(out.motion, out.head)
+        return ()
 
     def _own_body(self, team: str) -> None:
         from goalie.behavior.policies.own_body import scale_motion, scale_reach, time_scales
@@ -155,34 +284,25 @@ class Agent:
         thread), else this agent's own engine's."""
         if self._truth is not None:  # the oracle policy's own line; no other policy has one
             self._truth.put(frame.truth)
-        percepts = self.perception.step(frame)
-        for k, v in percepts.rejected.items():
-            self.rejected[k] += v
-        game = _game_state(frame, game)
-        pose = self.localization.step(
-            LocalizationInputs(frame.time_s, frame.odometry, percepts, frame.fallen, game)
+        r = run(
+            self.stages,
+            {
+                "sensor_frame": frame,
+                "controller_game": game,
+                "motion_status": self.motion.status() if motion is None else motion,
+                "motion_reaches": self.reaches,
+            },
         )
-        ball = self.ball_filter.step(BallFilterInputs(percepts, frame.odometry, pose, frame.time_s))
-        for k, v in self.ball_filter.cycle_rejected.items():
-            self.rejected[f"ball_filter.{k}"] += v
-        if frame.teammates:
-            ball = team_ball(ball, frame.teammates, pose.pose, frame.time_s, self.team_ball)
-        shot = self.shot_predictor.step(ball, pose)
-        out = self.behavior.step(
-            KeeperInputs(
-                time_s=frame.time_s,
-                ball=ball,
-                pose=pose,
-                shot=shot,
-                percepts=percepts,
-                motion=self.motion.status() if motion is None else motion,
-                game=game,
-                fallen=frame.fallen,
-                motions=self.reaches,
-            )
+        self.representations = r
+        self.last = CycleRecord(
+            frame.time_s,
+            r["percepts"],
+            r["robot_pose"],
+            r["ball_model"],
+            r["shot_prediction"],
+            r["behavior_output"],
+            r["game_state"],
         )
-        self.motion.set_request(out.motion, out.head)
-        self.last = CycleRecord(frame.time_s, percepts, pose, ball, shot, out, game)
         return self.last
 
     def motion_tick(self, dt: float) -> BodyCommand:

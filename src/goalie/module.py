@@ -4,6 +4,7 @@ parameters, and a counter of dropped bad input (DESIGN.md, conventions 4 and 10)
 from __future__ import annotations
 
 from collections import Counter
+from dataclasses import dataclass
 from typing import ClassVar, Generic, Self, TypeVar
 
 from goalie.config import Settings
@@ -11,6 +12,17 @@ from goalie.config import Settings
 InT = TypeVar("InT")
 OutT = TypeVar("OutT")
 ParT = TypeVar("ParT")
+
+
+@dataclass(frozen=True)
+class Contract:
+    """What a stage of the cycle reads and writes, by representation name (B-Human's REQUIRES /
+    PROVIDES), and the section of its parameters (`config/<params>.toml`; '' for none). The
+    cycle is assembled from these (`goalie.cycle`)."""
+
+    requires: tuple[str, ...]
+    provides: tuple[str, ...]
+    params: str = ""
 
 
 class Module(Generic[InT, OutT, ParT]):

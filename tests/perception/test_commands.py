@@ -65,3 +65,22 @@ def test_rendered_sessions_perceive_through_vision(settings):
         assert isinstance(session.agent.perception, OraclePerception)
     finally:
         session.close()
+
+
+def test_agent_perception_oracle_keeps_the_oracle_on_rendered_frames():
+    from goalie.config import Settings
+    from goalie.sim.oracle import OraclePerception
+    from goalie.sim.session import KeeperSession, load_world
+    from goalie.sim.shots import random_shots
+
+    s = Settings()
+    s.add_override('agent.perception="oracle"')
+    world = load_world(s)
+    session = KeeperSession(world)
+    try:
+        shot = random_shots(world.field, 1, seed=2)[0]
+        r = session.run(shot, render=True)
+        assert isinstance(session.agent.perception, OraclePerception)
+        assert r.frames_rendered > 0 and session.vision is None
+    finally:
+        session.close()

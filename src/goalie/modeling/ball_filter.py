@@ -39,6 +39,7 @@ from goalie.geometry.frames import FieldXY, Pose2D, RobotXY
 from goalie.modeling import ball_filter_kernels as bk
 from goalie.modeling import kalman
 from goalie.modeling.kalman import Array
+from goalie.module import Contract
 from goalie.representations.modeling import BallModel, RobotPoseEstimate
 from goalie.representations.perception import Percepts
 
@@ -124,6 +125,7 @@ class BallFilter:
     """Thin state around `kalman`: two hypotheses, their probabilities, the odometry history."""
 
     NAME = "ball_filter"
+    CONTRACT = Contract(("percepts", "sensor_frame", "robot_pose"), ("own_ball_model",), NAME)
     STATE_DIM = 4
 
     def __init__(self, params: BallFilterParams) -> None:

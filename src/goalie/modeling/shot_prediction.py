@@ -19,6 +19,7 @@ from goalie.geometry.field import FieldGeometry
 from goalie.modeling import kalman
 from goalie.modeling.kalman import Array
 from goalie.modeling.prediction import stop_distance, time_to_travel
+from goalie.module import Contract
 from goalie.representations.modeling import BallModel, RobotPoseEstimate, ShotPrediction
 
 
@@ -174,6 +175,7 @@ class ShotPredictor:
     """From the ball model to a `ShotPrediction` (stateless apart from its parameters)."""
 
     NAME = "shot_prediction"
+    CONTRACT = Contract(("ball_model", "robot_pose"), ("shot_prediction",), NAME)
 
     def __init__(self, params: ShotPredictionParams, field: FieldGeometry) -> None:
         self.params = params

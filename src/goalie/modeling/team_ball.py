@@ -8,8 +8,12 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from goalie.geometry.frames import FieldXY, Pose2D
+from goalie.module import Contract
 from goalie.representations.modeling import BallModel
 from goalie.representations.team import Teammate
+
+CONTRACT = Contract(("own_ball_model", "sensor_frame", "robot_pose"), ("ball_model",), "team_ball")
+"""`team_ball` as a stage of the cycle: the own ball model, else a teammate's."""
 
 
 @dataclass(frozen=True)

@@ -21,6 +21,7 @@ import math
 
 from goalie.geometry.frames import Pose2D
 from goalie.geometry.kinematics import NaoDimensions
+from goalie.module import Contract
 from goalie.motion.keyframes import (
     BodyPose,
     MotionData,
@@ -54,6 +55,8 @@ class MotionEngine:
     """Walk, keyframe motions and head."""
 
     NAME = "motion"
+    CONTRACT = Contract(("behavior_output",), (), NAME)
+    """A sink of the cognition cycle: its `BodyCommand`s come at the motion rate (`tick`)."""
 
     def __init__(
         self,

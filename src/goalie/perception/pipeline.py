@@ -19,6 +19,7 @@ from goalie.config import Settings
 from goalie.geometry.camera import CameraModel
 from goalie.geometry.field import FieldGeometry
 from goalie.geometry.frames import RobotXY
+from goalie.module import Contract
 from goalie.perception.ball import BallCandidate, detect_balls
 from goalie.perception.ball_classifier import BallClassifier
 from goalie.perception.corners import Corner, detect_corners
@@ -77,6 +78,7 @@ class VisionPerception:
     """The OpenCV vision pipeline (thesis §4.1, §5.2.1.1)."""
 
     NAME = "vision"
+    CONTRACT = Contract(("sensor_frame",), ("percepts",), NAME)
 
     def __init__(
         self,

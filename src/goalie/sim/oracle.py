@@ -15,6 +15,7 @@ from goalie.geometry.camera import CameraModel
 from goalie.geometry.camera_kernels import project_field_points
 from goalie.geometry.field import FieldGeometry
 from goalie.geometry.frames import Pose2D, RobotXY, wrap_angle
+from goalie.module import Contract
 from goalie.representations.perception import (
     BallPercept,
     LandmarkKind,
@@ -52,6 +53,7 @@ class OraclePerception:
     """Percepts from truth. `step` needs `frame.truth`; without it, it returns no percepts."""
 
     NAME = "oracle"
+    CONTRACT = Contract(("sensor_frame",), ("percepts",), NAME)
 
     def __init__(
         self, params: OracleParams, field: FieldGeometry, rng: np.random.Generator

@@ -78,8 +78,11 @@ class KeeperSession:
         # Every random draw of an episode derives from its seed (determinism).
         self.oracle.rng = np.random.default_rng([shot.seed, 1])
         self.agent.localization.rng = np.random.default_rng([shot.seed, 2])
-        # Rendered frames go through the vision pipeline; without images, the oracle.
-        self.agent.perception = self._vision() if render else self.oracle
+        # agent.perception: "auto" sends rendered frames through the vision pipeline and uses the
+        # oracle without images; "oracle" / "vision" always that provider.
+        choice = self.agent.params.perception
+        vision = choice == "vision" or (choice == "auto" and render)
+        self.agent.perception = self._vision() if vision else self.oracle
         return run_episode(self.sim, self.agent, shot, render, on_cycle, self.link)
 
     def _vision(self) -> VisionPerception:

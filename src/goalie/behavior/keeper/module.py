@@ -19,6 +19,7 @@ from goalie.behavior.penalty_striker import PenaltyStrikerParams
 from goalie.geometry.field import FieldGeometry
 from goalie.geometry.frames import FieldXY
 from goalie.geometry.kinematics import NaoDimensions
+from goalie.module import Contract
 from goalie.representations.behavior import BehaviorOutput, DefenceDecision, MotionKind
 
 
@@ -36,6 +37,22 @@ class Keeper:
     """The keeper behaviour module: `KeeperInputs` -> `BehaviorOutput` (with the trace)."""
 
     NAME = "keeper"
+    CONTRACT = Contract(
+        (
+            "sensor_frame",
+            "ball_model",
+            "robot_pose",
+            "shot_prediction",
+            "percepts",
+            "motion_status",
+            "game_state",
+            "motion_reaches",
+        ),
+        ("behavior_output",),
+        NAME,
+    )
+    """Head control runs inside (B-Human's HeadControl beside the body's skill): the output
+    carries both the motion and the head request."""
 
     def __init__(
         self,

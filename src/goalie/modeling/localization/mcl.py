@@ -58,7 +58,7 @@ from goalie.modeling.localization.params import (
     LocalizationInputs,
     LocalizationParams,
 )
-from goalie.module import Module
+from goalie.module import Contract, Module
 from goalie.representations.game import GameState
 from goalie.representations.modeling import Cov3, RobotPoseEstimate
 from goalie.representations.perception import LandmarkPercept
@@ -71,6 +71,7 @@ class MonteCarloLocalization(Module[LocalizationInputs, RobotPoseEstimate, Local
 
     NAME = "localization"
     Params = LocalizationParams
+    CONTRACT = Contract(("sensor_frame", "percepts", "game_state"), ("robot_pose",), NAME)
 
     def __init__(
         self,
