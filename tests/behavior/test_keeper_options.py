@@ -92,3 +92,30 @@ def test_two_keepers_do_not_share_option_state(settings, field, nao):
     b.reset()
     assert a.clear_ball_option.active == "kick"
     assert b.clear_ball_option.active == "approach"
+
+
+def test_penalty_keeper_alone_waits_on_its_line_for_a_ball_at_rest(keeper, field):
+    from goalie.behavior.game_control import penalty_keeper_option
+
+    option = penalty_keeper_option()
+    engine: Engine[KeeperContext] = Engine(option)
+    line = Pose2D(field.own_goal_line_x, 0.0, 0.0)
+    mark = field.penalty_mark(own=True)
+    ball = ball_at(line, (mark.x - line.x, mark.y - line.y), seen_s=0.0)
+    ctx = keeper.new_context(inputs(0.0, line, ball))
+    trace = run(engine, ctx, 0.0)
+    assert trace[0] == "PenaltyKeeper:wait"
+    assert ctx.motion.kind == "stand" and not option.done
+
+
+def test_penalty_striker_alone_walks_to_the_ball_first(keeper, field):
+    from goalie.behavior.game_control import penalty_striker_option
+
+    option = penalty_striker_option()
+    engine: Engine[KeeperContext] = Engine(option)
+    mark = field.penalty_mark(own=False)
+    me = Pose2D(mark.x - 1.5, 0.0, 0.0)
+    ctx = keeper.new_context(inputs(0.0, me, ball_at(me, (1.5, 0.0), seen_s=0.0)))
+    trace = run(engine, ctx, 0.0)
+    assert trace[0] == "PenaltyStriker:approach"
+    assert ctx.motion.kind == "walk" and ctx.motion.walk.vx > 0.0
