@@ -194,7 +194,7 @@ class Agent:
         if self.params.ball_model == "team_ball":
             stages.append(Stage("team_ball", TEAM_BALL, self._team_ball_stage))
         else:
-            stages.append(Stage("own_ball", OWN_BALL, lambda r: (r["own_ball_model"],)))
+            stages.append(Stage("own_ball", OWN_BALL, self._own_ball_stage))
         stages += [
             Stage("shot_prediction", ShotPredictor.CONTRACT, self._shot_stage),
             Stage("keeper", Keeper.CONTRACT, self._keeper_stage),
@@ -232,6 +232,9 @@ class Agent:
         if f.teammates:
             ball = team_ball(ball, f.teammates, r["robot_pose"].pose, f.time_s, self.team_ball)
         return (ball,)
+
+    def _own_ball_stage(self, r: Mapping[str, Any]) -> tuple[Any, ...]:
+        return (r["own_ball_model"],)
 
     def _shot_stage(self, r: Mapping[str, Any]) -> tuple[Any, ...]:
         return (self.shot_predictor.step(r["ball_model"], r["robot_pose"]),)
