@@ -61,3 +61,16 @@ def test_oracle_ratio_is_against_hindsight_when_it_ran():
     if hs["saves"]:
         assert st["oracle_ratio"] == st["saves"] / hs["saves"] and hs["oracle_ratio"] == 1.0
     assert hs["false_dives"] == 0
+
+
+def test_on_a_penalty_kick_no_motion_starts_before_the_kick():
+    """The rules hold a penalty keeper's feet still until the ball is touched: the bound too."""
+    w = load_world(SettingsSpec().build())
+    shots = make_suite("penalty", w.field, 4, 0, w.sim_params.ball_deceleration_m_s2)
+    s = _session(EpisodeTask(SettingsSpec(), "hindsight", "features", shots[0], 0))
+    starts = []
+    for shot in shots:
+        res, motion = run_hindsight(s, shot)
+        starts += [t - shot.rest_s for t, m in res.motions if m == motion and motion]
+    assert starts, "some penalty needed a motion"
+    assert min(starts) >= -1e-9

@@ -35,7 +35,11 @@ from goalie.sim.simulator import SlipNoise
 
 MOTIONS = ("squat", "plant", "dive_left", "dive_right", "sidestep")
 LEAD_S = 0.3
-"""Start times from this long before the kick (a dive may start as the striker kicks), s."""
+"""Start times from this long before the kick (a dive may start as the striker kicks), s;
+from the kick itself on a penalty kick, where the rules hold the keeper's feet still until the
+ball is touched."""
+PENALTY_SPOT_M = 0.05
+"""A ball resting this close to the own penalty mark is a penalty kick, metres (HSL: 5 cm)."""
 MAX_BRANCH_S = 4.0
 """A branch gives up (counts as not kept out) this long after its start, seconds."""
 PAST_KEEPER_M = 0.4
@@ -133,7 +137,8 @@ def run_hindsight(
     """The shot's hindsight episode: (result, the motion that kept it out or '')."""
     search = HindsightSearch(session, shot, stats=stats or HindsightStats())
     agent = session.agent
-    lead_from = shot.rest_s - LEAD_S
+    penalty_kick = shot.origin.dist(session.world.field.penalty_mark(own=True)) <= PENALTY_SPOT_M
+    lead_from = shot.rest_s if penalty_kick or shot.penalty_shootout else shot.rest_s - LEAD_S
 
     def grab(frame: Any, rec: Any) -> None:
         if frame.time_s >= lead_from - 1e-9:

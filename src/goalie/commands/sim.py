@@ -116,9 +116,20 @@ def _run_mode(args: argparse.Namespace) -> int:
             progress=lambda i, n: prog.update(task, completed=i, total=n),
             shots=args.shots,
         )
-    keys = ("shots", "on_target", "goals", "saves", "save_rate", "misses", "clears", "invariant_violations")
+    keys = (
+        "shots",
+        "on_target",
+        "goals",
+        "saves",
+        "save_rate",
+        "misses",
+        "clears",
+        "invariant_violations",
+    )
     Console().print(
-        "  ".join(f"{k} {v:.3f}" if isinstance(v := summary[k], float) else f"{k} {v}" for k in keys)
+        "  ".join(
+            f"{k} {v:.3f}" if isinstance(v := summary[k], float) else f"{k} {v}" for k in keys
+        )
     )
     console.print(f"wall time {time.perf_counter() - t0:.1f} s, perception {summary['perception']}")
     if args.json:

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 from goalie.behavior.framework import Timing
 from goalie.behavior.keeper.context import KeeperContext, clear_direction
-from goalie.representations.behavior import DEFENCE_MOTIONS
 from goalie.geometry.frames import wrap_angle
+from goalie.representations.behavior import DEFENCE_MOTIONS
 
 
 def goal_found(c: KeeperContext, _: Timing) -> bool:

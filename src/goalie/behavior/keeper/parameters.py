@@ -5,7 +5,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from goalie.fast_init import fast_init
-from goalie.representations.behavior import MotionKind
 from goalie.representations.game import DEFAULT_PLAYING, GameState
 from goalie.representations.modeling import BallModel, RobotPoseEstimate, ShotPrediction
 from goalie.representations.motion import MotionReach, MotionStatus
