@@ -31,6 +31,14 @@ REACH_SAMPLE_S = 0.02
 DIVE_REACH_TARGET_M = 0.6
 """A dive succeeds when its reach at ball height is this by 0.5 s (issue 15)."""
 GET_UP_LIMIT_S = 5.0
+KICK_BALL_M = (0.17, -0.05)
+"""Where the kick expects the ball, robot frame (the keeper's `kick_ball_x_m`, `_y_m`)."""
+KICK_BALL_TOL_M = (0.035, 0.03)
+"""The keeper kicks when the ball lies within this of it (`kick_tol_x_m`, `_y_m`): the bench
+draws the ball's place uniformly inside."""
+KICK_MIN_SPEED_MPS = 0.8
+"""A kick succeeds when the ball leaves forward at this (it rolls some 1 m at the carpet's
+0.3 m/s^2) and the keeper stays on its feet."""
 
 
 @dataclass
@@ -43,6 +51,10 @@ class RunResult:
     success: bool
     duration_s: float
     clamped: int
+    ball_speed_mps: float = math.nan
+    """Kick: the ball's top speed, forward component, m/s."""
+    time_up_s: float = math.nan
+    """Get-up: when the body was upright (and stayed so), s from the start; inf: never."""
 
 
 @dataclass
@@ -73,13 +85,16 @@ class MotionWorld:
         self.nao = load_nao_model()
         self.dt = self.params.physics_dt_s
         self.steps_per_tick = self.params.motion_steps
-        self.m = mujoco.MjModel.from_xml_string(standalone_mjcf(self.nao, self.dims, self.dt))
+        xml = standalone_mjcf(self.nao, self.dims, self.dt, ball_radius_m=self.ball_d / 2)
+        self.m = mujoco.MjModel.from_xml_string(xml)
         self.d = mujoco.MjData(self.m)
         self.body = NaoBody(self.m, self.d, self.nao)
         self.motions = load_joint_motions()
         self.stand = JointMotionPlayer(self.motions["stand"], np.zeros(len(LOLA_JOINTS))).at(1e9)[0]
-        self._geoms = [g for g in range(self.m.ngeom) if int(self.m.geom_bodyid[g]) != 0]
+        self._geoms = list(self.body.geoms)
         self._floor_geom = self.m.geom("carpet").id
+        self._ball_q = int(self.m.joint("ball").qposadr[0])
+        self._ball_v = int(self.m.joint("ball").dofadr[0])
 
     # --- state ---------------------------------------------------------------------------
     def reset(self, dist: Disturbance, lying: str = "", settle_s: float = 0.3) -> None:
@@ -195,12 +210,36 @@ class MotionWorld:
                 on_tick(t)
         return body.clamped - before
 
-    def run(self, name: str, rng: np.random.Generator) -> RunResult:
-        motion = self.motions[name]
+    def place_ball(self, frame: tuple[float, float, float], x: float, y: float) -> None:
+        """The ball at rest at (x, y) in the robot frame `frame`."""
+        fx, fy, yaw = frame
+        c, s = math.cos(yaw), math.sin(yaw)
+        q, v = self._ball_q, self._ball_v
+        r = self.ball_d / 2
+        self.d.qpos[q : q + 7] = [fx + c * x - s * y, fy + s * x + c * y, r, 1, 0, 0, 0]
+        self.d.qvel[v : v + 6] = 0.0
+        mujoco.mj_forward(self.m, self.d)
+
+    def ball_velocity(self, frame: tuple[float, float, float]) -> tuple[float, float]:
+        """The ball's horizontal velocity in the robot frame `frame`, m/s."""
+        v = self.d.qvel[self._ball_v : self._ball_v + 2]
+        c, s = math.cos(frame[2]), math.sin(frame[2])
+        return float(c * v[0] + s * v[1]), float(-s * v[0] + c * v[1])
+
+    def run(
+        self, name: str, rng: np.random.Generator, motion: JointMotion | None = None
+    ) -> RunResult:
+        """One seeded run of the motion `name` (or of `motion`, a candidate, under that name)."""
+        motion = motion if motion is not None else self.motions[name]
         dist = draw_disturbance(rng)
         lying = {"get_up_front": "front", "get_up_back": "back"}.get(name, "")
         self.reset(dist, lying)
         frame = self.robot_frame()
+        kick = name == "kick"
+        if kick:
+            (bx, by), (tx, ty) = KICK_BALL_M, KICK_BALL_TOL_M
+            self.place_ball(frame, bx + rng.uniform(-tx, tx), by + rng.uniform(-ty, ty))
+        ball_v = [0.0]
         reach: list[tuple[float, float]] = []
         ground = [math.inf]
         fell = [False]
@@ -212,6 +251,8 @@ class MotionWorld:
             if t + 1e-9 >= next_sample[0]:
                 reach.append((round(next_sample[0], 4), self.reach(frame, motion.side)))
                 next_sample[0] += REACH_SAMPLE_S
+            if kick:
+                ball_v[0] = max(ball_v[0], self.ball_velocity(frame)[0])
             if self.torso_up_height()[0] < 0.6:
                 tipped[0] = True
             if self.fallen():
@@ -233,12 +274,27 @@ class MotionWorld:
             success = upright_since[0] <= GET_UP_LIMIT_S - 0.5  # up, and stays up 0.5 s
         elif motion.falls:
             success = fell[0]
+        elif kick:
+            success = not tipped[0] and ball_v[0] >= KICK_MIN_SPEED_MPS
         else:  # stays on its feet (a plant kneels low, but must not tip over)
             success = not tipped[0]
-        return RunResult(reach, ground[0], success, motion.duration_s, clamped)
+        time_up = upright_since[0] if lying else math.nan
+        return RunResult(
+            reach,
+            ground[0],
+            success,
+            motion.duration_s,
+            clamped,
+            ball_v[0] if kick else math.nan,
+            time_up,
+        )
 
 
 _NO_NOISE = SensorNoise()
+
+
+def _finite(v: float) -> float | None:
+    return round(v, 3) if math.isfinite(v) else None
 
 
 def _reach_at(reach: list[tuple[float, float]], t: float) -> float:
@@ -257,6 +313,8 @@ class MotionFigures:
     ground: list[float] = field(default_factory=list)
     clamped: int = 0
     duration_s: float = 0.0
+    ball_speed: list[float] = field(default_factory=list)
+    time_up: list[float] = field(default_factory=list)
 
 
 def run_motion_bench(
@@ -281,6 +339,8 @@ def run_motion_bench(
             fig.reach.append([v for _, v in r.reach])
             fig.ground.append(r.time_to_ground_s)
             fig.clamped += r.clamped
+            fig.ball_speed.append(r.ball_speed_mps)
+            fig.time_up.append(r.time_up_s)
             if progress is not None:
                 progress(name)
         times = [round(i * REACH_SAMPLE_S, 4) for i in range(min(len(x) for x in fig.reach))]
@@ -288,7 +348,7 @@ def run_motion_bench(
         p10 = [float(np.percentile([x[i] for x in fig.reach], 10)) for i in range(len(times))]
         mono = list(np.maximum.accumulate(p10)) if world.motions[name].falls else p10
         ground = [g for g in fig.ground if math.isfinite(g)]
-        out[name] = {
+        entry: dict[str, object] = {
             "reach_m": [[t, round(float(v), 4)] for t, v in zip(times, mono, strict=True)],
             "reach_m_at_0_5s": round(_reach_at(list(zip(times, mono, strict=True)), 0.5), 4),
             "time_to_ground_s": float(np.median(ground)) if ground else None,
@@ -297,6 +357,15 @@ def run_motion_bench(
             "runs": fig.runs,
             "clamped_targets": fig.clamped,
         }
+        speeds = [v for v in fig.ball_speed if math.isfinite(v)]
+        if speeds:  # the kick
+            entry["ball_speed_mps"] = round(float(np.median(speeds)), 3)
+            entry["ball_speed_p10_mps"] = round(float(np.percentile(speeds, 10)), 3)
+        ups = [v for v in fig.time_up if not math.isnan(v)]
+        if ups:  # a get-up: time to upright over all runs (a failed one counts as never)
+            entry["time_to_get_up_s"] = _finite(float(np.median(ups)))
+            entry["time_to_get_up_p90_s"] = _finite(float(np.percentile(ups, 90)))
+        out[name] = entry
     result: dict[str, object] = {
         "motions": out,
         "runs": runs,

@@ -31,12 +31,15 @@ class WalkParams:
     """Nominal step duration (B-Human 0.25 s, HULKs 0.26 s)."""
     hip_height_m: float = 0.225
     """Hip joints above the soles while walking (B-Human 230-240 mm)."""
-    foot_lift_m: float = 0.018
+    foot_lift_m: float = 0.025
+    """Swing foot apex (B-Human 13 mm, HULKs 8 mm on the robot's carpet; this body's sole box
+    drags at 18 mm and side steps came out at 0.08-0.09 m/s: goalie bench motions)."""
     sway_m: float = 0.012
     """Lateral shift of the hips towards the support foot at mid-step."""
     max_forward_mps: float = 0.18
     """Requested top speed (the body measures faster: about 0.24 m/s, goalie bench motions)."""
-    max_sideways_mps: float = 0.16
+    max_sideways_mps: float = 0.12
+    """Requested top sideways speed (measured about 0.16 m/s: the steps overshoot a little)."""
     max_turn_radps: float = 0.9
     accel_mps2: float = 0.3
     turn_accel_radps2: float = 1.5

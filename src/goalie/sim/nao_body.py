@@ -203,10 +203,23 @@ def body_mjcf(
 
 
 def standalone_mjcf(
-    model: NaoModel, dims: NaoDimensions, timestep_s: float, floor_friction: float = 1.0
+    model: NaoModel,
+    dims: NaoDimensions,
+    timestep_s: float,
+    floor_friction: float = 1.0,
+    ball_radius_m: float = 0.0,
 ) -> str:
-    """The body alone on a flat carpet, for the motion bench and the tests."""
+    """The body alone on a flat carpet, for the motion bench and the tests; with a ball (the
+    SPL's: 44 g, FACTS-NAO §7) parked out of the way when `ball_radius_m` > 0 (the kick's)."""
     b = body_mjcf(model, dims)
+    ball = ""
+    if ball_radius_m > 0:
+        ball = (
+            f'<body name="ball" pos="5 5 {_f(ball_radius_m)}"><freejoint name="ball"/>'
+            f'<geom name="ball" type="sphere" size="{_f(ball_radius_m)}" mass="0.044" '
+            'contype="1" conaffinity="3" friction="0.3 0.005 0.0001" material="robot_dark"/>'
+            "</body>"
+        )
     return f"""<mujoco model="nao_v6">
   <compiler angle="radian" balanceinertia="true"/>
   <option timestep="{_f(timestep_s)}" integrator="implicitfast" cone="pyramidal"/>
@@ -222,6 +235,7 @@ def standalone_mjcf(
     <geom name="carpet" type="plane" size="10 10 0.1" material="carpet" contype="0"
           conaffinity="1" friction="{_f(floor_friction)} 0.005 0.0001"/>
     {b.body}
+    {ball}
   </worldbody>
   <equality>{b.equality}</equality>
   <actuator>{b.actuators}</actuator>
