@@ -51,23 +51,23 @@ STAND = {  # the stand motion's pose (motion/data/joint/stand.toml), left side
     "LAnkleRoll": 0.0,
 }
 
-# Starting designs (degrees; phase seconds). Front: arms forward to push the chest up, legs
-# folded under the body (hips and knees at their limits, B-Human's get-ups fold them so), the
-# hips pushed up and back over the feet while the arms push, a deep squat, then the stand.
-# Back: sit up on the arms pushed behind, legs folded, tip forward over the feet.
+# Starting designs (degrees; phase seconds), from the Nao Devils' fast get-ups' first poses
+# (FACTS-NAO: their keyFrameEngine files): front, the arms out to the side and turned
+# (shoulder roll 72, elbow yaw -119: their -122 clipped), pulled in for a push-up while the
+# legs fold under the body, then a deep squat and the stand; back, the hips pushed up on bent
+# knees to get the arms (elbows fully bent) under the body, a sit, the legs folded, the squat.
 START = {
     "front": [
-        ([90, 76, 0, -2, 0, 0, 0, 0, 0, 0], 0.3),
-        ([-90, 76, 0, -2, 0, 0, 0, 0, 0, 0], 0.3),
-        ([-90, 10, 0, -2, 0, 0, 0, 0, 0, 0], 0.3),
-        ([-40, 10, 0, -2, -40, 20, -85, 120, -60, 0], 0.5),
-        ([20, 10, 0, -2, -20, 10, -85, 100, -65, 0], 0.5),
+        ([68, 72, -119, -5, 0, 0, -21, 49, -28, 0], 0.3),
+        ([28, 74, -119, -4, 0, 0, -21, 49, -28, 0], 0.3),
+        ([28, 74, -119, -4, -40, 20, -85, 120, -60, 0], 0.4),
+        ([60, 30, -60, -4, -20, 10, -85, 120, -65, 0], 0.5),
         ([90, 10, 0, -10, 0, 0, -60, 120, -65, 0], 0.5),
     ],
     "back": [
-        ([115, 10, 0, -30, 0, 0, -30, 60, -30, 0], 0.4),
-        ([115, 10, 0, -2, -30, 20, -85, 120, -65, 0], 0.5),
-        ([115, 10, 0, -2, -50, 30, -85, 120, -65, 0], 0.5),
+        ([119, 8, 17, -88, 0, 0, 27, 90, 0, 0], 0.4),
+        ([119, 8, 17, -2, 0, 0, -30, 100, -40, 0], 0.4),
+        ([119, 10, 0, -2, -40, 25, -85, 120, -65, 0], 0.5),
         ([60, 10, 0, -2, -30, 10, -85, 120, -65, 0], 0.5),
         ([90, 10, 0, -10, 0, 0, -60, 120, -65, 0], 0.5),
     ],

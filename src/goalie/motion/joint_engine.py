@@ -42,6 +42,12 @@ class JointController:
         self.reset()
         # the walk's standing pose (legs as the walk holds them, arms as the stand's)
         self.stand = self.walk.tick(0.0, None, None, stand)[0]
+        self._limp = np.zeros(len(LOLA_JOINTS))
+        # walking and standing: legs and head stiff, arms at 0.6 (one constant array)
+        arms = ("Shoulder", "Elbow", "Wrist", "Hand")
+        self._walk_stiffness = np.array(
+            [0.6 if any(a in j for a in arms) else 1.0 for j in LOLA_JOINTS]
+        )
 
     def reset(self) -> None:
         self.walk = Walk(self.model, self.walk_params)
@@ -111,18 +117,14 @@ class JointController:
                     q[LOLA_JOINT_INDEX[j]] = v
             return q, s
         if self.down:
-            return measured, np.zeros(len(LOLA_JOINTS))
+            return measured, self._limp
         d = cmd.base_delta
         if dt_s > 0:
             self.walk.request(d.x / dt_s, d.y / dt_s, d.theta / dt_s)
         q, _ = self.walk.tick(dt_s, fsr, imu, self.stand)
         for j, v in head.items():
             q[LOLA_JOINT_INDEX[j]] = v
-        s = np.ones(len(LOLA_JOINTS))
-        for j in LOLA_JOINTS:
-            if "Shoulder" in j or "Elbow" in j or "Wrist" in j or "Hand" in j:
-                s[LOLA_JOINT_INDEX[j]] = 0.6
-        return q, s
+        return q, self._walk_stiffness
 
     def player_keyframes(self) -> list[tuple[tuple[str, float], ...]]:
         if not self.playing:

@@ -309,13 +309,20 @@ class NaoBody:
         )
         self.target = np.zeros(len(LOLA_JOINTS))
         self.stiffness = np.ones(len(LOLA_JOINTS))
+        self._stiffness_in: object = None
+        self._step_dt = (math.nan, self.speed)
         self.clamped = 0
         """How many joint targets past a limit were clamped (counted per joint and command)."""
         self.set_stiffness(self.stiffness)
 
     # --- commands -------------------------------------------------------------------------
     def set_stiffness(self, stiffness: NDArray[np.float64]) -> None:
-        """Stiffness 0..1 per joint (LoLA order): the servo gain is kp times it."""
+        """Stiffness 0..1 per joint (LoLA order): the servo gain is kp times it. (The same
+        array object as the last call is taken as unchanged: callers pass fresh arrays or
+        constant ones, never one they changed in place.)"""
+        if stiffness is self._stiffness_in:
+            return
+        self._stiffness_in = stiffness
         s = np.clip(np.asarray(stiffness, float), 0.0, 1.0)
         if np.array_equal(s, self.stiffness) and hasattr(self, "_gain_set"):
             return
@@ -336,10 +343,13 @@ class NaoBody:
         if bad.any():  # a NaN target is never sent: hold the previous one
             t = np.where(bad, self.target, t)
             self.clamped += int(bad.sum())
-        c = np.clip(t, self.lower, self.upper)
+        # np.minimum/maximum: np.clip's dispatch costs more than the maths on 25 values
+        c = np.minimum(np.maximum(t, self.lower), self.upper)
         self.clamped += int(np.count_nonzero(c != t))
-        step = self.speed * dt_s
-        self.target = self.target + np.clip(c - self.target, -step, step)
+        if self._step_dt[0] != dt_s:
+            self._step_dt = (dt_s, self.speed * dt_s)
+        step = self._step_dt[1]
+        self.target = self.target + np.minimum(np.maximum(c - self.target, -step), step)
         self.d.ctrl[self.act] = self.target  # type: ignore[attr-defined]
         self.set_stiffness(stiffness)
 

@@ -36,7 +36,8 @@ def run(args: argparse.Namespace) -> int:
             progress=lambda _n: prog.update(task, advance=1),
         )
     table = Table(title=f"goalie bench motions: {args.runs} runs each, seed {args.seed}")
-    for c in ("motion", "reach@0.5s (m)", "final reach (m)", "to ground (s)", "success", "dur (s)"):
+    cols = ("motion", "reach@0.5s (m)", "final reach (m)", "to ground (s)", "success", "dur (s)")
+    for c in (*cols, "up at (s)", "ball (m/s)"):
         table.add_column(c, justify="right" if c != "motion" else "left")
     motions = result["motions"]
     assert isinstance(motions, dict)
@@ -49,6 +50,8 @@ def run(args: argparse.Namespace) -> int:
             "-" if g is None else f"{g:.2f}",
             f"{d['success_rate']:.0%}",
             f"{d['duration_s']:.2f}",
+            "-" if d.get("time_to_get_up_s") is None else f"{d['time_to_get_up_s']:.2f}",
+            "-" if "ball_speed_mps" not in d else f"{d['ball_speed_mps']:.2f}",
         )
     walk = result.get("walk")
     Console().print(table)
