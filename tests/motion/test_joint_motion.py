@@ -71,6 +71,16 @@ def test_player_interpolates_angles_and_phase_stiffness(tmp_path: Path) -> None:
         (GOOD.replace("all = 0.5", "all = 1.5"), "must be in 0..1"),
         (GOOD.replace('interpolation = "linear"', 'interpolation = "cubic"'), "interpolation"),
         ("speed = 2\n" + GOOD, "unknown key 'speed'"),
+        (GOOD.replace("t_s = 0.4", "t_s = 0.1"), "must be greater than the previous"),
+        (GOOD.replace("t_s = 0.2", "t_s = 0.0"), "must be greater than the previous"),
+        (GOOD.replace("t_s = 0.2", "t_s = -1.0"), "must be greater than the previous"),
+        (GOOD.replace("LKneePitch = 90.0", "LKneePitch = inf"), "must be a finite number"),
+        (GOOD.replace("LKneePitch = 90.0", 'LKneePitch = "90"'), "must be a finite number"),
+        (GOOD.replace("t_s = 0.4", 't_s = "0.4"'), "must be a finite number"),
+        (GOOD.replace("t_s = 0.4\n", ""), "missing key 'keyframes[1].t_s'"),
+        (GOOD.replace("all = 0.5", "all = nan"), "must be a finite number"),
+        (GOOD.replace("lleg = 1.0", "LKnee = 1.0"), "unknown joint or group"),
+        (GOOD + "\n[[keyframes\n", "m.toml"),  # TOML syntax error, named
     ],
 )
 def test_bad_motion_files_are_refused_naming_the_file(
