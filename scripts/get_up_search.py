@@ -29,7 +29,7 @@ from numpy.typing import NDArray
 from goalie.bench.motions import GET_UP_LIMIT_S, MotionWorld, draw_disturbance
 from goalie.config import Settings
 from goalie.geometry.nao_model import joint_limits
-from goalie.motion.joint_motion import JointMotion, parse_joint_motion
+from goalie.motion.joint_motion import JointMotion, joint_motion_toml, parse_joint_motion
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT_DIR = ROOT / "src" / "goalie" / "motion" / "data" / "joint"
@@ -188,17 +188,7 @@ def score(
 
 def write_toml(path: Path, name: str, d: Design, note: str) -> None:
     data = motion_data(name, d)
-    lines = [f"# {line}".rstrip() for line in note.splitlines()]
-    lines += [f'name = "{name}"', 'side = "both"', "falls = false", ""]
-    for kf in data["keyframes"]:  # type: ignore[attr-defined]
-        lines += ["[[keyframes]]", f"t_s = {kf['t_s']}", f'interpolation = "{kf["interpolation"]}"']
-        st = ", ".join(f"{k} = {v}" for k, v in kf["stiffness"].items())
-        lines.append(f"stiffness = {{ {st} }}")
-        if "deg" in kf:
-            lines.append("[keyframes.deg]")
-            lines += [f"{j} = {v}" for j, v in kf["deg"].items()]
-        lines.append("")
-    path.write_text("\n".join(lines))
+    path.write_text(joint_motion_toml(name, data["keyframes"], note))  # type: ignore[arg-type]
 
 
 def main(argv: list[str]) -> int:

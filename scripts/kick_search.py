@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 
 from goalie.bench.motions import MotionWorld
 from goalie.config import Settings
-from goalie.motion.joint_motion import parse_joint_motion
+from goalie.motion.joint_motion import joint_motion_toml, parse_joint_motion
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "src" / "goalie" / "motion" / "data" / "joint" / "kick.toml"
@@ -113,19 +113,7 @@ def score(
 
 
 def write_toml(path: Path, data: dict[str, object], note: str) -> None:
-    lines = [f"# {line}".rstrip() for line in note.splitlines()]
-    lines += ['name = "kick"', 'side = "both"', "falls = false", ""]
-    for kf in data["keyframes"]:  # type: ignore[attr-defined]
-        lines += ["[[keyframes]]", f"t_s = {kf['t_s']}"]
-        if "interpolation" in kf:
-            lines.append(f'interpolation = "{kf["interpolation"]}"')
-        if "stiffness" in kf:
-            st = ", ".join(f"{k} = {v}" for k, v in kf["stiffness"].items())
-            lines.append(f"stiffness = {{ {st} }}")
-        lines.append("[keyframes.deg]")
-        lines += [f"{j} = {v}" for j, v in kf["deg"].items()]
-        lines.append("")
-    path.write_text("\n".join(lines))
+    path.write_text(joint_motion_toml("kick", data["keyframes"], note))  # type: ignore[arg-type]
 
 
 def main(argv: list[str]) -> int:

@@ -103,3 +103,25 @@ def test_mirror_past_a_limit_is_refused(tmp_path: Path) -> None:
     (tmp_path / "b.toml").write_text('name = "b"\nmirror = "a"\n')
     with pytest.raises(MotionDataError, match=r"b\.toml.*mirrored.*past the joint's limits"):
         load_joint_motions(tmp_path)
+
+
+def test_written_motion_file_reads_back():
+    """`joint_motion_toml` (what the search scripts write) is the format the loader reads."""
+    import tomllib
+
+    from goalie.motion.joint_motion import joint_motion_toml, parse_joint_motion
+
+    kfs = [
+        {
+            "t_s": 0.2,
+            "interpolation": "linear",
+            "stiffness": {"RKneePitch": 0.7},
+            "deg": {"RKneePitch": 40.0},
+        },
+        {"t_s": 0.5, "deg": {"RKneePitch": 10.0}},
+    ]
+    text = joint_motion_toml("probe", kfs, "a test\nsecond line")
+    assert text.startswith("# a test\n# second line\n")
+    m = parse_joint_motion(tomllib.loads(text), "probe.toml")
+    assert m.name == "probe"
+    assert [k.t_s for k in m.keyframes] == [0.2, 0.5]

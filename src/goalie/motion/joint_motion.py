@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import math
 import tomllib
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 from types import MappingProxyType
@@ -232,6 +232,26 @@ def mirror_motion(m: JointMotion, name: str) -> JointMotion:
         for k in m.keyframes
     )
     return replace(m, name=name, side=side, keyframes=kfs)
+
+
+def joint_motion_toml(name: str, keyframes: Sequence[Mapping[str, Any]], note: str = "") -> str:
+    """A motion data file's text (the format `parse_joint_motion` reads): `keyframes` are
+    mappings with `t_s` and optionally `interpolation`, `stiffness` (joint -> 0..1) and `deg`
+    (joint -> degrees); `note` becomes the leading comment. The search scripts write with it."""
+    lines = [f"# {line}".rstrip() for line in note.splitlines()]
+    lines += [f'name = "{name}"', 'side = "both"', "falls = false", ""]
+    for kf in keyframes:
+        lines += ["[[keyframes]]", f"t_s = {kf['t_s']}"]
+        if "interpolation" in kf:
+            lines.append(f'interpolation = "{kf["interpolation"]}"')
+        if "stiffness" in kf:
+            st = ", ".join(f"{k} = {v}" for k, v in kf["stiffness"].items())
+            lines.append(f"stiffness = {{ {st} }}")
+        if "deg" in kf:
+            lines.append("[keyframes.deg]")
+            lines += [f"{j} = {v}" for j, v in kf["deg"].items()]
+        lines.append("")
+    return "\n".join(lines)
 
 
 def load_joint_motions(data_dir: Path = DATA_DIR) -> dict[str, JointMotion]:
