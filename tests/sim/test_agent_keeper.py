@@ -37,7 +37,7 @@ def test_agent_passes_game_state_and_fallen(settings):
         s.close()
 
 
-def test_penalty_shootout_keeper_stays_on_its_line_and_only_dives_or_squats(settings):
+def test_penalty_shootout_keeper_stays_on_its_line_and_only_blocks(settings):
     from goalie.sim.referee import Referee
 
     world = load_world(settings)
@@ -80,6 +80,7 @@ def test_penalty_shootout_keeper_stays_on_its_line_and_only_dives_or_squats(sett
             outcomes.append(ref.outcome)
     finally:
         s.close()
-    assert motions <= {"stand", "dive_left", "dive_right", "squat", "get_up"}
-    assert motions & {"dive_left", "dive_right", "squat"}
+    # No walking: the policy's blocking motions only (a plant keeps the feet on the line too).
+    assert motions <= {"stand", "dive_left", "dive_right", "squat", "plant", "get_up"}
+    assert motions & {"dive_left", "dive_right", "squat", "plant"}
     assert outcomes.count("save") >= 2
