@@ -19,7 +19,7 @@ def stage(name: str, requires: tuple[str, ...], provides: tuple[str, ...]) -> St
     return Stage(
         name,
         Contract(requires, provides),
-        lambda r: tuple(f"{name}({','.join(str(r[q]) for q in requires)})" for _ in provides),
+        lambda _, r: tuple(f"{name}({','.join(str(r[q]) for q in requires)})" for _ in provides),
     )
 
 

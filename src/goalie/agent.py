@@ -186,19 +186,19 @@ class Agent:
         """Every stage of the cycle with the providers `agent.toml` names (in the order the
         cycle ran before it was assembled from declarations: `assemble` keeps it)."""
         stages = [
-            Stage("game_state", GAME_STATE, self._game_state_stage),
-            Stage("perception", PERCEPTION, self._perception_stage),
-            Stage("localization", MonteCarloLocalization.CONTRACT, self._localization_stage),
-            Stage("ball_filter", BallFilter.CONTRACT, self._ball_filter_stage),
+            Stage("game_state", GAME_STATE, Agent._game_state_stage),
+            Stage("perception", PERCEPTION, Agent._perception_stage),
+            Stage("localization", MonteCarloLocalization.CONTRACT, Agent._localization_stage),
+            Stage("ball_filter", BallFilter.CONTRACT, Agent._ball_filter_stage),
         ]
         if self.params.ball_model == "team_ball":
-            stages.append(Stage("team_ball", TEAM_BALL, self._team_ball_stage))
+            stages.append(Stage("team_ball", TEAM_BALL, Agent._team_ball_stage))
         else:
-            stages.append(Stage("own_ball", OWN_BALL, self._own_ball_stage))
+            stages.append(Stage("own_ball", OWN_BALL, Agent._own_ball_stage))
         stages += [
-            Stage("shot_prediction", ShotPredictor.CONTRACT, self._shot_stage),
-            Stage("keeper", Keeper.CONTRACT, self._keeper_stage),
-            Stage("motion", MotionEngine.CONTRACT, self._motion_stage),
+            Stage("shot_prediction", ShotPredictor.CONTRACT, Agent._shot_stage),
+            Stage("keeper", Keeper.CONTRACT, Agent._keeper_stage),
+            Stage("motion", MotionEngine.CONTRACT, Agent._motion_stage),
         ]
         return stages
 
@@ -295,6 +295,7 @@ class Agent:
                 "motion_status": self.motion.status() if motion is None else motion,
                 "motion_reaches": self.reaches,
             },
+            self,
         )
         self.representations = r
         self.last = CycleRecord(

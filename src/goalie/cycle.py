@@ -27,12 +27,14 @@ Representations = dict[str, Any]
 
 @dataclass(frozen=True)
 class Stage:
-    """One step of the cycle: `run` reads its required representations (a table holding only
-    those) and returns its provided ones, in the order its contract names them."""
+    """One step of the cycle: `run(owner, table)` reads its required representations (a table
+    holding only those) and returns its provided ones, in the order its contract names them.
+    `owner` is the object whose modules the stage runs (the `Agent`), passed in rather than
+    bound, so that the owner holds no reference cycle through its stages."""
 
     name: str
     contract: Contract
-    run: Callable[[Mapping[str, Any]], tuple[Any, ...]]
+    run: Callable[[Any, Mapping[str, Any]], tuple[Any, ...]]
 
 
 def assemble(stages: Sequence[Stage], inputs: Iterable[str]) -> tuple[Stage, ...]:
@@ -68,11 +70,11 @@ def assemble(stages: Sequence[Stage], inputs: Iterable[str]) -> tuple[Stage, ...
     return tuple(ordered)
 
 
-def run(stages: Sequence[Stage], reps: Representations) -> Representations:
+def run(stages: Sequence[Stage], reps: Representations, owner: Any = None) -> Representations:
     """One cycle: each stage in order, over `reps` (filled in place and returned)."""
     for st in stages:
         c = st.contract
-        out = st.run({name: reps[name] for name in c.requires})
+        out = st.run(owner, {name: reps[name] for name in c.requires})
         if len(out) != len(c.provides):
             raise RuntimeError(
                 f"stage '{st.name}' returned {len(out)} values for {len(c.provides)} provided"
