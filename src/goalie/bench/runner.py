@@ -3,6 +3,7 @@ determined by its task (settings, policy, tier, shot), so every backend gives th
 
 from __future__ import annotations
 
+import atexit
 import gc
 import multiprocessing as mp
 import os
@@ -55,6 +56,17 @@ class EpisodeRecord:
 _SESSIONS: dict[tuple[Any, ...], Any] = {}
 HINDSIGHT = "hindsight"
 """The upper bound (bench/hindsight.py): not a policy the agent runs, a search per shot."""
+
+
+def _close_sessions() -> None:
+    """Close the cached sessions before the interpreter tears its modules down: a renderer
+    freed after that finds OSMesa's module gone and prints errors at exit."""
+    for s in _SESSIONS.values():
+        (s[1] if isinstance(s, tuple) else s).close()
+    _SESSIONS.clear()
+
+
+atexit.register(_close_sessions)
 
 
 def _session(task: EpisodeTask) -> Any:
