@@ -14,10 +14,6 @@ from tests.architecture import scan
 KEEPER_PACKAGES = ("behavior", "modeling", "perception", "motion")
 KEEPER_PATH = (*KEEPER_PACKAGES, "agent.py")
 MAX_LINES = 500
-KNOWN_CYCLES = [["goalie.sim.dynamic_keeper", "goalie.sim.simulator"]]
-"""Left for issue 15 (the dynamic body, in progress on its own branch): `Simulator.__new__`
-returns a `DynamicSimulator` (a subclass, imported lazily) when `sim.body = "dynamic"`.
-Breaking it means a factory at every `Simulator(...)` call; do it with that branch merged."""
 
 
 def test_cycle_finder_finds_a_cycle_and_only_it():
@@ -41,7 +37,7 @@ def test_import_scan_sees_lazy_imports_but_not_type_checking_ones(tmp_path):
 
 
 def test_no_import_cycles_between_files():
-    found = [c for c in scan.cycles(scan.import_graph()) if c not in KNOWN_CYCLES]
+    found = scan.cycles(scan.import_graph())
     assert found == [], "import cycles: " + "; ".join(" <-> ".join(c) for c in found)
 
 

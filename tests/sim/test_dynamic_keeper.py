@@ -6,6 +6,7 @@ import numpy as np
 
 from goalie.config import Settings
 from goalie.geometry.frames import FieldXY, Pose2D
+from goalie.sim.bodies import make_simulator
 from goalie.sim.dynamic_keeper import DynamicSimulator
 from goalie.sim.episode import SimPort
 from goalie.sim.params import SimParams
@@ -16,7 +17,7 @@ from goalie.sim.simulator import Simulator
 def test_default_body_is_kinematic(settings: Settings) -> None:
     assert settings.load(SimParams, "sim").body == "kinematic"
     w = load_world(settings)
-    assert type(Simulator(w.field, w.robot, w.sim_params)) is Simulator
+    assert type(make_simulator(w.field, w.robot, w.sim_params)) is Simulator
 
 
 def test_dynamic_keeper_stands_walks_and_reports_its_sensors() -> None:

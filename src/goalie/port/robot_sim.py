@@ -48,10 +48,11 @@ from goalie.port.lola import (
     encode_sensors,
 )
 from goalie.representations.motion import BodyCommand
+from goalie.sim.bodies import make_simulator
 from goalie.sim.referee import Referee
 from goalie.sim.session import World, baseline_outcomes
 from goalie.sim.shots import ShotSpec, random_shots
-from goalie.sim.simulator import Simulator, SlipNoise
+from goalie.sim.simulator import SlipNoise
 
 log = logging.getLogger("goalie.robot_sim")
 SIM_ROBOT_CONFIG = (
@@ -186,7 +187,7 @@ def _render_worker(world: World, path: str, lower_every: int, jobs: Any) -> None
     tens of milliseconds a frame; copying MjData costs more than a cycle.)"""
     import mujoco
 
-    sim = Simulator(world.field, world.robot, world.sim_params)
+    sim = make_simulator(world.field, world.robot, world.sim_params)
     m, d = sim.model, sim.data
     lc = world.robot.lower_camera
     try:
@@ -323,7 +324,7 @@ class RobotSim:
         self.world = world
         self.path = socket_path
         self.seed = seed
-        self.sim = Simulator(world.field, world.robot, world.sim_params)
+        self.sim = make_simulator(world.field, world.robot, world.sim_params)
         self.motion = MotionEngine(
             world.settings.load(MotionParams, MotionEngine.NAME), world.robot
         )

@@ -15,6 +15,7 @@ from goalie.geometry.frames import Pose2D
 from goalie.geometry.kinematics import NaoDimensions
 from goalie.net.builtin import SimGameLink
 from goalie.net.params import GameControllerParams
+from goalie.sim.bodies import make_simulator
 from goalie.sim.episode import EpisodeResult, FrameHook, NetLink, run_episode
 from goalie.sim.oracle import OracleParams, OraclePerception
 from goalie.sim.params import SimParams
@@ -61,7 +62,9 @@ class KeeperSession:
 
     def __init__(self, world: World, seed: int = 0) -> None:
         self.world = world
-        self.sim = Simulator(world.field, world.robot, world.sim_params, realism=world.world_params)
+        self.sim = make_simulator(
+            world.field, world.robot, world.sim_params, realism=world.world_params
+        )
         self.oracle = OraclePerception(
             world.settings.load(OracleParams, OraclePerception.NAME),
             world.field,

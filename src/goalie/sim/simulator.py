@@ -83,21 +83,6 @@ class SlipNoise:
 class Simulator:
     """One MuJoCo world with a ball and (optionally) the keeper."""
 
-    def __new__(
-        cls,
-        field: FieldGeometry,
-        robot: NaoDimensions,
-        params: SimParams,
-        with_keeper: bool = True,
-        realism: WorldParams | None = None,
-    ) -> Simulator:
-        # sim.body = "dynamic": the keeper is the dynamic NAO (sim/dynamic_keeper.py)
-        if cls is Simulator and with_keeper and params.body == "dynamic":
-            from goalie.sim.dynamic_keeper import DynamicSimulator
-
-            return super().__new__(DynamicSimulator)
-        return super().__new__(cls)
-
     def __init__(
         self,
         field: FieldGeometry,

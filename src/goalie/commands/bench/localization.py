@@ -33,8 +33,8 @@ def run(args: argparse.Namespace) -> int:
     )
     from goalie.commands.common import CliError, settings_from_args
     from goalie.output import progress_bar, write_json
+    from goalie.sim.bodies import make_simulator
     from goalie.sim.session import load_world
-    from goalie.sim.simulator import Simulator
 
     if args.seeds < 1:
         raise CliError("--seeds must be at least 1")
@@ -53,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
     per_run = args.cycles if args.cycles is not None else 2100
     results: dict[str, Any] = {"oracle": None, "pixels": None}
     traces_by_tier: dict[str, list[Any]] = {}
-    sim = Simulator(world.field, world.robot, world.sim_params)
+    sim = make_simulator(world.field, world.robot, world.sim_params)
     try:
         with progress_bar("{task.fields[tier]}", console) as prog:
             for tier in tiers:

@@ -29,12 +29,12 @@ from goalie.agent import Agent, PerceptionProvider
 from goalie.config import Settings
 from goalie.geometry.frames import FieldXY, Pose2D
 from goalie.representations.behavior import DEFENCE_MOTIONS
+from goalie.sim.bodies import make_simulator
 from goalie.sim.episode import SimPort
 from goalie.sim.oracle import OracleParams, OraclePerception
 from goalie.sim.referee import Referee
 from goalie.sim.session import World, baseline_outcomes, load_world
 from goalie.sim.shots import ShotSpec, random_shots
-from goalie.sim.simulator import Simulator
 
 NAME = "game-defence"
 
@@ -89,7 +89,7 @@ class GameDefence:
         self.render = render
         self.seed = seed
         field = world.field
-        self.sim = Simulator(field, world.robot, world.sim_params)
+        self.sim = make_simulator(field, world.robot, world.sim_params)
         perception: PerceptionProvider | None = None
         if render and use_vision:
             perception = _vision(settings, world)
