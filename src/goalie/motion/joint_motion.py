@@ -24,7 +24,6 @@ limit, unknown joints or keys, NaN, times not increasing: `MotionDataError` nami
 from __future__ import annotations
 
 import math
-import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -36,7 +35,7 @@ from numpy.typing import NDArray
 
 from goalie.geometry.nao_joints import LOLA_JOINT_INDEX, LOLA_JOINTS
 from goalie.geometry.nao_model import joint_limits
-from goalie.motion.keyframes import MotionDataError, ease
+from goalie.motion.keyframes import MotionDataError, ease, read_motion_files
 
 DATA_DIR = Path(__file__).resolve().parent / "data" / "joint"
 
@@ -256,18 +255,7 @@ def joint_motion_toml(name: str, keyframes: Sequence[Mapping[str, Any]], note: s
 
 def load_joint_motions(data_dir: Path = DATA_DIR) -> dict[str, JointMotion]:
     """Every joint motion file in `data_dir`, by name."""
-    raw: dict[str, tuple[str, dict[str, Any]]] = {}
-    for p in sorted(data_dir.glob("*.toml")):
-        try:
-            d = tomllib.loads(p.read_text())
-        except tomllib.TOMLDecodeError as e:
-            raise MotionDataError(f"{p}: {e}") from None
-        name = d.get("name")
-        if not isinstance(name, str):
-            raise MotionDataError(f"{p}: 'name' must be a string")
-        if name in raw:
-            raise MotionDataError(f"{p}: motion {name!r} also defined in {raw[name][0]}")
-        raw[name] = (str(p), d)
+    raw = read_motion_files(data_dir)
     others = {n: d for n, (_, d) in raw.items()}
     return {n: parse_joint_motion(d, src, others) for n, (src, d) in raw.items()}
 

@@ -243,8 +243,9 @@ def parse_motion(
     )
 
 
-def load_motions(data_dir: Path = DATA_DIR) -> dict[str, MotionData]:
-    """Every motion file in `data_dir`, by motion name."""
+def read_motion_files(data_dir: Path) -> dict[str, tuple[str, dict[str, Any]]]:
+    """Every motion file (`*.toml`) in `data_dir` as parsed TOML, by its `name`, with the file's
+    path; a TOML error, a missing name or a name used twice is a `MotionDataError`."""
     raw: dict[str, tuple[str, dict[str, Any]]] = {}
     for p in sorted(data_dir.glob("*.toml")):
         try:
@@ -257,6 +258,12 @@ def load_motions(data_dir: Path = DATA_DIR) -> dict[str, MotionData]:
         if name in raw:
             raise MotionDataError(f"{p}: motion {name!r} also defined in {raw[name][0]}")
         raw[name] = (str(p), d)
+    return raw
+
+
+def load_motions(data_dir: Path = DATA_DIR) -> dict[str, MotionData]:
+    """Every motion file in `data_dir`, by motion name."""
+    raw = read_motion_files(data_dir)
     others = {n: d for n, (_, d) in raw.items()}
     return {n: parse_motion(d, src, others) for n, (src, d) in raw.items()}
 
