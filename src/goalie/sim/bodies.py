@@ -6,7 +6,6 @@ from __future__ import annotations
 
 from goalie.geometry.field import FieldGeometry
 from goalie.geometry.kinematics import NaoDimensions
-from goalie.sim.dynamic_keeper import DynamicSimulator
 from goalie.sim.params import SimParams
 from goalie.sim.realism import WorldParams
 from goalie.sim.simulator import Simulator
@@ -22,5 +21,9 @@ def make_simulator(
     """A `Simulator`, or a `DynamicSimulator` when there is a keeper and `params.body` is
     "dynamic"."""
     if with_keeper and params.body == "dynamic":
+        # Imported here: it imports mujoco at once, which the kinematic simulator defers until
+        # it renders (so that a missing GL back end is one clear error, not an import failure).
+        from goalie.sim.dynamic_keeper import DynamicSimulator
+
         return DynamicSimulator(field, robot, params, with_keeper, realism)
     return Simulator(field, robot, params, with_keeper, realism)
