@@ -102,7 +102,8 @@ def act_penalty_wait(c: KeeperContext, a: Act) -> None:
     a.skill("wait_on_line")
 
 
-def act_penalty_save(c: KeeperContext, a: Act) -> None:
+def act_saving(c: KeeperContext, a: Act) -> None:
+    """The chosen save motion, head on the ball (the penalty keeper's and the keeper's Saving)."""
     c.motion = MotionRequest(c.save_motion)
     if c.ball.valid:
         c.track_ball()
@@ -121,7 +122,7 @@ def penalty_keeper_option() -> Option[KeeperContext]:
             State("wait", act_penalty_wait, (Pred("shotIncoming", penalty_shot, "saving"),)),
             State(
                 "saving",
-                act_penalty_save,
+                act_saving,
                 (
                     Pred("down", _motion_down, "down"),
                     Pred("standing", _motion_standing, "after"),

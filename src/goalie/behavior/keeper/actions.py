@@ -94,13 +94,6 @@ def clearing(clear_ball: Option[KeeperContext]) -> Callable[[KeeperContext, Act]
     return act_clearing
 
 
-def act_saving(c: KeeperContext, a: Act) -> None:
-    c.motion = MotionRequest(c.save_motion)
-    if c.ball.valid:
-        c.track_ball()
-    a.skill(c.save_motion)
-
-
 def act_holding(c: KeeperContext, a: Act) -> None:
     c.motion = MotionRequest(c.save_motion)
     if c.ball.valid:

@@ -4,6 +4,7 @@ sub-option `ClearBall`. Each call builds fresh options, so every `Keeper` owns i
 from __future__ import annotations
 
 from goalie.behavior.framework import Option, State, Transition
+from goalie.behavior.game_control import act_saving
 from goalie.behavior.keeper import actions as act
 from goalie.behavior.keeper import conditions as cond
 from goalie.behavior.keeper.context import KeeperContext
@@ -99,7 +100,7 @@ def keeper_option(clear_ball: Option[KeeperContext]) -> Option[KeeperContext]:
             ),
             State(
                 "Saving",
-                act.act_saving,
+                act_saving,
                 (
                     Pred("savedDown", cond.saved_down, "Holding"),
                     Pred("savedStanding", cond.saved_standing, "Defending"),
