@@ -23,8 +23,21 @@ def test_round_trip_keeps_flat_colours_and_halves_chroma_resolution() -> None:
     assert abs(int(out[0, 0, 0]) - int(out[0, 1, 0])) < 255
 
 
+def test_packing_is_bt601_video_range_with_chroma_averaged_over_each_pair() -> None:
+    rgb = np.zeros((1, 4, 3), np.uint8)
+    rgb[0, 0], rgb[0, 1] = (255, 255, 255), (0, 0, 0)  # a grey pair: chroma stays neutral
+    rgb[0, 2], rgb[0, 3] = (255, 0, 0), (255, 0, 0)  # a red pair
+    y0, u, y1, v = rgb_to_yuyv(rgb)[0, :2].reshape(-1)
+    assert (y0, y1) == (235, 16) and abs(int(u) - 128) <= 1 and abs(int(v) - 128) <= 1
+    y0, u, y1, v = rgb_to_yuyv(rgb)[0, 2:].reshape(-1)
+    # BT.601: Y = 16 + 0.257 R, U = 128 - 0.148 R, V = 128 + 0.439 R for pure red.
+    assert abs(int(y0) - 82) <= 1 and abs(int(u) - 90) <= 1 and abs(int(v) - 240) <= 1
+
+
 def test_odd_widths_and_wrong_layouts_are_refused() -> None:
     with pytest.raises(ValueError, match="even W"):
         rgb_to_yuyv(np.zeros((4, 5, 3), np.uint8))
+    with pytest.raises(ValueError, match="uint8"):
+        rgb_to_yuyv(np.zeros((4, 4, 3), np.float32))
     with pytest.raises(ValueError, match="H x W x 2"):
         yuyv_to_rgb(np.zeros((4, 4, 3), np.uint8))

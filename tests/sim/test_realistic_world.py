@@ -199,6 +199,23 @@ def test_realistic_frames_are_seeded_yuyv_with_an_estimated_pose(session):
     assert 0.0 < ang < 0.05  # not the simulator's pose, but close to it
 
 
+class _Enough(Exception):
+    pass
+
+
+def _first_frames(session, shot, n):
+    frames = []
+
+    def grab(frame, rec):
+        frames.append(frame)
+        if len(frames) == n:
+            raise _Enough
+
+    with pytest.raises(_Enough):
+        session.run(shot, render=True, on_cycle=grab)
+    return frames
+
+
 def test_episode_delivers_late_yuyv_frames_from_both_cameras(session):
     from goalie.geometry.frames import FieldXY
     from goalie.sim.episode import SimPort
@@ -206,15 +223,21 @@ def test_episode_delivers_late_yuyv_frames_from_both_cameras(session):
 
     sim = session.sim
     shot = ShotSpec(FieldXY(-2.5, 0.3), FieldXY(-4.5, 0.0), 1.5, 1.0, 11)
-    frames = []
-
-    def grab(frame, rec):
-        frames.append(frame)
-
-    session.run(shot, render=True, on_cycle=grab)
-    f = frames[5]
+    # The vision reads the upper image only: the lower one is not rendered for it ...
+    only_upper = _first_frames(session, shot, 6)[5]
+    vision = session.agent.perception  # rendered episodes run the vision
+    assert vision.NAME == "vision" and vision.reads_lower_camera is False
+    assert only_upper.camera is not None and only_upper.lower_camera is None
+    # ... and a perception that reads it gets both, the upper image unchanged (each sensor's
+    # noise has its own random stream).
+    vision.reads_lower_camera = True
+    try:
+        f = _first_frames(session, shot, 6)[5]
+    finally:
+        del vision.reads_lower_camera
     assert f.camera is not None and f.lower_camera is not None
     assert f.camera.encoding == "yuyv" and f.lower_camera.image.shape == (240, 320, 2)
+    assert np.array_equal(f.camera.image, only_upper.camera.image)
     lat = session.world.world_params.image_latency_ticks
     tick = sim.params.motion_steps * sim.params.physics_dt_s
     assert abs((f.time_s - f.camera.time_s) - lat * tick) < 1e-6

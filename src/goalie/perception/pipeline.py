@@ -79,6 +79,9 @@ class VisionPerception:
 
     NAME = "vision"
     CONTRACT = Contract(("sensor_frame",), ("percepts",), NAME)
+    reads_lower_camera = False
+    """The pipeline looks at the upper camera's image only (the simulator need not render the
+    lower one for it)."""
 
     def __init__(
         self,

@@ -78,7 +78,10 @@ class SimPort:
         self.drift_rad_per_m = 0.0
         self.scale_error = 0.0
         self.cameras: NaoCameras | None = None
-        self.pending: tuple[CameraFrame, CameraFrame] | None = None
+        self.pending: tuple[CameraFrame, CameraFrame | None] | None = None
+        self.render_lower = True
+        """Whether the lower camera is rendered (`run_episode` turns it off for a perception
+        that does not read it: the image would cost as much as the upper one, for nothing)."""
         if sim.scene is not None:
             from goalie.sim.nao_camera import NaoCameras
 
@@ -113,7 +116,7 @@ class SimPort:
     def capture(self) -> None:
         """Take both camera images now, for the next cycle (realistic world)."""
         if self.cameras is not None:
-            self.pending = self.cameras.capture_both()
+            self.pending = self.cameras.capture_both(self.render_lower)
 
     def apply(self, cmd: BodyCommand) -> None:
         d = cmd.base_delta
@@ -213,6 +216,7 @@ def run_episode(
     p = sim.params
     rng = np.random.default_rng(shot.seed)
     port = SimPort(sim, np.random.default_rng(rng.integers(2**63)))
+    port.render_lower = agent is None or getattr(agent.perception, "reads_lower_camera", True)
     if agent is not None:
         agent.reset(shot.keeper_start)
         sim.reset(shot.origin, shot.keeper_start, agent.initial_posture())

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING, Literal, TypeVar, cast
 
 import cv2
 import numpy as np
@@ -34,6 +34,7 @@ if TYPE_CHECKING:
     from goalie.sim.simulator import Simulator
 
 F32 = NDArray[np.float32]
+Image = TypeVar("Image", NDArray[np.uint8], NDArray[np.float32])
 _MJCAM_FROM_OPTICAL = np.diag([1.0, -1.0, -1.0])
 
 
@@ -58,14 +59,14 @@ class SensorState:
 
 
 def skew_and_blur(
-    image: F32,
+    image: Image,
     omega_cam: tuple[float, float],
     fx: float,
     fy: float,
     readout_s: float,
     exposure_s: float,
-) -> F32:
-    """Rolling-shutter skew and motion blur of a float image for a camera turning at
+) -> Image:
+    """Rolling-shutter skew and motion blur of an image (8-bit or float) for a camera turning at
     `omega_cam` = (about its optical x, about its optical y), rad/s.
 
     A static point at the image centre moves at (du/dt, dv/dt) = (-fx w_y, fy w_x) px/s. The
@@ -82,7 +83,7 @@ def skew_and_blur(
         # Output row y shows the scene as it was at that row's read-out: source = y shifted
         # back by the motion of (y - h/2) / h * readout seconds.
         m = np.array([[1.0, -a, a * h / 2], [0.0, 1.0 - b, b * h / 2]], np.float64)
-        out = _f32(cv2.warpAffine(
+        out = cast(Image, cv2.warpAffine(
             out, m, (w, h), flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
             borderMode=cv2.BORDER_REPLICATE,
         ))  # fmt: skip
@@ -91,7 +92,7 @@ def skew_and_blur(
     kx = round(abs(du * exposure_s))
     ky = round(abs(dv * exposure_s))
     if kx > 1 or ky > 1:
-        out = _f32(cv2.blur(out, (max(1, min(kx, 41)), max(1, min(ky, 41)))))
+        out = cast(Image, cv2.blur(out, (max(1, min(kx, 41)), max(1, min(ky, 41)))))
     return out
 
 
@@ -115,17 +116,28 @@ class NaoCameras:
         self.states = {"upper": SensorState(), "lower": SensorState()}
         self.world: EpisodeWorld | None = None
         self.rng = np.random.default_rng(0)
+        self._sensor_rng = {"upper": self.rng, "lower": self.rng}
         self._noise: F32 | None = None
         self.last_errors = PoseErrors(0.0, 0.0, 0.0, 0.0)
 
     def begin_episode(self, world: EpisodeWorld, rng: np.random.Generator) -> None:
         self.world = world
         self.rng = rng
+        # Each sensor's noise and drift from a stream of its own: a camera that is not
+        # captured (nobody reads it) leaves the other's images as they were.
+        up, lo = rng.spawn(2)
+        self._sensor_rng = {"upper": up, "lower": lo}
         h = self.sim.params.render_height
         w = self.sim.params.render_width
-        # A bank of unit noise, cropped at a random offset each frame (one draw per episode,
-        # not per frame: a 640 x 480 normal draw costs more than the rest of the frame).
-        self._noise = rng.standard_normal((h + 64, w + 64)).astype(np.float32)
+        # A bank of noise at the episode's level, the same on the three channels, cropped at
+        # a random offset each frame (one draw per episode, not per frame: a 640 x 480 normal
+        # draw costs more than the rest of the frame).
+        bank = rng.standard_normal((h + 64, w + 64)).astype(np.float32)
+        self._noise = (
+            np.repeat((world.noise_std * bank)[:, :, None], 3, axis=2)
+            if world.noise_std > 0
+            else None
+        )
         for name in self.states:
             self.states[name] = SensorState(gain=1.0, wb=world.wb_gain)
         self.last_errors = self.errors()
@@ -162,10 +174,11 @@ class NaoCameras:
         k = sim.lower_intrinsics if lower else sim.intrinsics
         return CameraModel(k, Transform3(rr, pr))
 
-    def capture_both(self) -> tuple[CameraFrame, CameraFrame]:
-        """Both cameras now (one draw of the pose errors for the instant)."""
+    def capture_both(self, lower: bool = True) -> tuple[CameraFrame, CameraFrame | None]:
+        """Both cameras now (one draw of the pose errors for the instant); the lower one only
+        when `lower` (rendering it costs as much as the upper one)."""
         self.last_errors = self.errors()
-        return self.capture(False), self.capture(True)
+        return self.capture(False), (self.capture(True) if lower else None)
 
     def capture(self, lower: bool, omega: tuple[float, float] | None = None) -> CameraFrame:
         """Render one camera now and deliver it as the NAO would: YUYV, stamped now (its
@@ -179,6 +192,7 @@ class NaoCameras:
         w = self.world
         name: Literal["upper", "lower"] = "lower" if lower else "upper"
         st = self.states[name]
+        rng = self._sensor_rng[name]
         rgb = sim.render(lower=lower)
         t = sim.time
         d = sim.data
@@ -196,35 +210,40 @@ class NaoCameras:
         st.last_rot, st.last_t = rot, t
         omega = omega_since if omega is None else (float(omega[0]), float(omega[1]))
         k = sim.lower_intrinsics if lower else sim.intrinsics
-        img = rgb.astype(np.float32)
         if w is not None:
             readout = p.readout_lower_s if lower else p.readout_upper_s
-            img = skew_and_blur(img, omega, k.fx, k.fy, readout, w.exposure_s)
-            g = st.gain
-            img = _f32(cv2.multiply(img, (g * st.wb[0], g * st.wb[1], g * st.wb[2], 0.0)))
+            # Optics and motion on the 8-bit render, where OpenCV is fastest; they and the gain
+            # are linear, so their order does not matter (up to rounding, far below the noise).
             # Slight optical softness (lens, demosaicing) in place of the renderer's
             # anti-aliasing, which the realistic world does without.
-            img = _f32(cv2.GaussianBlur(img, (3, 3), 0.6))
-            if self._noise is not None and w.noise_std > 0:
+            soft = np.asarray(cv2.GaussianBlur(rgb, (3, 3), 0.6), np.uint8)
+            soft = skew_and_blur(soft, omega, k.fx, k.fy, readout, w.exposure_s)
+            g = st.gain
+            gains = (g * st.wb[0], g * st.wb[1], g * st.wb[2], 0.0)
+            img = _f32(cv2.multiply(soft, gains, dtype=cv2.CV_32F))
+            if self._noise is not None:
                 hh, ww = img.shape[:2]
-                oy = int(self.rng.integers(0, self._noise.shape[0] - hh + 1))
-                ox = int(self.rng.integers(0, self._noise.shape[1] - ww + 1))
-                nz = self._noise[oy : oy + hh, ox : ox + ww]
-                img += (w.noise_std * nz)[:, :, None]
+                oy = int(rng.integers(0, self._noise.shape[0] - hh + 1))
+                ox = int(rng.integers(0, self._noise.shape[1] - ww + 1))
+                cv2.add(img, self._noise[oy : oy + hh, ox : ox + ww], dst=img)
             sample = img[::16, ::16]
             luma = float((sample @ np.array([0.299, 0.587, 0.114], np.float32)).mean()) / 255.0
             # The first frame of an episode starts converged (the camera ran before it).
             rate = 1.0 if st.frames == 0 else p.auto_exposure_rate
             st.gain = auto_exposure(st.gain, luma, p.auto_exposure_target, rate)
             st.frames += 1
-            drift = p.white_balance_drift * self.rng.standard_normal(3)
+            drift = p.white_balance_drift * rng.standard_normal(3)
             st.wb = (
                 float(np.clip(st.wb[0] + drift[0], 0.7, 1.3)),
                 float(np.clip(st.wb[1] + drift[1], 0.7, 1.3)),
                 float(np.clip(st.wb[2] + drift[2], 0.7, 1.3)),
             )
-        np.clip(img, 0, 255, out=img)
-        out = img.astype(np.uint8)
+            # The sensor saturates: rounded to 8 bits and clipped to 0..255 in one pass (the
+            # negatives first, which the absolute value of that pass would mirror).
+            np.maximum(img, 0.0, out=img)
+            out = np.asarray(cv2.convertScaleAbs(img), np.uint8)
+        else:
+            out = np.asarray(rgb, np.uint8)
         err = self.last_errors
         cam = self.camera_model(lower, err)
         return CameraFrame(rgb_to_yuyv(out), cam, t, encoding="yuyv", name=name)

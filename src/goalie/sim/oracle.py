@@ -54,6 +54,8 @@ class OraclePerception:
 
     NAME = "oracle"
     CONTRACT = Contract(("sensor_frame",), ("percepts",), NAME)
+    reads_lower_camera = False
+    """Percepts come from truth: no image is read (the lower camera is not rendered for it)."""
 
     def __init__(
         self, params: OracleParams, field: FieldGeometry, rng: np.random.Generator
