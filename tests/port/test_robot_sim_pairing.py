@@ -24,7 +24,9 @@ from goalie.sim.session import load_world
 def test_pair_runs_and_replays() -> None:
     with tempfile.TemporaryDirectory() as d:
         sock = os.path.join(d, "robocup")
-        rs = RobotSim(load_world(Settings()), sock, seed=0, lower_camera_hz=5.0)
+        realistic = Settings()
+        realistic.add_override('sim.world="realistic"')  # robot-sim's default world
+        rs = RobotSim(load_world(realistic), sock, seed=0, lower_camera_hz=5.0)
         server = threading.Thread(target=rs.serve, kwargs={"duration_s": 60.0}, daemon=True)
         server.start()
         log_dir = Path(d) / "log"

@@ -24,7 +24,8 @@ def cmd_robot_sim(args: argparse.Namespace) -> int:
     if len(args.socket) > 100:
         raise CliError(f"--socket path too long for a Unix socket: {args.socket}")
     logging.basicConfig(level=logging.INFO, stream=sys.stderr, format="goalie: %(message)s")
-    world = load_world(settings_from_args(args))
+    # A NAO sees a real field: the realistic world unless --world or --set says otherwise.
+    world = load_world(settings_from_args(args, "realistic"))
     try:
         rs = RobotSim(world, args.socket, args.seed, args.camera_hz, args.lower_camera_hz)
     except OSError as e:

@@ -49,6 +49,7 @@ from goalie.port.lola import (
 )
 from goalie.representations.motion import BodyCommand
 from goalie.sim.bodies import make_simulator
+from goalie.sim.episode import begin_scene_episode, camera_rng
 from goalie.sim.referee import Referee
 from goalie.sim.session import World, baseline_outcomes
 from goalie.sim.shots import ShotSpec, random_shots
@@ -184,17 +185,27 @@ class _CameraClient:
 def _render_worker(world: World, path: str, lower_every: int, jobs: Any) -> None:
     """The camera process: its own copy of the model, posed from each job's qpos, renders both
     cameras and serves them on `path`. (Rendering in the LoLA process would hold its GIL for
-    tens of milliseconds a frame; copying MjData costs more than a cycle.)"""
+    tens of milliseconds a frame; copying MjData costs more than a cycle.) In the realistic
+    world it draws each shot's world from the shot's seed, as the LoLA process does, and the
+    images go through the NAO camera model (goalie.sim.nao_camera) as in the pixels tier."""
     import mujoco
 
-    sim = make_simulator(world.field, world.robot, world.sim_params)
+    from goalie.sim.nao_camera import NaoCameras
+
+    sim = make_simulator(world.field, world.robot, world.sim_params, realism=world.world_params)
     m, d = sim.model, sim.data
     lc = world.robot.lower_camera
+    cams = NaoCameras(sim, sim.scene.params) if sim.scene is not None else None
+    renderers: tuple[Any, ...] = ()
     try:
-        renderers = (
-            mujoco.Renderer(m, world.sim_params.render_height, world.sim_params.render_width),
-            mujoco.Renderer(m, lc.height, lc.width),
-        )
+        if cams is None:
+            renderers = (
+                mujoco.Renderer(m, world.sim_params.render_height, world.sim_params.render_width),
+                mujoco.Renderer(m, lc.height, lc.width),
+            )
+        else:  # the camera model renders through the simulator's own renderers
+            sim.render(False)
+            sim.render(True)
     except Exception as e:  # GL back ends raise various types
         jobs.send(("error", f"camera rendering unavailable: {e}"))
         return
@@ -207,6 +218,7 @@ def _render_worker(world: World, path: str, lower_every: int, jobs: Any) -> None
     clients: list[_CameraClient] = []
     seq = [0, 0]
     n = 0
+    episode = -1
     jobs.send(("ready", 0, 0, 0, 0, 0.0))
     while True:
         if not jobs.poll(1.0):
@@ -214,7 +226,7 @@ def _render_worker(world: World, path: str, lower_every: int, jobs: Any) -> None
         job = jobs.recv()
         if job is None:
             break
-        qpos, t, ep, start, tally = job
+        qpos, t, ep, start, tally, shot, sim_t = job
         while True:
             try:
                 sock, _ = server.accept()
@@ -222,14 +234,29 @@ def _render_worker(world: World, path: str, lower_every: int, jobs: Any) -> None
                 break
             clients.append(_CameraClient(sock))
         t_render = time.perf_counter()
+        if ep != episode and sim.scene is not None:
+            episode = ep
+            w_ep = begin_scene_episode(sim, shot, True)
+            if cams is not None and w_ep is not None:
+                cams.begin_episode(w_ep, camera_rng(shot))
         d.qpos[:] = qpos
+        d.time = sim_t
+        if sim.scene is not None:
+            sim.scene.update(d, sim_t)
         mujoco.mj_forward(m, d)
         done = [0, 0, 0, 0]
         msgs = []
-        for idx in (0, 1) if n % lower_every == 0 else (0,):
-            r = renderers[idx]
-            r.update_scene(d, camera="head_cam" if idx == 0 else "lower_cam")
-            yuyv = rgb_to_yuyv(np.asarray(r.render()))
+        both_cams = n % lower_every == 0
+        frames = cams.capture_both(both_cams) if cams is not None else None
+        for idx in (0, 1) if both_cams else (0,):
+            if frames is not None:
+                f = frames[idx]
+                assert f is not None
+                yuyv = f.image
+            else:
+                r = renderers[idx]
+                r.update_scene(d, camera="head_cam" if idx == 0 else "lower_cam")
+                yuyv = rgb_to_yuyv(np.asarray(r.render()))
             h, w = yuyv.shape[:2]
             msg = pack_header(FrameHeader(idx, w, h, w * h * 2, t, seq[idx], ep, start, tally))
             msgs.append(msg + yuyv.tobytes())
@@ -291,7 +318,15 @@ class _Cameras:
         if self.busy and self.error is None:
             self.error = "the camera process did not start in time"
 
-    def submit(self, qpos: Any, exposure: float, episode: int, start: Pose2D) -> None:
+    def submit(
+        self,
+        qpos: Any,
+        exposure: float,
+        episode: int,
+        start: Pose2D,
+        shot: ShotSpec,
+        sim_time_s: float,
+    ) -> None:
         self._drain()
         if self.busy:
             self.stats.frames_skipped += 1
@@ -299,7 +334,8 @@ class _Cameras:
         self.busy = True
         o = self.stats.outcomes
         tally = (self.stats.shots, o["save"], o["goal"])
-        self.conn.send((np.array(qpos), exposure, episode, (start.x, start.y, start.theta), tally))
+        pose = (start.x, start.y, start.theta)
+        self.conn.send((np.array(qpos), exposure, episode, pose, tally, shot, sim_time_s))
 
     def stop(self) -> None:
         with contextlib.suppress(OSError):
@@ -324,7 +360,9 @@ class RobotSim:
         self.world = world
         self.path = socket_path
         self.seed = seed
-        self.sim = make_simulator(world.field, world.robot, world.sim_params)
+        self.sim = make_simulator(
+            world.field, world.robot, world.sim_params, realism=world.world_params
+        )
         self.motion = MotionEngine(
             world.settings.load(MotionParams, MotionEngine.NAME), world.robot
         )
@@ -366,6 +404,10 @@ class RobotSim:
         self.motion.reset()
         stand = self.motion.standing_posture()
         self.sim.reset(shot.origin, shot.keeper_start, stand)
+        # The realistic world's robots, light and clutter, drawn from the shot's seed like the
+        # camera process's (the shooter swings at rest_s after the reset; the kick itself waits
+        # for the keeper's acknowledgement, usually a frame or two more).
+        begin_scene_episode(self.sim, shot, True)
         self.base_command = stand
         p = self.sim.params
         self.ref = Referee(
@@ -540,7 +582,12 @@ class RobotSim:
             if self.sim.time + 1e-9 >= next_frame:
                 next_frame += self.camera_period
                 self.renderer.submit(
-                    self.sim.data.qpos, time.monotonic(), self.episode, self.shot.keeper_start
+                    self.sim.data.qpos,
+                    time.monotonic(),
+                    self.episode,
+                    self.shot.keeper_start,
+                    self.shot,
+                    self.sim.time,
                 )
             msg = encode_sensors(self.sensors())
             deadline = t0 + k * CYCLE_S

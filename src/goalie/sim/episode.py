@@ -24,6 +24,7 @@ from goalie.sim.simulator import Simulator, SlipNoise
 
 if TYPE_CHECKING:
     from goalie.sim.nao_camera import NaoCameras
+    from goalie.sim.realism import EpisodeWorld
 
 
 @dataclass
@@ -59,6 +60,29 @@ class EpisodeResult:
             "speed_m_s": self.shot.speed_m_s,
             "seed": self.shot.seed,
         }
+
+
+def begin_scene_episode(sim: Simulator, shot: ShotSpec, with_keeper: bool) -> EpisodeWorld | None:
+    """Draw and apply the realistic world of `shot` (robots, light, clutter) from the shot's
+    seed, or None in the clean world. Every process that simulates or renders the shot draws
+    the same world from it."""
+    sc = sim.scene
+    if sc is None:
+        return None
+    ux, uy = shot.direction
+    keeper = (shot.keeper_start.x, shot.keeper_start.y) if with_keeper else None
+    return sc.begin_episode(
+        np.random.default_rng([shot.seed, 13]),
+        sim.data,
+        (shot.origin.x, shot.origin.y),
+        keeper,
+        (ux, uy, shot.rest_s),
+    )
+
+
+def camera_rng(shot: ShotSpec) -> np.random.Generator:
+    """The random stream of the NAO cameras' noise and errors in `shot`."""
+    return np.random.default_rng([shot.seed, 15])
 
 
 class SimPort:
@@ -98,20 +122,9 @@ class SimPort:
         self.drift_rad_per_m = p.odometry_drift_rad_per_m * float(drift.standard_normal())
         self.scale_error = p.odometry_drift_m_per_m * float(drift.standard_normal())
         self.pending = None
-        sc = self.sim.scene
-        if sc is None:
-            return
-        ux, uy = shot.direction
-        keeper = (shot.keeper_start.x, shot.keeper_start.y) if with_keeper else None
-        w = sc.begin_episode(
-            np.random.default_rng([shot.seed, 13]),
-            self.sim.data,
-            (shot.origin.x, shot.origin.y),
-            keeper,
-            (ux, uy, shot.rest_s),
-        )
-        if self.cameras is not None:
-            self.cameras.begin_episode(w, np.random.default_rng([shot.seed, 15]))
+        w = begin_scene_episode(self.sim, shot, with_keeper)
+        if w is not None and self.cameras is not None:
+            self.cameras.begin_episode(w, camera_rng(shot))
 
     def capture(self) -> None:
         """Take both camera images now, for the next cycle (realistic world)."""
