@@ -109,6 +109,31 @@ def test_fallen_robot_lies_low():
     assert standing[0][0][2] > 0.3
 
 
+def test_robot_parts_are_heading_times_pitch_rotations_of_a_rigid_chain():
+    import mujoco
+
+    def rot(q):
+        m = np.zeros(9)
+        mujoco.mju_quat2Mat(m, np.asarray(q, float))
+        return m.reshape(3, 3)
+
+    th = 0.7
+    rz = np.array([[math.cos(th), -math.sin(th), 0], [math.sin(th), math.cos(th), 0], [0, 0, 1]])
+    walk = rb.RobotState(0.4, -0.2, th, "walk", 1.3)
+    parts = rb.robot_parts(walk)
+    ahead = rb.robot_parts(rb.RobotState(0.4, -0.2, 0.0, "walk", 1.3))
+    for (p, q), (p0, q0) in zip(parts, ahead, strict=True):
+        assert abs(np.linalg.norm(q) - 1) < 1e-12
+        # Turning the robot turns every part about the base: position and orientation.
+        assert np.allclose(p - (0.4, -0.2, 0), rz @ (p0 - (0.4, -0.2, 0)), atol=1e-12)
+        assert np.allclose(rot(q), rz @ rot(q0), atol=1e-12)
+        r0 = rot(q0)  # a pitch about y only: y stays y
+        assert np.allclose(r0[:, 1], (0, 1, 0), atol=1e-12)
+    # The shin hangs from the knee along its -z: thigh end = shin start.
+    hip, knee = parts[rb.PART_NAMES.index("l_thigh")], parts[rb.PART_NAMES.index("l_shin")]
+    assert np.allclose(hip[0] + rot(hip[1]) @ (0, 0, -rb.THIGH_M), knee[0], atol=1e-12)
+
+
 def test_bad_robot_placement_and_ranges_are_one_clear_error(world_params):
     with pytest.raises(ConfigError, match="inside robot 0"):
         check_robot_positions(((0.0, 0.0), (0.1, 0.0)), FIELD_HALF, GOAL_Y, CARPET_HALF)

@@ -82,6 +82,8 @@ class DynamicSimulator(Simulator):
 
     def reset(self, ball: object, keeper: Pose2D | None, command: BodyCommand | None) -> None:
         mujoco.mj_resetData(self.model, self.data)
+        if self.scene is not None:
+            self.scene.data_reset()
         self.last_command = None
         r = self.field.ball_radius
         bx, by = ball.x, ball.y  # type: ignore[attr-defined]

@@ -61,6 +61,10 @@ class RealisticScene:
         self._robots = [slots(f"robot{i}_") for i in range(MAX_FIELD_ROBOTS)]
         self._jersey = [m.geom(f"robot{i}_jersey").id for i in range(MAX_FIELD_ROBOTS)]
         self.world: EpisodeWorld | None = None
+        self._placed: dict[int, rb.RobotState | None] = {}
+        """The state each robot slot (shooter: -1) was last placed in: standing, fallen and
+        finished robots keep theirs and are not placed again (placing one costs more than
+        a physics step)."""
         self._shot: tuple[float, float, float, float, float] | None = None
         """(ball x, ball y, direction x, direction y, kick time s) of the current shot."""
 
@@ -98,6 +102,7 @@ class RealisticScene:
             tuple(clear),
         )
         self.world = w
+        self._placed = {}
         m = self.model
         m.light_diffuse[self._light] = w.light_rgb
         m.light_ambient[self._light] = (0.0, 0.0, 0.0)
@@ -131,15 +136,17 @@ class RealisticScene:
         if w is None:
             return
         for i, slot in enumerate(self._robots):
-            if i < len(w.robots):
-                self._place(data, slot, rb.field_robot_state(w.robots[i].start, t))
-            else:
-                self._hide(data, slot)
+            self._put(
+                data,
+                i,
+                slot,
+                rb.field_robot_state(w.robots[i].start, t) if i < len(w.robots) else None,
+            )
         if self._shot is None:
-            self._hide(data, self._shooter)
+            self._put(data, -1, self._shooter, None)
         else:
             bx, by, dx, dy, kt = self._shot
-            self._place(data, self._shooter, rb.shooter_state(t, kt, bx, by, dx, dy))
+            self._put(data, -1, self._shooter, rb.shooter_state(t, kt, bx, by, dx, dy))
 
     def moving(self, t: float) -> bool:
         """Whether any robot moves at `t` (else `update` can be skipped)."""
@@ -149,6 +156,22 @@ class RealisticScene:
         if any(r.start.activity == "walk" for r in w.robots):
             return True
         return self._shot is not None and t <= self._shot[4] + 1.2 * rb.KICK_SWING_S
+
+    def data_reset(self) -> None:
+        """The MjData was reset (every robot hidden again): the next `update` places all."""
+        self._placed = {}
+
+    def _put(
+        self, data: mujoco.MjData, key: int, slot: list[int], state: rb.RobotState | None
+    ) -> None:
+        """Place the robot of `slot` in `state` (None: hidden) unless it already is."""
+        if key in self._placed and self._placed[key] == state:
+            return
+        self._placed[key] = state
+        if state is None:
+            self._hide(data, slot)
+        else:
+            self._place(data, slot, state)
 
     @staticmethod
     def _place(data: mujoco.MjData, slot: list[int], state: rb.RobotState) -> None:

@@ -59,36 +59,6 @@ class RobotState:
     """Walk: gait phase, rad; shooter: kick progress 0..1 (1 = toe at the ball), < 0 walking."""
 
 
-def _rot_z(a: float) -> NDArray[np.float64]:
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-def _rot_y(a: float) -> NDArray[np.float64]:
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
-
-
-def _quat(r: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Rotation matrix -> unit quaternion (w, x, y, z)."""
-    t = float(np.trace(r))
-    if t > 0:
-        s = math.sqrt(t + 1.0) * 2
-        q = [0.25 * s, (r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s]
-    else:
-        i = int(np.argmax(np.diag(r)))
-        j, k = (i + 1) % 3, (i + 2) % 3
-        s = math.sqrt(1.0 + r[i, i] - r[j, j] - r[k, k]) * 2
-        q = [0.0, 0.0, 0.0, 0.0]
-        q[0] = (r[k, j] - r[j, k]) / s
-        q[i + 1] = 0.25 * s
-        q[j + 1] = (r[j, i] + r[i, j]) / s
-        q[k + 1] = (r[k, i] + r[i, k]) / s
-    out = np.array(q)
-    out /= np.linalg.norm(out)
-    return out
-
-
 def _leg_angles(activity: Activity, phase: float, left: bool) -> tuple[float, float, float]:
     """(thigh, shin, foot-lift metres) of one leg; thigh/shin pitch forward positive, rad."""
     a, b = STAND_THIGH_RAD, STAND_SHIN_RAD
@@ -135,36 +105,45 @@ def robot_parts(state: RobotState) -> list[tuple[NDArray[np.float64], NDArray[np
     """World position and quaternion (w, x, y, z) of each part in `PART_NAMES` order.
 
     Part frames: the torso frame sits `HIP_Z_M` above the hip centre; a thigh or shin frame is
-    at its upper joint with the link along its -z; a foot frame is at the ankle."""
+    at its upper joint with the link along its -z; a foot frame is at the ankle. Every part is
+    pitched about its y axis only, so a part is a point and a pitch in the robot's sagittal
+    frame, turned by the heading: float arithmetic, no matrices (the scene places moving robots
+    every motion tick)."""
     hz = hip_height()
-    base_r = _rot_z(state.theta)
-    base_p = np.array([state.x, state.y, 0.0])
-    local: list[tuple[NDArray[np.float64], NDArray[np.float64]]] = []
-    torso_p = np.array([0.0, 0.0, hz + HIP_Z_M])
     lean = 0.08 if state.activity == "shooter" and 0 <= state.phase <= 1.2 else 0.0
-    local.append((torso_p, _rot_y(lean)))
-    legs: dict[str, tuple[NDArray[np.float64], ...]] = {}
-    for side, sgn in (("l", 1.0), ("r", -1.0)):
-        t, s, lift = _leg_angles(state.activity, state.phase, side == "l")
-        hip = np.array([0.0, sgn * HIP_Y_M, hz])
-        knee = hip + np.array([THIGH_M * math.sin(t), 0.0, -THIGH_M * math.cos(t)])
-        ankle = knee + np.array([TIBIA_M * math.sin(s), 0.0, -TIBIA_M * math.cos(s)])
+    # (x, y, z, pitch) in the robot's frame.
+    local = [(0.0, 0.0, hz + HIP_Z_M, lean)]
+    legs = []
+    for sgn, left in ((1.0, True), (-1.0, False)):
+        t, sh, lift = _leg_angles(state.activity, state.phase, left)
+        kx, kz = THIGH_M * math.sin(t), hz - THIGH_M * math.cos(t)
         # Lift the swing foot by raising the whole chain's end (a visual approximation).
-        ankle_l = ankle + np.array([0.0, 0.0, lift])
-        legs[side] = (hip, knee, ankle_l, _rot_y(-t), _rot_y(-s))
-    for side in ("l", "r"):
-        local.append((legs[side][0], legs[side][3]))
-    for side in ("l", "r"):
-        local.append((legs[side][1], legs[side][4]))
-    for side in ("l", "r"):
-        local.append((legs[side][2], np.eye(3)))
+        ax, az = kx + TIBIA_M * math.sin(sh), kz - TIBIA_M * math.cos(sh) + lift
+        legs.append(
+            (
+                (0.0, sgn * HIP_Y_M, hz, -t),
+                (kx, sgn * HIP_Y_M, kz, -sh),
+                (ax, sgn * HIP_Y_M, az, 0.0),
+            )
+        )
+    for part in range(3):  # thighs, shins, feet; left then right
+        local += [legs[0][part], legs[1][part]]
     if state.activity == "fallen":
-        # Lying on its back: the standing skeleton rotated about y by -90 deg about the base,
-        # lifted so the torso's back rests on the carpet.
-        fall = _rot_y(-math.pi / 2)
-        up = np.array([0.0, 0.0, 0.06])
-        local = [(fall @ p + up, fall @ r) for p, r in local]
-    return [(base_p + base_r @ p, _quat(base_r @ r)) for p, r in local]
+        # Lying on its back: the standing skeleton pitched by -90 deg about the base, lifted
+        # so the torso's back rests on the carpet.
+        local = [(-z, y, x + 0.06, pitch - math.pi / 2) for x, y, z, pitch in local]
+    c, s = math.cos(state.theta), math.sin(state.theta)
+    cz, sz = math.cos(state.theta / 2), math.sin(state.theta / 2)
+    out = []
+    for x, y, z, pitch in local:
+        cy, sy = math.cos(pitch / 2), math.sin(pitch / 2)
+        out.append(
+            (
+                np.array([state.x + c * x - s * y, state.y + s * x + c * y, z]),
+                np.array([cz * cy, -sz * sy, cz * sy, sz * cy]),  # q_z(theta) * q_y(pitch)
+            )
+        )
+    return out
 
 
 def _f(v: float) -> str:

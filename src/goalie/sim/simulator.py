@@ -205,6 +205,8 @@ class Simulator:
     def reset(self, ball: FieldXY, keeper: Pose2D | None, command: BodyCommand | None) -> None:
         """Ball at rest at `ball`; keeper base at `keeper` in the posture of `command`."""
         mujoco.mj_resetData(self.model, self.data)
+        if self.scene is not None:
+            self.scene.data_reset()
         self.last_command = None
         r = self.field.ball_radius
         self.data.qpos[self._ball_qadr : self._ball_qadr + 7] = [ball.x, ball.y, r, 1, 0, 0, 0]
