@@ -53,6 +53,25 @@ def test_two_processes_draw_the_same_world_from_a_shot() -> None:
         sim.close()
 
 
+def test_moving_robots_are_placed_at_the_motion_rate_however_fine_the_physics() -> None:
+    world = _realistic_world()
+    sim = make_simulator(world.field, world.robot, world.sim_params, realism=world.world_params)
+    sim.reset(SHOT.origin, SHOT.keeper_start, None)
+    begin_scene_episode(sim, SHOT, True)
+    sc = sim.scene
+    assert sc is not None
+    period = world.sim_params.motion_steps * sim.model.opt.timestep
+    assert sc.update_period_s == period
+    t0 = sim.time
+    sim.step(1)  # robot-sim steps one physics step at a time
+    assert not sc.due(sim.time)
+    sim.step(1)
+    assert sc.due(sim.time)
+    sim.step(1)  # this step placed them (the shooter walks in)
+    assert not sc.due(sim.time) and sc.due(t0 + 10 * period) and sc.due(t0 - 1.0)
+    sim.close()
+
+
 @pytest.mark.slow
 def test_camera_process_serves_noisy_nao_frames_of_the_realistic_world() -> None:
     world = _realistic_world()

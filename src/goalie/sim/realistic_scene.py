@@ -38,6 +38,7 @@ class RealisticScene:
         carpet_half: tuple[float, float],
         goal_half_y: float,
         ball_radius_m: float,
+        update_period_s: float = 0.0,
     ) -> None:
         self.model = model
         self.params = params
@@ -46,6 +47,10 @@ class RealisticScene:
         self.carpet_half = carpet_half
         self.goal_half_y = goal_half_y
         self.ball_radius_m = ball_radius_m
+        self.update_period_s = update_period_s
+        """Moving robots are placed at most this often (the motion rate: a walker moves about
+        a millimetre in that time), however finely the physics is stepped."""
+        self._updated_t = -math.inf
         m = model
         self._light = m.light("hall").id
         self._clutter = [m.geom(f"clutter_{i}").id for i in range(N_CLUTTER)]
@@ -132,6 +137,7 @@ class RealisticScene:
 
     def update(self, data: mujoco.MjData, t: float) -> None:
         """Move the robots to where they are at episode time `t` (s)."""
+        self._updated_t = t
         w = self.world
         if w is None:
             return
@@ -160,6 +166,11 @@ class RealisticScene:
     def data_reset(self) -> None:
         """The MjData was reset (every robot hidden again): the next `update` places all."""
         self._placed = {}
+        self._updated_t = -math.inf
+
+    def due(self, t: float) -> bool:
+        """Whether `update_period_s` has passed since the last `update` (or time went back)."""
+        return not (0.0 <= t - self._updated_t < self.update_period_s - 1e-9)
 
     def _put(
         self, data: mujoco.MjData, key: int, slot: list[int], state: rb.RobotState | None

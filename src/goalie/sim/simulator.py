@@ -116,6 +116,8 @@ class Simulator:
                 field.carpet_half_extents,
                 field.goal_post_y,
                 field.ball_radius,
+                # The model's step (the MJCF rounds physics_dt_s), as the data's time advances.
+                params.motion_steps * float(m.opt.timestep),
             )
         self._dt = float(m.opt.timestep)
         self._ball_body = m.body("ball").id
@@ -328,7 +330,7 @@ class Simulator:
         """Advance n physics steps; report keeper-ball contact."""
         m, d = self.model, self.data
         sc = self.scene
-        if sc is not None and sc.moving(d.time):
+        if sc is not None and sc.moving(d.time) and sc.due(d.time):
             sc.update(d, d.time)
         if not self._keeper_geoms:
             mujoco.mj_step(m, d, n)
