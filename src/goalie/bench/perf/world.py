@@ -1,12 +1,13 @@
 """The realistic world's cost beside the clean world's, in one process, the same shots:
 
 `render_ms_clean`: one upper-camera frame as the clean world delivers it (MuJoCo render, RGB);
-`render_ms_realistic`: one frame of both NAO cameras as the realistic world delivers them
-(upper 640 x 480 and lower 320 x 240 rendered, blur, skew, exposure, noise, YUYV, estimated
-pose), medians over a few views; `realtime_factor_pixels_realistic` and
-`realtime_factor_pixels_clean`: simulated seconds per wall-clock second of `ours` at the pixels
-tier (rendering, vision, keeper, physics) over the same 3 `standard` shots. `host_ref_world_ms`:
-the host's speed at the time (see `goalie.bench.perf.shots`)."""
+`render_ms_realistic`: one upper frame as the realistic world delivers it to today's vision
+(640 x 480 rendered, blur, skew, exposure, noise, YUYV, estimated pose); `render_ms_realistic_both`:
+the same with the lower camera (320 x 240) too, as robot-sim serves them; medians over a few
+views; `realtime_factor_pixels_realistic` and `realtime_factor_pixels_clean`: simulated
+seconds per wall-clock second of `ours` at the pixels tier (rendering, vision, keeper,
+physics) over the same 3 `standard` shots. `host_ref_world_ms`: the host's speed at the time
+(see `goalie.bench.perf.shots`)."""
 
 from __future__ import annotations
 
@@ -18,7 +19,9 @@ import numpy as np
 from goalie.config import Settings
 
 
-def _render_ms(settings: Settings, world: str, frames: int = 12) -> float:
+def _render_ms(settings: Settings, world: str, lower: bool = False, frames: int = 12) -> float:
+    """Median wall time of one frame: the upper camera (with `lower`, both) rendered and, in the
+    realistic world, through the NAO camera model."""
     from goalie.sim.ground_truth import posture_with_head, random_keeper_view
     from goalie.sim.nao_camera import NaoCameras
     from goalie.sim.session import KeeperSession, load_world
@@ -48,9 +51,11 @@ def _render_ms(settings: Settings, world: str, frames: int = 12) -> float:
             sim.step(10)
             t0 = time.perf_counter()
             if cams is not None:
-                cams.capture_both()
+                cams.capture_both(lower)
             else:
                 sim.render()
+                if lower:
+                    sim.render(lower=True)
             if i > 0:  # the first frame includes the renderer's start
                 times.append(time.perf_counter() - t0)
     finally:
@@ -66,6 +71,7 @@ def measure(settings: Settings) -> dict[str, float]:
     out: dict[str, float] = {"host_ref_world_ms": host_reference_ms(1)}
     out["render_ms_clean"] = _render_ms(settings, "clean")
     out["render_ms_realistic"] = _render_ms(settings, "realistic")
+    out["render_ms_realistic_both"] = _render_ms(settings, "realistic", lower=True)
     for world in ("clean", "realistic"):
         spec = SettingsSpec(
             settings.robot, settings.scenario, (*settings.set_items, f'sim.world="{world}"')
