@@ -63,7 +63,9 @@ def test_model_joints_limits_and_coupling(
     assert m.body_mass.sum() == pytest.approx(5.35943, abs=1e-4)
     assert np.allclose(m.jnt_range[m.joint("LKneePitch").id], [-0.0923, 2.1125])
     assert np.allclose(m.jnt_range[m.joint("RHipRoll").id], [-0.7905, 0.3794])
-    assert np.allclose(m.actuator_forcerange[m.actuator("LKneePitch").id], [-3.023, 3.023])
+    # the servo's torque at stall (knee: gear 130.85, 7.78 N m) and its back-EMF as damping
+    assert np.allclose(m.actuator_forcerange[m.actuator("LKneePitch").id], [-7.78, 7.78])
+    assert m.dof_damping[m.joint("LKneePitch").dofadr[0]] == pytest.approx(0.1 + 7.78 / 6.40)
     eq = m.eq("hip_yaw_pitch_coupling")
     assert m.eq_type[eq.id] == mujoco.mjtEq.mjEQ_JOINT
     assert m.nsensor == 2 + 8
@@ -133,6 +135,105 @@ def test_command_clamped_counted_and_slewed(
     assert np.isfinite(body.target).all()
 
 
+PINNED_DT = 1.0 / 1000.0
+
+
+@pytest.fixture(scope="module")
+def pinned(nao: NaoDimensions) -> tuple[mujoco.MjModel, mujoco.MjData, NaoBody]:
+    """The body with its torso welded 1 m up in the air and no gravity: the joints move only
+    by their motors and the loads a test applies."""
+    nm = load_nao_model()
+    xml = standalone_mjcf(nm, nao, PINNED_DT)
+    xml = xml.replace("<equality>", '<equality><weld body1="torso"/>', 1)
+    xml = xml.replace('<body name="torso" pos="0 0 0.32"', '<body name="torso" pos="0 0 1"', 1)
+    assert 'pos="0 0 1"' in xml
+    m = mujoco.MjModel.from_xml_string(xml)
+    m.opt.gravity[:] = 0.0
+    d = mujoco.MjData(m)
+    return m, d, NaoBody(m, d, nm)
+
+
+def _drive(
+    pinned: tuple[mujoco.MjModel, mujoco.MjData, NaoBody],
+    joint: str,
+    load_nm: float,
+    stiffness: float,
+    seconds: float,
+    from_lower: bool = False,
+) -> tuple[float, float, float]:
+    """Drive `joint` from mid-range (or from its lower limit) towards its upper limit (the
+    target there at once) against a constant `load_nm` (opposing); (speed at the end rad/s,
+    motor torque N m, angle moved rad)."""
+    m, d, body = pinned
+    mujoco.mj_resetData(m, d)
+    i = LOLA_JOINT_INDEX[joint]
+    lo, hi = body.lower[i], body.upper[i]
+    d.qpos[body.qadr[i]] = lo + 0.02 if from_lower else (lo + hi) / 2
+    mujoco.mj_forward(m, d)
+    q = np.array(d.qpos[body.qadr])
+    start = float(q[i])
+    body.target = q.copy()
+    target = q.copy()
+    target[i] = body.upper[i]
+    s = np.ones(25)
+    s[i] = stiffness
+    dof = int(m.joint(joint).dofadr[0])
+    for _ in range(round(seconds / PINNED_DT)):
+        body.command(target, s, 100.0)  # dt 100 s: no slewing, the whole step at once
+        d.qfrc_applied[dof] = -load_nm
+        mujoco.mj_step(m, d)
+    speed = float(d.qvel[dof])
+    # the motor's torque: the servo's (clipped) plus its back-EMF (part of the joint damping)
+    emf = stiffness * body.stall[i] / body.no_load[i]
+    return (
+        speed,
+        float(d.actuator_force[body.act[i]]) - emf * speed,
+        float(d.qpos[body.qadr[i]]) - start,
+    )
+
+
+@pytest.mark.parametrize("joint", ["LKneePitch", "RHipRoll", "LElbowRoll", "RShoulderPitch"])
+def test_motor_stalls_at_its_stall_torque(
+    pinned: tuple[mujoco.MjModel, mujoco.MjData, NaoBody], joint: str
+) -> None:
+    _, _, body = pinned
+    stall = body.stall[LOLA_JOINT_INDEX[joint]]
+    # a load of 98 % of the stall torque: it creeps; 102 %: it is pushed back
+    v_under, torque, _ = _drive(pinned, joint, 0.98 * stall, 1.0, 0.3)
+    assert torque == pytest.approx(stall, rel=0.03)
+    assert 0.0 < v_under < 0.05 * body.no_load[LOLA_JOINT_INDEX[joint]]
+    v_over, _, moved_over = _drive(pinned, joint, 1.02 * stall, 1.0, 0.3)
+    assert v_over < 0.0 and moved_over < 0.0
+    # at half stiffness the motor holds half of it
+    v_half, torque_half, _ = _drive(pinned, joint, 0.49 * stall, 0.5, 0.3)
+    assert torque_half == pytest.approx(0.5 * stall, rel=0.03)
+    assert abs(v_half) < 0.05 * body.no_load[LOLA_JOINT_INDEX[joint]]
+
+
+@pytest.mark.parametrize("joint", ["LKneePitch", "LHipRoll", "RElbowRoll", "LShoulderPitch"])
+def test_free_joint_runs_at_most_at_no_load_speed(
+    pinned: tuple[mujoco.MjModel, mujoco.MjData, NaoBody], joint: str
+) -> None:
+    _, _, body = pinned
+    i = LOLA_JOINT_INDEX[joint]
+    w0, stall = body.no_load[i], body.stall[i]
+    # top speed while still far from the target (well before the limit)
+    travel = body.upper[i] - body.lower[i]
+    v, _, moved = _drive(pinned, joint, 0.0, 1.0, 0.6 * travel / w0, from_lower=True)
+    assert 0.0 < moved < 0.9 * travel
+    # on the torque-speed line, less the gears' own damping: stall = (stall/w0 + gears) v
+    gears = body.passive[i]
+    assert v == pytest.approx(stall / (stall / w0 + gears), rel=0.03)
+    assert v <= w0
+    # at half the stall torque as load: half of that speed
+    v_half, _, _ = _drive(pinned, joint, 0.5 * stall, 1.0, 0.6 * travel / w0, from_lower=True)
+    assert v_half == pytest.approx(0.5 * stall / (stall / w0 + gears), rel=0.03)
+
+
 def test_bad_model_data_is_refused() -> None:
     with pytest.raises(NaoModelError, match="unknown key 'colour'"):
         parse_model({"colour": 1}, "x.toml")
+    with pytest.raises(NaoModelError, match="positive stall torque"):
+        parse_model({"gear": {"g": {"stall_nm": 0.0, "no_load_radps": 4.0}}}, "x.toml")
+    with pytest.raises(NaoModelError, match=r"unknown key 'gear\.g\.rpm'"):
+        parse_model({"gear": {"g": {"rpm": 1}}}, "x.toml")

@@ -57,13 +57,18 @@ class LinkSpec:
     velocity_radps: float
     """Motor's no-load speed, rad/s."""
     effort_nm: float
-    """Motor's torque limit, N m."""
+    """The URDF's effort limit, N m (documentation only: the servo's torque is `stall_nm`'s
+    torque-speed line)."""
     motor: str
     mass_kg: float
     com_m: tuple[float, float, float]
     """Centre of mass in the link frame, metres."""
     inertia_origin_kgm2: tuple[float, float, float, float, float, float]
     """xx, yy, zz, xy, xz, yz about the link origin (the joint), kg m^2."""
+    stall_nm: float = 0.0
+    """The joint's DC motor and gear: torque at stall (full stiffness), N m."""
+    no_load_radps: float = 0.0
+    """The joint's DC motor and gear: speed at no load (full stiffness), rad/s."""
 
     def inertia_com(self) -> tuple[float, float, float, float, float, float]:
         """xx, yy, zz, xy, xz, yz about the CoM, kg m^2: I_c = I_o - m (|c|^2 E - c c^T),
@@ -158,6 +163,7 @@ _LINK_KEYS = {
     "velocity_radps",
     "effort_nm",
     "motor",
+    "gear",
     "mass_g",
     "com_mm",
     "inertia_gmm2",
@@ -175,7 +181,7 @@ def _inertia(v: Any, src: str, key: str) -> tuple[float, float, float, float, fl
 def parse_model(d: dict[str, Any], src: str) -> NaoModel:
     """The body from parsed TOML (unknown keys, bad numbers, a missing joint: NaoModelError)."""
     for k in d:
-        if k not in ("motor", "torso", "link", "foot", "imu"):
+        if k not in ("motor", "gear", "torso", "link", "foot", "imu"):
             raise NaoModelError(f"{src}: unknown key '{k}'")
     motors = {}
     for name, m in d.get("motor", {}).items():
@@ -187,6 +193,16 @@ def parse_model(d: dict[str, Any], src: str) -> NaoModel:
             _f(m.get("damping"), src, f"motor.{name}.damping"),
             _f(m.get("armature"), src, f"motor.{name}.armature"),
         )
+    gears: dict[str, tuple[float, float]] = {}
+    for name, g in d.get("gear", {}).items():
+        for k in g:
+            if k not in ("stall_nm", "no_load_radps"):
+                raise NaoModelError(f"{src}: unknown key 'gear.{name}.{k}'")
+        stall = _f(g.get("stall_nm"), src, f"gear.{name}.stall_nm")
+        speed = _f(g.get("no_load_radps"), src, f"gear.{name}.no_load_radps")
+        if stall <= 0 or speed <= 0:
+            raise NaoModelError(f"{src}: 'gear.{name}' needs a positive stall torque and speed")
+        gears[name] = (stall, speed)
     t = d["torso"]
     com = _vec(t["com_mm"], 3, src, "torso.com_mm", 1e-3)
     links = [
@@ -219,6 +235,8 @@ def parse_model(d: dict[str, Any], src: str) -> NaoModel:
             raise NaoModelError(f"{src}: '{where}.parent' {raw['parent']!r} not defined before")
         if raw["motor"] not in motors:
             raise NaoModelError(f"{src}: '{where}.motor' {raw['motor']!r} is not a motor class")
+        if raw["gear"] not in gears:
+            raise NaoModelError(f"{src}: '{where}.gear' {raw['gear']!r} is not a gear")
         lo, hi = _vec(raw["range_rad"], 2, src, f"{where}.range_rad")
         if not lo < hi:
             raise NaoModelError(f"{src}: '{where}.range_rad' must be increasing")
@@ -241,6 +259,7 @@ def parse_model(d: dict[str, Any], src: str) -> NaoModel:
                 _f(raw["mass_g"], src, f"{where}.mass_g") * 1e-3,
                 (c[0], c[1], c[2]),
                 _inertia(raw["inertia_gmm2"], src, f"{where}.inertia_gmm2"),
+                *gears[raw["gear"]],
             )
         )
         names.add(str(raw["name"]))

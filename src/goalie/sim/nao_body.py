@@ -8,9 +8,14 @@ in, sensors out), as LoLA would be.
 - Collision shapes: capsules for the limbs, a box for the torso, a sphere for the head, the sole's
   box for each foot (FACTS-NAO §1.5, §1.6). No self-collision (the legs may pass through each
   other in the widest stances; the robot's shells would stop them).
-- 25 position actuators in LoLA order, ctrlrange = the joint limits, forcerange = the motor's
-  torque; the gain is the motor class's kp times the joint's stiffness 0..1; commands are slewed
-  at the motor's no-load speed.
+- 25 position actuators in LoLA order, ctrlrange = the joint limits; the gain is the motor
+  class's kp times the joint's stiffness 0..1; commands are slewed at the motor's no-load speed.
+- The motors' torque-speed line (a DC motor at its voltage limit, FACTS-NAO §1.4, data in
+  `nao_v6.toml` [gear]): torque = clip(kp s (target - q), +-s stall) - s (stall / no_load) qdot,
+  so at most s stall (1 - |qdot| / no_load) drives the joint, a held joint stalls at s stall and
+  an unloaded one runs at no more than the no-load speed. The back-EMF term is joint damping
+  (MuJoCo integrates it implicitly, stable at any speed), the clip the actuator's forcerange;
+  both follow the stiffness (`NaoBody.set_stiffness`), so nothing is computed per physics step.
 - Sensors: gyro and accelerometer at the IMU, four touch sensors under each sole at the FSRs.
 
 Names: bodies are the link names with the torso called "torso"; joints and actuators the LoLA
@@ -26,7 +31,7 @@ from numpy.typing import NDArray
 
 from goalie.geometry.kinematics import CameraMount, NaoDimensions
 from goalie.geometry.nao_joints import LOLA_JOINTS
-from goalie.geometry.nao_model import LinkSpec, NaoModel
+from goalie.geometry.nao_model import LinkSpec, MotorSpec, NaoModel
 from goalie.geometry.transforms import rot_y
 from goalie.representations.sensor import FootPressure, ImuReading
 
@@ -131,7 +136,7 @@ def _body(link: LinkSpec, model: NaoModel, dims: NaoDimensions, children: str) -
         inner.insert(
             0,
             f'<joint name="{link.joint}" type="hinge" axis="{_v(*link.axis)}" '
-            f'range="{_v(link.lower_rad, link.upper_rad)}" damping="{_f(m.damping_nms_per_rad)}" '
+            f'range="{_v(link.lower_rad, link.upper_rad)}" damping="{_f(_damping(link, m))}" '
             f'armature="{_f(m.armature_kgm2)}"/>',
         )
     if link.name == "Head":
@@ -139,6 +144,15 @@ def _body(link: LinkSpec, model: NaoModel, dims: NaoDimensions, children: str) -
     pos = "" if link.name == "torso" else f' pos="{_v(*link.pos_m)}"'
     body = "\n".join(inner) + children
     return f'\n<body name="{link.name}"{pos} childclass="nao">\n{body}\n</body>'
+
+
+def _damping(link: LinkSpec, motor: MotorSpec, stiffness: float = 1.0) -> float:
+    """A joint's viscous damping, N m s/rad: the gears' own plus the motor's back-EMF at
+    `stiffness` (stall / no-load speed: the slope of the torque-speed line). RHipYawPitch has no
+    motor of its own (the left one's drives both)."""
+    if link.joint == "RHipYawPitch":
+        return motor.damping_nms_per_rad
+    return motor.damping_nms_per_rad + stiffness * link.stall_nm / link.no_load_radps
 
 
 @dataclass(frozen=True)
@@ -190,7 +204,7 @@ def body_mjcf(
         acts.append(
             f'<position name="{j}" joint="{j}" kp="{_f(m.kp_nm_per_rad)}" '
             f'ctrlrange="{_v(link.lower_rad, link.upper_rad)}" '
-            f'forcerange="{_v(-link.effort_nm, link.effort_nm)}"/>'
+            f'forcerange="{_v(-link.stall_nm, link.stall_nm)}"/>'
         )
     sensors = ['<gyro name="imu_gyro" site="imu"/>', '<accelerometer name="imu_acc" site="imu"/>']
     for side in "LR":
@@ -300,6 +314,15 @@ class NaoBody:
         self.upper = np.array([lim[j][1] for j in LOLA_JOINTS])
         self.speed = np.array([model.joint(j).velocity_radps for j in LOLA_JOINTS])
         self.kp = np.array([model.motors[model.joint(j).motor].kp_nm_per_rad for j in LOLA_JOINTS])
+        self.stall = np.array([model.joint(j).stall_nm for j in LOLA_JOINTS])
+        """Stall torque per joint at stiffness 1, N m."""
+        self.no_load = np.array([model.joint(j).no_load_radps for j in LOLA_JOINTS])
+        """No-load speed per joint at stiffness 1, rad/s."""
+        self.passive = np.array(
+            [model.motors[model.joint(j).motor].damping_nms_per_rad for j in LOLA_JOINTS]
+        )
+        """The gears' own viscous damping per joint, N m s/rad."""
+        self._back_emf = self.stall / self.no_load
         self._sens = {}
         for name in ("imu_gyro", "imu_acc", *(f"{s}Fsr{n}" for s in "LR" for n in FSR_NAMES)):
             s = m.sensor(name)  # type: ignore[attr-defined]
@@ -317,7 +340,8 @@ class NaoBody:
 
     # --- commands -------------------------------------------------------------------------
     def set_stiffness(self, stiffness: NDArray[np.float64]) -> None:
-        """Stiffness 0..1 per joint (LoLA order): the servo gain is kp times it. (The same
+        """Stiffness 0..1 per joint (LoLA order): the servo gain, the torque limit and the
+        back-EMF damping are the motor's times it. (The same
         array object as the last call is taken as unchanged: callers pass fresh arrays or
         constant ones, never one they changed in place.)"""
         if stiffness is self._stiffness_in:
@@ -332,6 +356,11 @@ class NaoBody:
         m = self.m
         m.actuator_gainprm[self.act, 0] = g  # type: ignore[attr-defined]
         m.actuator_biasprm[self.act, 1] = -g  # type: ignore[attr-defined]
+        # the torque-speed line at this stiffness (see the module's docstring)
+        limit = self.stall * s
+        m.actuator_forcerange[self.act, 0] = -limit  # type: ignore[attr-defined]
+        m.actuator_forcerange[self.act, 1] = limit  # type: ignore[attr-defined]
+        m.dof_damping[self.vadr] = self.passive + s * self._back_emf  # type: ignore[attr-defined]
 
     def command(
         self, targets: NDArray[np.float64], stiffness: NDArray[np.float64], dt_s: float
