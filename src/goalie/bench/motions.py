@@ -18,11 +18,14 @@ from numpy.typing import NDArray
 
 from goalie.config import Settings
 from goalie.geometry.field import FieldDimensions
+from goalie.geometry.frames import Pose2D
 from goalie.geometry.kinematics import NaoDimensions
 from goalie.geometry.nao_joints import LOLA_JOINTS
 from goalie.geometry.nao_model import load_nao_model
+from goalie.motion.joint_engine import JointController
 from goalie.motion.joint_motion import JointMotion, JointMotionPlayer, load_joint_motions
 from goalie.motion.walk import Walk, WalkParams
+from goalie.representations.motion import BodyCommand
 from goalie.sim.nao_body import NaoBody, SensorNoise, standalone_mjcf
 from goalie.sim.params import SimParams
 
@@ -374,7 +377,121 @@ def run_motion_bench(
     }
     if not only or "walk" in only:
         result["walk"] = run_walk_bench(world, runs, seed, progress)
+    if (not only or "get_up" in only) and "get_up_front" in world.motions:
+        result["get_up"] = run_get_up_bench(world, runs, seed, progress)
     return result
+
+
+GET_UP_STARTS = ("dive_left", "dive_right", "push_front", "push_back")
+"""How the body comes to lie before a get-up run: after a real dive, or pushed over while
+standing (fall protection catches it) forwards or backwards."""
+GET_UP_PUSH_MPS = 1.2
+"""The torso's velocity change of a push that knocks the standing body over, m/s."""
+GET_UP_STAY_S = 1.0
+"""A get-up counts when the body has been upright this long (torso z up > 0.9, origin over
+0.26 m)."""
+GET_UP_HORIZON_S = 40.0
+"""Each run ends this long after 'get_up' was asked, up or not (6 tries fit inside)."""
+
+
+@dataclass(frozen=True)
+class GetUpRun:
+    """One get-up: from the request to upright (and staying so), by the keeper's joint-space
+    motion layer (IMU side choice, calm-gyro wait and retries included)."""
+
+    time_up_s: float
+    """From the 'get_up' request to the first moment of a `GET_UP_STAY_S` upright stretch, s;
+    inf: never within `GET_UP_HORIZON_S` or the tries."""
+    tries: int
+    lay_on: str
+    """What the IMU said when the request came ('fallen_back', 'fallen_front', ...)."""
+
+
+def _controller_cmd(motion: str) -> BodyCommand:
+    return BodyCommand(Pose2D(0.0, 0.0, 0.0), (0.0, 0.0, 0.3), 0.0, 0.0, (), motion)
+
+
+def get_up_once(world: MotionWorld, start: str, rng: np.random.Generator) -> GetUpRun:
+    """Lie down as `start` says (seeded disturbances), then ask for 'get_up' and run the
+    controller on the body's noisy sensors until it has been up `GET_UP_STAY_S` or gives up."""
+    noise = SensorNoise()
+    world.reset(draw_disturbance(rng))
+    ctl = JointController(world.nao, world.motions)
+    body = world.body
+    tick = world.dt * world.steps_per_tick
+
+    def run(motion: str, seconds: float, stop: Callable[[float], bool] | None = None) -> float:
+        cmd = _controller_cmd(motion)
+        t = 0.0
+        for _ in range(round(seconds / tick)):
+            q, s = ctl.tick(
+                cmd,
+                tick,
+                body.joint_positions(rng, noise),
+                body.imu(rng, noise),
+                body.fsr(rng, noise),
+            )
+            body.command(q, s, tick)
+            mujoco.mj_step(world.m, world.d, world.steps_per_tick)
+            t += tick
+            if stop is not None and stop(t):
+                return t
+        return math.inf
+
+    if start.startswith("dive"):
+        run(start, 1.6)
+    else:
+        v = body.root_vadr
+        a = float(rng.normal(0.0, 0.2))  # the push's direction, about straight
+        sign = 1.0 if start == "push_front" else -1.0
+        world.d.qvel[v] += sign * GET_UP_PUSH_MPS * math.cos(a)
+        world.d.qvel[v + 1] += GET_UP_PUSH_MPS * math.sin(a)
+        run("stand", 1.6)
+    lay_on = ctl.state
+    since = [math.inf]
+
+    def up(t: float) -> bool:
+        if world.upright():
+            since[0] = min(since[0], t)
+        else:
+            since[0] = math.inf
+        gave_up = not ctl.getting_up and ctl.down
+        return t - since[0] >= GET_UP_STAY_S or gave_up
+
+    run("get_up", GET_UP_HORIZON_S, up)
+    return GetUpRun(since[0], ctl.get_up_tries, lay_on)
+
+
+def run_get_up_bench(
+    world: MotionWorld,
+    runs: int,
+    seed: int,
+    progress: Callable[[str], None] | None = None,
+) -> dict[str, object]:
+    """`runs` get-ups from each of `GET_UP_STARTS`: success (up within the tries), success
+    within `GET_UP_LIMIT_S` of the request, time to get up, tries, where the IMU said it lay."""
+    out: dict[str, object] = {}
+    for k, start in enumerate(GET_UP_STARTS):
+        rng = np.random.default_rng([seed, 500 + k])
+        res = []
+        for _ in range(runs):
+            res.append(get_up_once(world, start, rng))
+            if progress is not None:
+                progress("get_up")
+        times = [r.time_up_s for r in res]
+        lay: dict[str, int] = {}
+        for r in res:
+            lay[r.lay_on] = lay.get(r.lay_on, 0) + 1
+        out[start] = {
+            "runs": runs,
+            "success_rate": float(np.mean([math.isfinite(t) for t in times])),
+            "success_within_5s_rate": float(np.mean([t <= GET_UP_LIMIT_S for t in times])),
+            "time_to_get_up_s": _finite(float(np.median(times))),
+            "time_to_get_up_p90_s": _finite(float(np.percentile(times, 90))),
+            "tries_mean": float(np.mean([r.tries for r in res])),
+            "lay_on": lay,
+        }
+    return out
 
 
 @dataclass(frozen=True)

@@ -3,14 +3,20 @@ turns the motion engine's `BodyCommand` (its motion name, walk motion and head a
 body's sensors into 25 joint targets and stiffnesses, as LoLA takes them.
 
 - A joint-space motion (`motion/data/joint/`) of the command's motion name starts when the name
-  changes to it, from the measured joints, and plays to its end ('get_up' picks get_up_front or
-  get_up_back from the IMU, where those files exist).
+  changes to it, from the measured joints, and plays to its end.
+- 'get_up' (FACTS-NAO §4, §5.3, as B-Human's; also 'stand' or 'walk' asked of a body that lies
+  after its motion): the body lies limp until the gyro is calm, then
+  plays get_up_front or get_up_back as the IMU says it lies (on a side: by which way gravity
+  leans along the torso's x axis), and again while the IMU does not say upright at its end, at
+  most `GetUpParams.max_tries` times; no other motion starts meanwhile.
 - Standing and walking: the walk (`motion/walk.py`) at the speed the command's base motion gives.
 - A fall detected from the IMU outside a motion that falls: `fall_protect`.
 - The head follows the command's head angles unless the playing motion moves it."""
 
 from __future__ import annotations
 
+import math
+from dataclasses import dataclass
 from types import MappingProxyType
 
 import numpy as np
@@ -27,6 +33,18 @@ from goalie.representations.sensor import FootPressure, ImuReading
 _HEAD = MappingProxyType({"head_yaw": "HeadYaw", "head_pitch": "HeadPitch"})
 
 
+@dataclass(frozen=True)
+class GetUpParams:
+    """When and how often the body tries to get up (B-Human's fall engine, FACTS-NAO §4, §5.3)."""
+
+    calm_gyro_radps: float = math.radians(10.0)
+    """The gyro counts as calm below this on every axis (B-Human: 10 deg/s), rad/s."""
+    calm_s: float = 0.3
+    """A get-up starts when the gyro has been calm this long, s."""
+    max_tries: int = 6
+    """Get-up attempts before the body gives up and lies (B-Human's maxTryCounter)."""
+
+
 class JointController:
     """One body's joint-space motion layer."""
 
@@ -35,7 +53,9 @@ class JointController:
         model: NaoModel,
         motions: dict[str, JointMotion] | None = None,
         walk: WalkParams | None = None,
+        get_up: GetUpParams = GetUpParams(),
     ) -> None:
+        self.get_up_params = get_up
         self.model = model
         self.motions = motions if motions is not None else load_joint_motions()
         self.walk_params = walk if walk is not None else WalkParams()
@@ -64,6 +84,13 @@ class JointController:
         self._falling_ticks = 0
         self.protections = 0
         """How many times fall protection started."""
+        self.getting_up = False
+        """'get_up' was asked and the body is not up yet (nor has it given up)."""
+        self.get_up_tries = 0
+        """Get-up motions started since 'get_up' was asked."""
+        self._calm_s = 0.0
+        self.gave_up = False
+        """`GetUpParams.max_tries` get-ups failed: the body lies (until `reset`)."""
 
     def _start(self, name: str, measured: NDArray[np.float64]) -> None:
         m = self.motions[name]
@@ -88,11 +115,30 @@ class JointController:
         if name != self.last_name:
             self.last_name = name
             if name == "get_up":
-                side = "get_up_back" if self.state == "fallen_back" else "get_up_front"
-                if side in self.motions:
-                    self._start(side, measured)
+                if not self.getting_up and not self.gave_up and "get_up_front" in self.motions:
+                    self.getting_up, self.get_up_tries, self._calm_s = True, 0, 0.0
+                    if self.down:  # the motion that fell lies limp from here
+                        self.player, self.playing = None, ""
+            elif self.getting_up:
+                pass  # nothing else starts from the ground
             elif name in self.motions and name not in ("stand", "walk"):
                 self._start(name, measured)
+        # a body down (a dive, fall protection) that is asked to stand or walk gets up first,
+        # once the motion that brought it down has played out
+        if (
+            self.down
+            and not self.getting_up
+            and not self.gave_up
+            and name in ("stand", "walk")
+            and "get_up_front" in self.motions
+            and (self.player is None or self.t >= self.player.duration_s)
+        ):
+            self.getting_up, self.get_up_tries, self._calm_s = True, 0, 0.0
+            self.player, self.playing = None, ""
+        if self.getting_up and self.player is None:
+            lying = self._get_up(dt_s, imu, measured)
+            if lying:
+                return measured, self._limp
         falling = self.state == "falling" or self.state.startswith("fallen")
         # a fall is a fall when the IMU says so for a few ticks in a row (not one bad reading)
         self._falling_ticks = self._falling_ticks + 1 if falling else 0
@@ -100,6 +146,7 @@ class JointController:
             self._falling_ticks >= 3
             and self.player is None
             and not self.down
+            and not self.getting_up
             and "fall_protect" in self.motions
         ):
             self.protections += 1
@@ -127,6 +174,30 @@ class JointController:
         for j, v in head.items():
             q[LOLA_JOINT_INDEX[j]] = v
         return q, self._walk_stiffness
+
+    def _get_up(self, dt_s: float, imu: ImuReading | None, measured: NDArray[np.float64]) -> bool:
+        """Between get-up attempts: done when upright, else wait for a calm gyro and start the
+        get-up for the side the body lies on. True while the body lies (limp) waiting."""
+        p = self.get_up_params
+        if self.state in ("upright", "tilted"):  # on its feet (tilted: not yet straight)
+            self.getting_up, self.down = False, False
+            return False
+        if self.get_up_tries >= p.max_tries:
+            self.getting_up, self.down, self.gave_up = False, True, True  # it lies
+            return True
+        calm = imu is not None and max(abs(g) for g in imu.gyro_radps) < p.calm_gyro_radps
+        self._calm_s = self._calm_s + dt_s if calm else 0.0
+        if self._calm_s < p.calm_s:
+            return True
+        # lying on the back, gravity pushes along the torso's +x (the IMU's accel x > 0)
+        back = self.state == "fallen_back" or (
+            self.state != "fallen_front" and self.tilt.accel_lp[0] > 0.0
+        )
+        name = "get_up_back" if back and "get_up_back" in self.motions else "get_up_front"
+        self.get_up_tries += 1
+        self._calm_s = 0.0
+        self._start(name, measured)
+        return False
 
     def player_keyframes(self) -> list[tuple[tuple[str, float], ...]]:
         if not self.playing:

@@ -20,12 +20,14 @@ def run(args: argparse.Namespace) -> int:
         raise CliError("--runs must be at least 1")
     names = load_joint_motions()
     for n in args.only or ():
-        if n not in names and n != "walk":
+        if n not in names and n not in ("walk", "get_up"):
             raise CliError(f"--only: unknown motion {n!r} (known: {', '.join(sorted(names))})")
     settings = settings_from_args(args)
     console = Console(stderr=True)
-    count = len([n for n in args.only or names if n not in ("walk", "fall_protect")])
+    count = len([n for n in args.only or names if n not in ("walk", "fall_protect", "get_up")])
     walks = 3 * max(1, args.runs // 4) if not args.only or "walk" in args.only else 0
+    if (not args.only or "get_up" in args.only) and "get_up_front" in names:
+        walks += 4 * args.runs  # the get-ups from dives and pushes
     with progress_bar("motions", console) as prog:
         task = prog.add_task("runs", total=args.runs * count + walks)
         result = run_motion_bench(
@@ -62,6 +64,16 @@ def run(args: argparse.Namespace) -> int:
                 f"{k} {v:.3f}" if isinstance(v, float) else f"{k} {v}" for k, v in walk.items()
             )
         )
+    get_up = result.get("get_up")
+    if isinstance(get_up, dict):
+        for start, g in get_up.items():
+            t = g["time_to_get_up_s"]
+            console.print(
+                f"get up after {start}: {g['success_rate']:.0%} up, "
+                f"{g['success_within_5s_rate']:.0%} within 5 s, median "
+                + ("never" if t is None else f"{t:.2f} s")
+                + f", {g['tries_mean']:.2f} tries, lay on {g['lay_on']}"
+            )
     if args.json:
         write_json(args.json, result)
     return 0
@@ -73,6 +85,8 @@ def register(sub: Any, common: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--runs", type=int, default=20, help="runs per motion")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--only", nargs="+", help="only these motions")
+    p.add_argument(
+        "--only", nargs="+", help="only these motions ('walk', 'get_up': from dives and pushes)"
+    )
     p.add_argument("--json", help="write the figures here")
     p.set_defaults(func=run)
