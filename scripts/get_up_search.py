@@ -57,12 +57,23 @@ STAND = {  # the stand motion's pose (motion/data/joint/stand.toml), left side
 # legs fold under the body, then a deep squat and the stand; back, the hips pushed up on bent
 # knees to get the arms (elbows fully bent) under the body, a sit, the legs folded, the squat.
 START = {
+    # Front, designed by hand under the motor model (renders of each phase): the arms sweep out
+    # along the carpet (shoulder roll 76) and forward over the head, the elbows bend (elbow yaw
+    # 90, roll -88) so the forearms stand on the carpet and lift the chest; the knees tuck under
+    # the hips (HipYawPitch -40 spreads them); the arms straighten to hands and knees; the
+    # shoulders rotate until the body sits back on its flat feet, hands on the carpet. From
+    # there (the search's part): the torso up over the feet into the upright deep squat (hip
+    # -65, knee 121, ankle -62: it stands up from there), the rise, the stand.
     "front": [
-        ([68, 72, -119, -5, 0, 0, -21, 49, -28, 0], 0.3),
-        ([28, 74, -119, -4, 0, 0, -21, 49, -28, 0], 0.3),
-        ([28, 74, -119, -4, -40, 20, -85, 120, -60, 0], 0.4),
-        ([60, 30, -60, -4, -20, 10, -85, 120, -65, 0], 0.5),
-        ([90, 10, 0, -10, 0, 0, -60, 120, -65, 0], 0.5),
+        ([90, 76, 90, -2, 0, 0, 0, 0, 0, 0], 0.3),
+        ([-90, 76, 90, -2, 0, 0, 0, 0, 0, 0], 0.3),
+        ([-90, 76, 90, -88, 0, 0, 0, 0, 0, 0], 0.35),
+        ([-90, 76, 90, -88, -40, 0, -88, 121, -60, 0], 0.45),
+        ([-60, 40, 90, -2, -40, 0, -88, 121, -60, 0], 0.35),
+        ([30, 10, 0, -2, -40, 0, -88, 121, -67, 0], 0.45),
+        ([60, 10, 0, -2, -20, 0, -75, 121, -64, 0], 0.4),
+        ([90, 8, 0, -10, 0, 0, -65, 121, -62, 0], 0.4),
+        ([20, 8, 0, -10, 0, 0, -55, 100, -50, 0], 0.6),
     ],
     "back": [
         ([119, 8, 17, -88, 0, 0, 27, 90, 0, 0], 0.4),
@@ -72,6 +83,17 @@ START = {
         ([90, 10, 0, -10, 0, 0, -60, 120, -65, 0], 0.5),
     ],
 }
+START["plant"] = [  # from the genuflect (the plant's end): lean far forward, the feet drawn
+    # in under the body, the upright deep squat (it stands up from there), the rise
+    ([-40, 8, 0, -5, -65, 35, -88, 121, 0, -5], 0.4),
+    ([-40, 8, 0, -5, -50, 25, -88, 121, -40, -5], 0.4),
+    ([0, 8, 0, -5, -20, 10, -75, 121, -60, 0], 0.4),
+    ([30, 8, 0, -5, 0, 0, -65, 121, -62, 0], 0.4),
+    ([20, 8, 0, -10, 0, 0, -55, 100, -50, 0], 0.6),
+]
+FIXED = {"front": 6, "back": 0, "plant": 0}
+"""Keyframes of the start design the search keeps nearly as they are (a tenth of the spread:
+the hand-designed part that works), the rest it searches."""
 STAND_PHASE_S = 0.6
 SIGMA_DEG = 20.0
 SIGMA_S = 0.08
@@ -148,7 +170,11 @@ def evaluate(
     world: MotionWorld, motion: JointMotion, lying: str, rng: np.random.Generator
 ) -> tuple[float, float]:
     """(fitness, time upright or inf) of one run from lying on `lying`."""
-    world.reset(draw_disturbance(rng), lying)
+    if lying in world.motions:  # after a motion that ends low (the plant: a genuflect)
+        world.reset(draw_disturbance(rng))
+        world.play(world.motions[lying], world.motions[lying].duration_s)
+    else:
+        world.reset(draw_disturbance(rng), lying)
     ups: list[tuple[float, float, float]] = []
     since = [math.inf]
 
@@ -193,7 +219,7 @@ def write_toml(path: Path, name: str, d: Design, note: str) -> None:
 
 def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("side", choices=("front", "back"))
+    ap.add_argument("side", choices=("front", "back", "plant"))
     ap.add_argument("--generations", type=int, default=30)
     ap.add_argument("--population", type=int, default=16)
     ap.add_argument("--elite", type=int, default=4)
@@ -210,7 +236,10 @@ def main(argv: list[str]) -> int:
         np.array([p for _, p in START[args.side]] + [STAND_PHASE_S]),
     )
     mean = clip_design(start).vector()
-    sigma = np.concatenate([np.full(k * len(ANGLES), SIGMA_DEG), np.full(k + 1, SIGMA_S)])
+    per_kf = np.array([0.1 if i < FIXED[args.side] else 1.0 for i in range(k)])
+    sigma = np.concatenate(
+        [np.repeat(per_kf * SIGMA_DEG, len(ANGLES)), np.append(per_kf, 1.0) * SIGMA_S]
+    )
     rng = np.random.default_rng(args.seed)
     best = (-math.inf, 0.0, math.inf)
     best_v = mean.copy()

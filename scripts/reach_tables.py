@@ -34,6 +34,15 @@ def table(bench: dict[str, object]) -> dict[str, object]:
         motions[n] for n in ("get_up_front", "get_up_back") if n in motions
     ]  # the slower of the two, if both work
     up_s = max((g["duration_s"] for g in get_up if g["success_rate"] >= 0.95), default=None)
+    # measured get-ups after the real motions (`goalie bench motions`' "get_up" section: from
+    # the request to upright, the calm-gyro wait and retries included), where they succeed
+    after = bench.get("get_up")
+    up_after: dict[str, float] = {}
+    if isinstance(after, dict):
+        for start, g in after.items():
+            t = g.get("time_to_get_up_s")
+            if g.get("success_rate", 0.0) >= 0.95 and isinstance(t, float | int):
+                up_after[start] = float(t)
     out: dict[str, object] = {}
     for name in DEFENCE:
         if name not in motions:
@@ -47,8 +56,9 @@ def table(bench: dict[str, object]) -> dict[str, object]:
         ground_time = 0.0
         if name.startswith("dive"):
             lying = duration - (float(ground) if ground is not None else duration)
-            ground_time = lying + (up_s if up_s is not None else DOWN_WITHOUT_GET_UP_S)
-            duration += up_s if up_s is not None else DOWN_WITHOUT_GET_UP_S
+            up = up_after.get(name, up_s)
+            ground_time = lying + (up if up is not None else DOWN_WITHOUT_GET_UP_S)
+            duration += up if up is not None else DOWN_WITHOUT_GET_UP_S
         elif name == "plant":
             ground_time = duration
         out[name] = {
@@ -92,6 +102,8 @@ def main(argv: list[str]) -> int:
         bench["motions"].update(b["motions"])  # type: ignore[attr-defined]
         if "walk" in b:
             bench["walk"] = b["walk"]
+        if "get_up" in b:
+            bench["get_up"] = b["get_up"]
         runs.append(f"{b.get('runs')}")
         seeds.append(f"{b.get('seed')}")
     bench["runs"] = "/".join(runs)

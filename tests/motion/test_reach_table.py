@@ -70,3 +70,17 @@ def test_bad_reach_table_is_refused(tmp_path: Path, monkeypatch: pytest.MonkeyPa
         load_reach_table("x")
     with pytest.raises(MotionDataError, match="not a reach table"):
         load_reach_table("y")
+
+
+def test_a_measured_get_up_after_the_dive_sets_its_ground_time() -> None:
+    bench = dict(BENCH)
+    bench["get_up"] = {
+        "dive_left": {"success_rate": 1.0, "time_to_get_up_s": 4.0},
+        "push_front": {"success_rate": 0.5, "time_to_get_up_s": 9.0},
+    }
+    d = _script().table(bench)["motions"]["dive_left"]
+    # lying from the ground contact (0.4 s) to the motion's end (1.2 s), then the get-up
+    assert d["ground_time_s"] == pytest.approx(0.8 + 4.0)
+    assert d["duration_s"] == pytest.approx(1.2 + 4.0)
+    bench["get_up"] = {"dive_left": {"success_rate": 0.9, "time_to_get_up_s": 4.0}}
+    assert _script().table(bench)["motions"]["dive_left"]["ground_time_s"] > 5.0  # unreliable
