@@ -17,6 +17,8 @@ from goalie.representations.motion import BodyCommand
 from goalie.sim.nao_body import SensorNoise
 
 NOISE = SensorNoise()
+PROTECTING: list[tuple[np.ndarray, np.ndarray]] = []
+"""The (targets, stiffness) commanded while fall protection played, in the last `_run`."""
 
 
 @pytest.fixture(scope="module")
@@ -43,6 +45,7 @@ def _run(
     world.d.qvel[v] += push_mps[0]
     world.d.qvel[v + 1] += push_mps[1]
     up_at = float("nan")
+    PROTECTING.clear()
     for _ in range(round(seconds / tick)):
         q, s = ctl.tick(
             _cmd(motion),
@@ -53,6 +56,8 @@ def _run(
         )
         if ctl.protections and up_at != up_at:
             up_at = world.torso_up_height()[0]
+        if ctl.playing == "fall_protect":
+            PROTECTING.append((q.copy(), s.copy()))
         body.command(q, s, tick)
         mujoco.mj_step(world.m, world.d, world.steps_per_tick)
     return ctl, up_at, world.torso_up_height()[0]
@@ -65,12 +70,13 @@ def test_a_push_over_starts_fall_protection_before_the_ground(
     ctl, up_at, up_end = _run(world, "stand", push, 2.0, 1)
     assert up_end < 0.5  # the push did knock it over
     assert ctl.protections == 1
-    assert ctl.playing == "fall_protect" or ctl.down
+    # (then, asked to stand, it tries to get up: no front or back get-up exists, so it lies)
+    assert ctl.playing in ("fall_protect", "") and ctl.down
     # started while the torso was still well off the floor (z-up 1 upright, 0 lying)
     assert up_at > 0.6
-    # and it holds the protective pose: arms in front (shoulder pitch), stiffness low
-    q, s = ctl.player.at(1.0) if ctl.player is not None else (None, None)
-    assert q is not None and s is not None
+    # and it commanded the protective pose: arms in front (shoulder pitch), stiffness low
+    assert len(PROTECTING) * world.dt * world.steps_per_tick > 0.3  # for over 0.3 s
+    q, s = PROTECTING[-1]
     assert q[LOLA_JOINT_INDEX["LShoulderPitch"]] == pytest.approx(np.radians(60.0))
     assert max(s) <= 0.3
 

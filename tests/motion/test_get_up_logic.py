@@ -5,10 +5,12 @@ and starts nothing else meanwhile."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from goalie.geometry.frames import Pose2D
+from goalie.geometry.nao_joints import LOLA_JOINT_INDEX
 from goalie.geometry.nao_model import load_nao_model
-from goalie.motion.joint_engine import GetUpParams, JointController
+from goalie.motion.joint_engine import BalanceParams, GetUpParams, JointController, balance
 from goalie.motion.joint_motion import load_joint_motions, parse_joint_motion
 from goalie.representations.motion import BodyCommand
 from goalie.representations.sensor import ImuReading
@@ -113,3 +115,30 @@ def test_a_body_down_that_is_asked_to_stand_gets_up_after_its_motion() -> None:
     assert ctl.playing == "dive_left" and not ctl.getting_up
     played = _run(ctl, "stand", ON_BACK, 1.5)
     assert ctl.getting_up and "get_up_back" in played
+
+
+def test_balance_pushes_back_against_the_torso_tipping_and_not_when_lying() -> None:
+    q = np.zeros(25)
+    fwd = ImuReading((0.0, 0.2, 0.0), (-1.0, 0.0, G), (0.0, 0.1))  # tipping forward
+    out = balance(q, fwd)
+    a, h = LOLA_JOINT_INDEX["LAnklePitch"], LOLA_JOINT_INDEX["RHipPitch"]
+    p = BalanceParams()
+    assert out[a] == pytest.approx(p.ankle_per_rad * 0.1 + p.ankle_per_radps * 0.2)  # toes down
+    assert out[h] == pytest.approx(p.hip_per_rad * 0.1)
+    assert out[LOLA_JOINT_INDEX["LKneePitch"]] == 0.0  # only ankles and hips
+    back = ImuReading((0.0, -3.0, 0.0), (1.0, 0.0, G), (0.0, -0.4))
+    assert balance(q, back)[a] == pytest.approx(-p.max_rad)  # clipped
+    assert np.array_equal(balance(q, ON_BACK), q)  # lying: nothing
+
+
+def test_after_a_plant_the_body_uses_its_own_get_up() -> None:
+    ctl = _controller()
+    ctl.motions["get_up_plant"] = ctl.motions["get_up_back"]
+    _run(ctl, "stand", UPRIGHT, 0.5)
+    _run(ctl, "plant", UPRIGHT, 2.0)  # the genuflect: low, the torso upright
+    assert ctl.down
+    played = _run(ctl, "get_up", UPRIGHT, 0.6)
+    assert "get_up_plant" in played and "get_up_back" not in played
+    assert ctl.get_up_tries == 1
+    _run(ctl, "get_up", UPRIGHT, 1.0)
+    assert not ctl.getting_up and not ctl.down

@@ -22,7 +22,7 @@ from goalie.geometry.frames import Pose2D
 from goalie.geometry.kinematics import NaoDimensions
 from goalie.geometry.nao_joints import LOLA_JOINTS
 from goalie.geometry.nao_model import load_nao_model
-from goalie.motion.joint_engine import JointController
+from goalie.motion.joint_engine import JointController, balance
 from goalie.motion.joint_motion import JointMotion, JointMotionPlayer, load_joint_motions
 from goalie.motion.walk import Walk, WalkParams
 from goalie.representations.motion import BodyCommand
@@ -206,6 +206,8 @@ class MotionWorld:
         t = 0.0
         for _ in range(round(seconds / tick)):
             q, s = player.at(t)
+            if player.balancing(t):  # the motion balances on the IMU, as the keeper plays it
+                q = balance(q, body.imu(None, _NO_NOISE))
             body.command(q, s, tick)
             mujoco.mj_step(self.m, self.d, self.steps_per_tick)
             t += tick
@@ -236,7 +238,13 @@ class MotionWorld:
         motion = motion if motion is not None else self.motions[name]
         dist = draw_disturbance(rng)
         lying = {"get_up_front": "front", "get_up_back": "back"}.get(name, "")
-        self.reset(dist, lying)
+        after = name[len("get_up_") :] if name.startswith("get_up_") else ""
+        if after in self.motions:  # the get-up of a motion that leaves the body low: after it
+            self.reset(dist)
+            self.play(self.motions[after], self.motions[after].duration_s)
+            lying = after
+        else:
+            self.reset(dist, lying)
         frame = self.robot_frame()
         kick = name == "kick"
         if kick:
@@ -275,11 +283,10 @@ class MotionWorld:
             success = r05 >= DIVE_REACH_TARGET_M and fell[0]
         elif lying:
             success = upright_since[0] <= GET_UP_LIMIT_S - 0.5  # up, and stays up 0.5 s
-        elif motion.falls:
-            success = fell[0]
         elif kick:
             success = not tipped[0] and ball_v[0] >= KICK_MIN_SPEED_MPS
-        else:  # stays on its feet (a plant kneels low, but must not tip over)
+        else:  # stays on its feet (a plant kneels low, but must not tip over; it falls = true
+            # only in that it holds the block until a get-up)
             success = not tipped[0]
         time_up = upright_since[0] if lying else math.nan
         return RunResult(
@@ -382,9 +389,9 @@ def run_motion_bench(
     return result
 
 
-GET_UP_STARTS = ("dive_left", "dive_right", "push_front", "push_back")
-"""How the body comes to lie before a get-up run: after a real dive, or pushed over while
-standing (fall protection catches it) forwards or backwards."""
+GET_UP_STARTS = ("dive_left", "dive_right", "plant", "push_front", "push_back")
+"""How the body comes to lie before a get-up run: after a real dive or plant, or pushed over
+while standing (fall protection catches it) forwards or backwards."""
 GET_UP_PUSH_MPS = 1.2
 """The torso's velocity change of a push that knocks the standing body over, m/s."""
 GET_UP_STAY_S = 1.0
@@ -438,7 +445,7 @@ def get_up_once(world: MotionWorld, start: str, rng: np.random.Generator) -> Get
                 return t
         return math.inf
 
-    if start.startswith("dive"):
+    if start in world.motions:
         run(start, 1.6)
     else:
         v = body.root_vadr

@@ -5,10 +5,12 @@ body's sensors into 25 joint targets and stiffnesses, as LoLA takes them.
 - A joint-space motion (`motion/data/joint/`) of the command's motion name starts when the name
   changes to it, from the measured joints, and plays to its end.
 - 'get_up' (FACTS-NAO §4, §5.3, as B-Human's; also 'stand' or 'walk' asked of a body that lies
-  after its motion): the body lies limp until the gyro is calm, then
-  plays get_up_front or get_up_back as the IMU says it lies (on a side: by which way gravity
-  leans along the torso's x axis), and again while the IMU does not say upright at its end, at
-  most `GetUpParams.max_tries` times; no other motion starts meanwhile.
+  after its motion): the body lies limp until the gyro is calm, then plays get_up_front or
+  get_up_back as the IMU says it lies (on a side: by which way gravity leans along the torso's
+  x axis), or get_up_X after a motion X that leaves the torso up but the body low (the plant's
+  genuflect: get_up_plant), and again while the IMU does not say upright at its end, at most
+  `GetUpParams.max_tries` times; no other motion starts meanwhile. Phases marked `balance`
+  feed the IMU's torso pitch back to the ankles and hips (`balance`).
 - Standing and walking: the walk (`motion/walk.py`) at the speed the command's base motion gives.
 - A fall detected from the IMU outside a motion that falls: `fall_protect`.
 - The head follows the command's head angles unless the playing motion moves it."""
@@ -45,6 +47,48 @@ class GetUpParams:
     """Get-up attempts before the body gives up and lies (B-Human's maxTryCounter)."""
 
 
+@dataclass(frozen=True)
+class BalanceParams:
+    """The IMU feedback of a motion's balancing phases (B-Human's get-ups balance on the
+    feet; the walk feeds the gyro back to the ankles the same way, FACTS-NAO §5.3, §6)."""
+
+    ankle_per_rad: float = 3.0
+    """Ankle pitch added per rad of torso pitch (forward: toes down), rad/rad."""
+    ankle_per_radps: float = 0.3
+    """Ankle pitch added per rad/s of pitch rate, rad s/rad."""
+    hip_per_rad: float = 1.0
+    """Hip pitch added per rad of torso pitch (leaning back: the torso forward), rad/rad."""
+    min_upright: float = 0.8
+    """Only while the torso is this upright (cos roll cos pitch): on the feet, not lying."""
+    max_rad: float = 0.5
+    """Each joint's correction is clipped to this, rad (a torso leaning on its hands far
+    forward gets a steady push back, not a kick)."""
+
+
+def balance(
+    q: NDArray[np.float64], imu: ImuReading, p: BalanceParams = BalanceParams()
+) -> NDArray[np.float64]:
+    """The targets `q` (LoLA order) with the torso's pitch fed back to the ankles and hips:
+    a torso tipping forward pushes the toes down, one tipping back bends the hips (moves the
+    body's centre of mass forward), so a body balancing on its feet stays over them."""
+    roll, pitch = imu.angles_rad
+    if math.cos(roll) * math.cos(pitch) < p.min_upright:
+        return q
+    m = p.max_rad
+    d_ankle = min(max(p.ankle_per_rad * pitch + p.ankle_per_radps * imu.gyro_radps[1], -m), m)
+    d_hip = min(max(p.hip_per_rad * pitch, -m), m)
+    out = q.copy()
+    for j in _ANKLES:
+        out[j] += d_ankle
+    for j in _HIPS:
+        out[j] += d_hip
+    return out
+
+
+_ANKLES = (LOLA_JOINT_INDEX["LAnklePitch"], LOLA_JOINT_INDEX["RAnklePitch"])
+_HIPS = (LOLA_JOINT_INDEX["LHipPitch"], LOLA_JOINT_INDEX["RHipPitch"])
+
+
 class JointController:
     """One body's joint-space motion layer."""
 
@@ -54,8 +98,10 @@ class JointController:
         motions: dict[str, JointMotion] | None = None,
         walk: WalkParams | None = None,
         get_up: GetUpParams = GetUpParams(),
+        balance: BalanceParams = BalanceParams(),
     ) -> None:
         self.get_up_params = get_up
+        self.balance_params = balance
         self.model = model
         self.motions = motions if motions is not None else load_joint_motions()
         self.walk_params = walk if walk is not None else WalkParams()
@@ -91,12 +137,16 @@ class JointController:
         self._calm_s = 0.0
         self.gave_up = False
         """`GetUpParams.max_tries` get-ups failed: the body lies (until `reset`)."""
+        self._down_from = ""
+        """The last motion that brought the body down."""
 
     def _start(self, name: str, measured: NDArray[np.float64]) -> None:
         m = self.motions[name]
         self.player = JointMotionPlayer(m, measured)
         self.playing, self.t = name, 0.0
         self.down = m.falls
+        if m.falls:
+            self._down_from = name
         self.walk = Walk(self.model, self.walk_params)
 
     def tick(
@@ -115,7 +165,7 @@ class JointController:
         if name != self.last_name:
             self.last_name = name
             if name == "get_up":
-                if not self.getting_up and not self.gave_up and "get_up_front" in self.motions:
+                if not self.getting_up and not self.gave_up and self._can_get_up():
                     self.getting_up, self.get_up_tries, self._calm_s = True, 0, 0.0
                     if self.down:  # the motion that fell lies limp from here
                         self.player, self.playing = None, ""
@@ -130,7 +180,7 @@ class JointController:
             and not self.getting_up
             and not self.gave_up
             and name in ("stand", "walk")
-            and "get_up_front" in self.motions
+            and self._can_get_up()
             and (self.player is None or self.t >= self.player.duration_s)
         ):
             self.getting_up, self.get_up_tries, self._calm_s = True, 0, 0.0
@@ -154,6 +204,8 @@ class JointController:
         head = {_HEAD[n]: v for n, v in cmd.joints if n in _HEAD}
         if self.player is not None:
             q, s = self.player.at(self.t)
+            if imu is not None and self.player.balancing(self.t):
+                q = balance(q, imu, self.balance_params)
             self.t += dt_s
             if self.t >= self.player.duration_s and not self.down:
                 self.player, self.playing = None, ""
@@ -179,7 +231,10 @@ class JointController:
         """Between get-up attempts: done when upright, else wait for a calm gyro and start the
         get-up for the side the body lies on. True while the body lies (limp) waiting."""
         p = self.get_up_params
-        if self.state in ("upright", "tilted"):  # on its feet (tilted: not yet straight)
+        on_feet = self.state in ("upright", "tilted")  # tilted: not yet straight
+        # low but upright after a motion with its own way up (the plant's genuflect)
+        own = f"get_up_{self._down_from}"
+        if on_feet and not (self.down and own in self.motions):
             self.getting_up, self.down = False, False
             return False
         if self.get_up_tries >= p.max_tries:
@@ -193,11 +248,19 @@ class JointController:
         back = self.state == "fallen_back" or (
             self.state != "fallen_front" and self.tilt.accel_lp[0] > 0.0
         )
-        name = "get_up_back" if back and "get_up_back" in self.motions else "get_up_front"
+        name = "get_up_back" if back else "get_up_front"
+        if on_feet:
+            name = own
+        elif name not in self.motions:
+            self.getting_up, self.down, self.gave_up = False, True, True  # no way up
+            return True
         self.get_up_tries += 1
         self._calm_s = 0.0
         self._start(name, measured)
         return False
+
+    def _can_get_up(self) -> bool:
+        return any(n.startswith("get_up_") for n in self.motions)
 
     def player_keyframes(self) -> list[tuple[tuple[str, float], ...]]:
         if not self.playing:

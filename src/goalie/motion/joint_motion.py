@@ -14,6 +14,7 @@ A motion file::
     interpolation = "smooth"   # from the previous keyframe: linear|smooth|ease_in|ease_out|step
     stiffness = { legs = 1.0, arms = 0.6 }   # for the phase that ends here: all, head, arms,
                                        # larm, rarm, legs, lleg, rleg or a joint name; 0..1
+    balance = false                    # the phase balances on the feet (IMU feedback)
     [keyframes.deg]                    # degrees, LoLA joint names (B-Human's keyframe unit)
     LHipPitch = -48.0
 
@@ -77,6 +78,9 @@ class JointKeyframe:
     interpolation: str
     angles: tuple[tuple[str, float], ...]
     stiffness: tuple[tuple[str, float], ...]
+    balance: bool = False
+    """The phase that ends here balances on the feet: the torso's pitch from the IMU feeds
+    back to the ankle and hip pitches (`goalie.motion.joint_engine.balance`)."""
 
 
 @dataclass(frozen=True)
@@ -120,7 +124,7 @@ def _stiffness(d: Any, src: str, where: str) -> tuple[tuple[str, float], ...]:
     return tuple(out.items())
 
 
-_KF_KEYS = frozenset({"t_s", "interpolation", "stiffness", "deg"})
+_KF_KEYS = frozenset({"t_s", "interpolation", "stiffness", "deg", "balance"})
 
 
 def _check_limits(
@@ -196,12 +200,16 @@ def parse_joint_motion(
             if n not in LOLA_JOINT_INDEX:
                 raise MotionDataError(f"{src}: unknown joint '{where}.deg.{n}'")
             angles.append((n, math.radians(_num(v, src, f"{where}.deg.{n}"))))
+        balance = d.get("balance", False)
+        if not isinstance(balance, bool):
+            raise MotionDataError(f"{src}: '{where}.balance' must be true or false")
         kfs.append(
             JointKeyframe(
                 t,
                 interp,
                 _check_limits(tuple(angles), src, where),
                 _stiffness(d["stiffness"], src, where) if "stiffness" in d else (),
+                balance,
             )
         )
     return JointMotion(name, side, falls, tuple(kfs), src)
@@ -243,6 +251,8 @@ def joint_motion_toml(name: str, keyframes: Sequence[Mapping[str, Any]], note: s
         lines += ["[[keyframes]]", f"t_s = {kf['t_s']}"]
         if "interpolation" in kf:
             lines.append(f'interpolation = "{kf["interpolation"]}"')
+        if kf.get("balance"):
+            lines.append("balance = true")
         if "stiffness" in kf:
             st = ", ".join(f"{k} = {v}" for k, v in kf["stiffness"].items())
             lines.append(f"stiffness = {{ {st} }}")
@@ -279,6 +289,7 @@ class JointMotionPlayer:
         self._poses = [q.copy()]
         self._stiff = [s.copy()]
         self._interp = ["step"]
+        self._balance = [False]
         for k in motion.keyframes:
             for j, a in k.angles:
                 q[LOLA_JOINT_INDEX[j]] = a
@@ -288,10 +299,21 @@ class JointMotionPlayer:
             self._poses.append(q.copy())
             self._stiff.append(s.copy())
             self._interp.append(k.interpolation)
+            self._balance.append(k.balance)
 
     @property
     def duration_s(self) -> float:
         return self.motion.duration_s
+
+    def balancing(self, t_s: float) -> bool:
+        """Whether the phase playing at `t_s` balances (past the end: the last one's)."""
+        ts = self._times
+        if t_s >= ts[-1]:
+            return self._balance[-1]
+        i = 1
+        while ts[i] <= t_s:
+            i += 1
+        return self._balance[i]
 
     def at(self, t_s: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         ts = self._times
