@@ -59,8 +59,9 @@ def table(bench: dict[str, object]) -> dict[str, object]:
             up = up_after.get(name, up_s)
             ground_time = lying + (up if up is not None else DOWN_WITHOUT_GET_UP_S)
             duration += up if up is not None else DOWN_WITHOUT_GET_UP_S
-        elif name == "plant":
-            ground_time = duration
+        elif name == "plant":  # it holds the block, then gets up (measured after real plants)
+            ground_time = duration + up_after.get("plant", 0.0)
+            duration = ground_time
         out[name] = {
             "side": SIDES.get(name, "both"),
             "times_s": times,

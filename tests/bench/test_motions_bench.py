@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from goalie.bench.motions import MotionWorld, run_motion_bench
+from goalie.bench.motions import MotionWorld, get_up_once, run_motion_bench
 from goalie.config import Settings
 
 
@@ -38,3 +38,14 @@ def test_kick_clears_the_ball_and_keeps_the_keeper_up(settings: Settings) -> Non
     w = MotionWorld(settings)
     r = w.run("stand", np.random.default_rng(0))
     assert r.ball_speed_mps != r.ball_speed_mps  # no ball figure for other motions (nan)
+
+
+def test_get_up_runs_after_a_plant_and_a_dive(settings: Settings) -> None:
+    w = MotionWorld(settings)
+    rng = np.random.default_rng(3)
+    r = get_up_once(w, "plant", rng)
+    assert r.lay_on in ("upright", "tilted")  # the genuflect: torso up, body low
+    assert r.time_up_s < 5.0 and r.tries == 1
+    assert w.upright()
+    d = get_up_once(w, "dive_left", rng)
+    assert d.lay_on == "fallen_back"  # a dive ends on the back (the IMU says so)

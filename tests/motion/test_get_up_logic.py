@@ -62,7 +62,8 @@ def _lie(ctl: JointController, imu: ImuReading) -> None:
 def test_waits_for_a_calm_gyro_then_gets_up_from_the_back() -> None:
     ctl = _controller()
     _lie(ctl, ON_BACK)
-    assert _run(ctl, "get_up", SPINNING, 1.0)[-1] == ""  # the gyro is not calm: it lies
+    # the gyro is not calm: it lies, holding the end of the dive (its low stiffness)
+    assert _run(ctl, "get_up", SPINNING, 1.0)[-1] == "dive_left"
     assert ctl.get_up_tries == 0
     played = _run(ctl, "get_up", ON_BACK, 0.4)
     assert "get_up_back" in played and "get_up_front" not in played

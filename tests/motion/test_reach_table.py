@@ -82,5 +82,10 @@ def test_a_measured_get_up_after_the_dive_sets_its_ground_time() -> None:
     # lying from the ground contact (0.4 s) to the motion's end (1.2 s), then the get-up
     assert d["ground_time_s"] == pytest.approx(0.8 + 4.0)
     assert d["duration_s"] == pytest.approx(1.2 + 4.0)
+    bench["motions"] = {**BENCH["motions"], "plant": {**BENCH["motions"]["stand"]}}
+    bench["motions"]["plant"]["duration_s"] = 1.5
+    bench["get_up"]["plant"] = {"success_rate": 0.98, "time_to_get_up_s": 2.2}
+    plant = _script().table(bench)["motions"]["plant"]
+    assert plant["ground_time_s"] == pytest.approx(1.5 + 2.2)  # the block, then up
     bench["get_up"] = {"dive_left": {"success_rate": 0.9, "time_to_get_up_s": 4.0}}
     assert _script().table(bench)["motions"]["dive_left"]["ground_time_s"] > 5.0  # unreliable

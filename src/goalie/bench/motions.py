@@ -384,7 +384,7 @@ def run_motion_bench(
     }
     if not only or "walk" in only:
         result["walk"] = run_walk_bench(world, runs, seed, progress)
-    if (not only or "get_up" in only) and "get_up_front" in world.motions:
+    if (not only or "get_up" in only) and any(n.startswith("get_up_") for n in world.motions):
         result["get_up"] = run_get_up_bench(world, runs, seed, progress)
     return result
 

@@ -167,8 +167,6 @@ class JointController:
             if name == "get_up":
                 if not self.getting_up and not self.gave_up and self._can_get_up():
                     self.getting_up, self.get_up_tries, self._calm_s = True, 0, 0.0
-                    if self.down:  # the motion that fell lies limp from here
-                        self.player, self.playing = None, ""
             elif self.getting_up:
                 pass  # nothing else starts from the ground
             elif name in self.motions and name not in ("stand", "walk"):
@@ -184,10 +182,11 @@ class JointController:
             and (self.player is None or self.t >= self.player.duration_s)
         ):
             self.getting_up, self.get_up_tries, self._calm_s = True, 0, 0.0
-            self.player, self.playing = None, ""
-        if self.getting_up and self.player is None:
-            lying = self._get_up(dt_s, imu, measured)
-            if lying:
+        # between tries the body lies limp, or holds the end of the motion that brought it
+        # down (a dive's low stiffness, the plant's block) until the gyro is calm
+        if self.getting_up and (self.player is None or self.down):
+            waiting = self._get_up(dt_s, imu, measured)
+            if waiting and self.player is None:
                 return measured, self._limp
         falling = self.state == "falling" or self.state.startswith("fallen")
         # a fall is a fall when the IMU says so for a few ticks in a row (not one bad reading)

@@ -26,7 +26,7 @@ def run(args: argparse.Namespace) -> int:
     console = Console(stderr=True)
     count = len([n for n in args.only or names if n not in ("walk", "fall_protect", "get_up")])
     walks = 3 * max(1, args.runs // 4) if not args.only or "walk" in args.only else 0
-    if (not args.only or "get_up" in args.only) and "get_up_front" in names:
+    if (not args.only or "get_up" in args.only) and any(n.startswith("get_up_") for n in names):
         walks += 4 * args.runs  # the get-ups from dives and pushes
     with progress_bar("motions", console) as prog:
         task = prog.add_task("runs", total=args.runs * count + walks)
