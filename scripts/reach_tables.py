@@ -35,14 +35,16 @@ def table(bench: dict[str, object]) -> dict[str, object]:
     ]  # the slower of the two, if both work
     up_s = max((g["duration_s"] for g in get_up if g["success_rate"] >= 0.95), default=None)
     # measured get-ups after the real motions (`goalie bench motions`' "get_up" section: from
-    # the request to upright, the calm-gyro wait and retries included), where they succeed
+    # the request to upright, the calm-gyro wait and retries included): the expected time down,
+    # the median time up where it gets up and `DOWN_WITHOUT_GET_UP_S` where it does not
     after = bench.get("get_up")
     up_after: dict[str, float] = {}
     if isinstance(after, dict):
         for start, g in after.items():
             t = g.get("time_to_get_up_s")
-            if g.get("success_rate", 0.0) >= 0.95 and isinstance(t, float | int):
-                up_after[start] = float(t)
+            rate = float(g.get("success_rate", 0.0))
+            t_up = float(t) if isinstance(t, float | int) else DOWN_WITHOUT_GET_UP_S
+            up_after[start] = rate * t_up + (1.0 - rate) * DOWN_WITHOUT_GET_UP_S
     out: dict[str, object] = {}
     for name in DEFENCE:
         if name not in motions:

@@ -86,6 +86,7 @@ def test_a_measured_get_up_after_the_dive_sets_its_ground_time() -> None:
     bench["motions"]["plant"]["duration_s"] = 1.5
     bench["get_up"]["plant"] = {"success_rate": 0.98, "time_to_get_up_s": 2.2}
     plant = _script().table(bench)["motions"]["plant"]
-    assert plant["ground_time_s"] == pytest.approx(1.5 + 2.2)  # the block, then up
+    # the block, then up (2 % of the time never: charged 10 s)
+    assert plant["ground_time_s"] == pytest.approx(1.5 + 0.98 * 2.2 + 0.02 * 10.0)
     bench["get_up"] = {"dive_left": {"success_rate": 0.9, "time_to_get_up_s": 4.0}}
     assert _script().table(bench)["motions"]["dive_left"]["ground_time_s"] > 5.0  # unreliable
