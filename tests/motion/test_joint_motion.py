@@ -80,6 +80,7 @@ def test_player_interpolates_angles_and_phase_stiffness(tmp_path: Path) -> None:
         (GOOD.replace("t_s = 0.4\n", ""), "missing key 'keyframes[1].t_s'"),
         (GOOD.replace("all = 0.5", "all = nan"), "must be a finite number"),
         (GOOD.replace("lleg = 1.0", "LKnee = 1.0"), "unknown joint or group"),
+        (GOOD.replace("t_s = 0.4\n", 't_s = 0.4\nbalance = "yes"\n'), "must be true or false"),
         (GOOD + "\n[[keyframes\n", "m.toml"),  # TOML syntax error, named
     ],
 )
@@ -118,10 +119,16 @@ def test_written_motion_file_reads_back():
             "stiffness": {"RKneePitch": 0.7},
             "deg": {"RKneePitch": 40.0},
         },
-        {"t_s": 0.5, "deg": {"RKneePitch": 10.0}},
+        {"t_s": 0.5, "balance": True, "deg": {"RKneePitch": 10.0}},
     ]
     text = joint_motion_toml("probe", kfs, "a test\nsecond line")
     assert text.startswith("# a test\n# second line\n")
     m = parse_joint_motion(tomllib.loads(text), "probe.toml")
     assert m.name == "probe"
     assert [k.t_s for k in m.keyframes] == [0.2, 0.5]
+    assert [k.balance for k in m.keyframes] == [False, True]
+    from goalie.motion.joint_motion import JointMotionPlayer
+
+    player = JointMotionPlayer(m, np.zeros(25))
+    # the phase that ends at the balancing keyframe balances, and so does holding its end
+    assert [player.balancing(t) for t in (0.1, 0.3, 2.0)] == [False, True, True]
