@@ -45,3 +45,46 @@ def test_dynamic_keeper_stands_walks_and_reports_its_sensors() -> None:
     assert frame.fsr is not None and sum(frame.fsr.left_kg) + sum(frame.fsr.right_kg) > 4.0
     assert not frame.fallen
     ks.close()
+
+
+def test_dynamic_keeper_starts_its_get_up_after_a_plant() -> None:
+    """The whole keeper on the dynamic body: it plants (the genuflect, torso up, body low), then
+    the keeper's own cycle runs and asks to stand or walk; the joint layer waits for a calm
+    gyro holding the block and starts get_up_plant, ignoring the keeper's walk meanwhile (how
+    often it then stands is `goalie bench motions --only get_up`'s figure)."""
+    from goalie.bench.motions import _controller_cmd
+
+    s = Settings()
+    s.add_override('sim.body="dynamic"')
+    w = load_world(s)
+    ks = KeeperSession(w)
+    sim = ks.sim
+    assert isinstance(sim, DynamicSimulator)
+    start = Pose2D(w.field.own_goal_line_x + 0.25, 0.0, 0.0)
+    ks.agent.reset(start)
+    sim.reset(FieldXY(0.0, 0.0), start, ks.agent.initial_posture())
+    port = SimPort(sim, np.random.default_rng(0))
+    p = w.sim_params
+    dt = p.motion_steps * p.physics_dt_s
+    for _ in range(round(1.6 / dt)):  # the plant, commanded directly
+        port.apply(_controller_cmd("plant"))
+        sim.step(p.motion_steps)
+    up, h = sim.torso_up_and_height()
+    assert up > 0.9 and h < 0.2  # kneeling low, torso up
+    ticks = p.cycle_steps // p.motion_steps
+    playing: list[str] = []
+    asked: set[str] = set()
+    for _ in range(round(1.5 / (ticks * dt))):
+        ks.agent.cycle(port.sensor_frame(render=False))
+        for _ in range(ticks):
+            cmd = ks.agent.motion_tick(dt)
+            asked.add(cmd.motion)
+            port.apply(cmd)
+            sim.step(p.motion_steps)
+            playing.append(sim.controller.playing)
+    assert asked & {"stand", "walk"}  # the keeper, not knowing it is low, asks to stand or walk
+    first = playing.index("get_up_plant")
+    assert set(playing[:first]) == {"plant"}  # held the block while the gyro calmed
+    assert 0.3 <= first * dt <= 0.6
+    assert sim.controller.get_up_tries == 1
+    ks.close()

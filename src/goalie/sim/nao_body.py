@@ -224,7 +224,9 @@ def standalone_mjcf(
     ball_radius_m: float = 0.0,
 ) -> str:
     """The body alone on a flat carpet, for the motion bench and the tests; with a ball (the
-    SPL's: 44 g, FACTS-NAO §7) parked out of the way when `ball_radius_m` > 0 (the kick's)."""
+    SPL's: 44 g, FACTS-NAO §7) parked out of the way when `ball_radius_m` > 0 (the kick's).
+    Elliptic friction cones as in the simulator's world (`sim/world.py`): with pyramidal ones
+    the plant's get-up stood 10 of 10 runs here and 3 of 10 in the world's physics."""
     b = body_mjcf(model, dims)
     ball = ""
     if ball_radius_m > 0:
@@ -236,7 +238,7 @@ def standalone_mjcf(
         )
     return f"""<mujoco model="nao_v6">
   <compiler angle="radian" balanceinertia="true"/>
-  <option timestep="{_f(timestep_s)}" integrator="implicitfast" cone="pyramidal"/>
+  <option timestep="{_f(timestep_s)}" integrator="implicitfast" cone="elliptic"/>
   <asset>
     <material name="robot" rgba="0.85 0.85 0.88 1"/>
     <material name="robot_dark" rgba="0.3 0.35 0.6 1"/>
