@@ -358,6 +358,8 @@ RANGES: dict[str, dict[str, Range]] = {
         "min_from_goal_line_m": NON_NEG,
         "goal_area_margin_m": NON_NEG,
         "home_offset_m": NON_NEG,
+        "penalty_stance_m": NON_NEG,
+        "penalty_mark_radius_m": NON_NEG,
         "in_position_m": NON_NEG,
         "in_position_rad": NON_NEG,
         "displaced_m": NON_NEG,

@@ -57,6 +57,9 @@ class KeeperContext:
     """The other team takes a set play: stay this far from the ball, never play it (0: no)."""
     stay_home: bool = False
     """The other team's goal kick / penalty kick: wait in the goal."""
+    penalty_stance: bool = False
+    """A ball rested on the own penalty mark and has not come to rest elsewhere since: stand
+    in the penalty stance (`KeeperParams.penalty_stance_m`)."""
 
     @property
     def set_play_distance_m(self) -> float:
@@ -164,6 +167,9 @@ class KeeperContext:
             return Pose2D(h.x, h.y, facing(h, self.ball.field_position) if self.ball.valid else 0.0)
         if self.ball.valid and self.keep_off_ball_m > 0.0:
             return keep_off_position(self, self.keep_off_ball_m)
+        if self.ball.valid and self.penalty_stance:
+            h = home_position(self.field, p.penalty_stance_m)
+            return Pose2D(h.x, h.y, facing(h, self.ball.field_position))
         if self.ball.valid:
             xy = bisector_position(
                 self.field,

@@ -96,6 +96,7 @@ class Keeper:
         self.ball_memory_speed_m_s = 0.0
         self.ball_tracked_since_s = math.inf
         self._last_fresh_ball: FieldXY | None = None
+        self.penalty_stance = False
         self.save_motion: MotionKind = "stand"
         self.last_save_s = -math.inf
         self.last_trace: tuple[ActivationRecord, ...] = ()
@@ -132,6 +133,15 @@ class Keeper:
                 self.goal_seen_s = inp.time_s
                 return
 
+    def _update_penalty_stance(self, inp: KeeperInputs) -> None:
+        """A ball at rest on the own penalty mark puts the keeper in its penalty stance; it holds
+        it through the shot and leaves it when the ball rests again anywhere else (the ball
+        model's resting hypothesis, not its speed: just after the kick that still lags)."""
+        b, p = inp.ball, self.params
+        if b.valid and b.resting:
+            mark = self.field.penalty_mark(own=True)
+            self.penalty_stance = b.field_position.dist(mark) <= p.penalty_mark_radius_m
+
     def new_context(self, inp: KeeperInputs) -> KeeperContext:
         """This cycle's context: the inputs and the keeper's memory."""
         return KeeperContext(
@@ -147,6 +157,7 @@ class Keeper:
             ball_memory_s=self.ball_memory_s,
             ball_tracked_since_s=self.ball_tracked_since_s,
             ball_memory_speed_m_s=self.ball_memory_speed_m_s,
+            penalty_stance=self.penalty_stance,
             save_motion=self.save_motion,
             last_save_s=self.last_save_s,
         )
@@ -174,6 +185,7 @@ class Keeper:
             if jumped or not math.isfinite(self.ball_tracked_since_s):
                 self.ball_tracked_since_s = inp.time_s
             self._last_fresh_ball = b.field_position
+        self._update_penalty_stance(inp)
         ctx = self.new_context(inp)
         trace = self.engine.execute(ctx, inp.time_s)
         # Head control runs beside the body's skill (B-Human's HeadControl): its skill closes

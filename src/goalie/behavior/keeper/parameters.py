@@ -24,6 +24,11 @@ class KeeperParams:
     goal_area_margin_m: float
     """The keeper stays at least this far inside the goal-area line."""
     home_offset_m: float
+    penalty_stance_m: float
+    """A ball resting on the own penalty mark (their penalty kick): stand this far in front of
+    the goal line's centre (the rules' place; it also leaves the most time to see the shot)."""
+    penalty_mark_radius_m: float
+    """... a ball at rest within this of the mark, metres."""
     """Waiting position in front of the goal centre when the ball is unknown."""
     in_position_m: float
     in_position_rad: float

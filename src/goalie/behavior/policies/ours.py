@@ -69,6 +69,8 @@ PARAM_BOUNDS: Mapping[str, tuple[float, float]] = MappingProxyType(
         "max_ball_age_s": (0.0, 5.0),
         "penalty_prior_margin_m": (0.0, 2.0),
         "penalty_mark_radius_m": (0.0, 2.0),
+        "deadline_z": (-3.0, 3.0),
+        "penalty_deadline_z": (-3.0, 3.0),
     }
 )
 """Valid range of every parameter (inclusive); config/policy_ours.toml and `goalie tune`'s
@@ -127,11 +129,19 @@ class OursParams:
     """On a penalty kick the crossing's mean is clamped to the goal mouth widened by this, m."""
     penalty_mark_radius_m: float
     """A shot is a penalty kick when the ball started rolling this close to the penalty mark, m."""
+    deadline_z: float
+    """Commit at once when the arrival time's lower bound, t_k - this x its std, minus the start
+    latency and one look-ahead, is less than the best motion needs to reach the crossing (inf:
+    never by this rule; the look-ahead rule alone decides)."""
+    penalty_deadline_z: float
+    """`deadline_z` for a penalty kick."""
 
     def __post_init__(self) -> None:
         for f in fields(self):
             lo, hi = PARAM_BOUNDS[f.name]
             v = getattr(self, f.name)
+            if math.isinf(v) and f.name.endswith("deadline_z"):
+                continue  # inf: the rule is off
             if not lo <= v <= hi:  # NaN fails too
                 raise ConfigError(f"policy_ours: key '{f.name}' = {v} outside [{lo}, {hi}]")
 
@@ -146,6 +156,21 @@ def _covered(
         t = max(tk + ts * z, 0.0) - delay
         p += w * coverage_probability(m, mu, s, max(t, 0.0), r)
     return p
+
+
+def time_to_reach(m: MotionReach, y_abs_m: float, ball_radius_m: float) -> float:
+    """Seconds after its start until the motion first reaches a ball centre `y_abs_m` to its
+    side (the ball radius widens the reach); its time to full reach if it never gets there."""
+    ts, rs = m.times_s, m.lateral_reach_m
+    need = y_abs_m - ball_radius_m
+    if rs[0] >= need:
+        return ts[0]
+    for i in range(1, len(ts)):
+        if rs[i] >= need:
+            f = (need - rs[i - 1]) / (rs[i] - rs[i - 1])
+            return ts[i - 1] + f * (ts[i] - ts[i - 1])
+    top = max(rs)
+    return next(t for t, r in zip(ts, rs, strict=True) if r >= top)
 
 
 class OursPolicy:
@@ -207,8 +232,10 @@ class OursPolicy:
         sigma = max(shot.keeper_crossing_std_m * infl, p.min_std_m)
         t_std = shot.time_to_keeper_std_s if math.isfinite(shot.time_to_keeper_std_s) else 0.0
         margin, ground_cost, t_floor = p.defer_margin, p.ground_cost_per_s, p.min_time_std_s
+        deadline_z = p.deadline_z
         if self._penalty and self.field is not None:
             margin, ground_cost = p.penalty_defer_margin, p.penalty_ground_cost_per_s
+            deadline_z = p.penalty_deadline_z
             t_floor = p.penalty_min_time_std_s
             lim = self.field.dims.goal_inner_width_m / 2.0 + p.penalty_prior_margin_m
             mu = min(max(mu, -lim), lim)
@@ -237,6 +264,12 @@ class OursPolicy:
         why = f"ours: {best.name} v {now[best.name]:.2f}, p_goal {g:.2f}, t {t_k:.2f} s"
         if best.name in WALKING:
             return DefenceDecision(action, target_y_m=mu, reason=why)
+        # Out of time: a later start would leave the best motion too little time to get there
+        # (the arrival's lower bound), so what waiting would tell comes too late to use.
+        if math.isfinite(deadline_z):
+            left = t_k - deadline_z * t_std - lat - p.wait_s
+            if left < time_to_reach(best, abs(mu), r):
+                return DefenceDecision(action, target_y_m=mu, reason=f"{why}, deadline")
         # The value of deciding one look-ahead later, on better data.
         floor2 = p.min_std_m**2
         s_next = math.sqrt(floor2 + max(sigma**2 - floor2, 0.0) * p.info_shrink)
