@@ -503,3 +503,49 @@ def test_ours_penalty_parameters_leave_other_shots_alone(settings, field):
         penalty_ground_cost_per_s=0.9,
     )
     assert [a.decide(c) for c in cases] == [b.decide(c) for c in cases]
+
+
+def _uncertain_time(inputs, t_std_s):
+    """The same inputs with the crossing time this uncertain (seconds)."""
+    return dataclasses.replace(
+        inputs, shot=dataclasses.replace(inputs.shot, time_to_keeper_std_s=t_std_s)
+    )
+
+
+def test_ours_commits_when_waiting_would_be_too_late(settings, field):
+    # 0.55 s to the keeper, +-0.15 s: the look-ahead rule alone waits (waiting seems to cost
+    # nothing on average), but the arrival's lower bound leaves the dive less than it needs.
+    i = _uncertain_time(make_inputs(settings, field, 1.0, 0.45, -1.9, 0.0, sigma_m=0.05), 0.15)
+    waits = _ours(settings, field, deadline_z=math.inf).decide(i)
+    assert waits.action == "none" and "wait" in waits.reason, waits.reason
+    d = _ours(settings, field, deadline_z=1.0).decide(i)
+    assert d.action == "dive_left" and "deadline" in d.reason, d.reason
+
+
+def test_ours_deadline_keeps_waiting_with_time_to_spare(settings, field):
+    i = _uncertain_time(make_inputs(settings, field, 1.2, 0.45, -1.9, 0.0, sigma_m=0.05), 0.05)
+    d = _ours(settings, field, deadline_z=1.0).decide(i)
+    assert d.action == "none" and "wait" in d.reason, d.reason
+
+
+@pytest.mark.parametrize("y", [1.2, -1.5])
+def test_ours_deadline_never_dives_for_a_wide_ball(settings, field, y):
+    i = _uncertain_time(make_inputs(settings, field, 0.8, y, -1.9, 0.0, sigma_m=0.05), 0.2)
+    assert _ours(settings, field, deadline_z=3.0).decide(i).action == "none"
+
+
+def test_time_to_reach_follows_the_reach_curve(settings, field):
+    from goalie.behavior.policies.common import find
+    from goalie.behavior.policies.default_reaches import default_reaches
+    from goalie.behavior.policies.ours import time_to_reach
+
+    dive = find(default_reaches(), "dive_left")
+    assert dive is not None
+    r = 0.05
+    assert time_to_reach(dive, 0.0, r) == dive.times_s[0]  # already covered
+    ts = [time_to_reach(dive, y, r) for y in (0.2, 0.3, 0.4, 0.5, 0.6)]
+    assert ts == sorted(ts) and ts[0] < ts[-1]
+    for y, t in zip((0.2, 0.3, 0.4, 0.5, 0.6), ts, strict=True):
+        assert dive.reach_at(t) + r == pytest.approx(y, abs=1e-6)
+    full = time_to_reach(dive, 5.0, r)  # never reached: its time to full reach
+    assert dive.reach_at(full) == pytest.approx(max(dive.lateral_reach_m))
