@@ -45,6 +45,7 @@ SEARCH_SPACE: dict[str, tuple[float, float]] = {
     "start_latency_s": (0.0, 0.08),
     "min_gain": (0.0, 0.2),
     "min_goal_probability_fall": (0.2, 0.8),
+    "deadline_z": (0.0, 2.0),
 }
 """Default search ranges (inside `ours.PARAM_BOUNDS`); `--param NAME=LO:HI` replaces or adds."""
 
@@ -53,6 +54,7 @@ PENALTY_SPACE: dict[str, tuple[float, float]] = {
     "penalty_ground_cost_per_s": (0.0, 0.1),
     "penalty_prior_margin_m": (0.0, 0.3),
     "penalty_min_time_std_s": (0.0, 0.15),
+    "penalty_deadline_z": (0.0, 2.0),
 }
 """Only the parameters a penalty kick uses (`--space penalty`): tuning them cannot change the
 keeper on any other shot."""
