@@ -18,6 +18,8 @@ PREVIOUS = (
     "keeper.penalty_mark_radius_m=0.0",
 )
 """The rule before issue 20's second pass: no deadline, inflated early stds, no stance."""
+MEASURED = ("policy_ours.early_inflation=0.0",)
+"""The configuration of the n = 1000 penalty and hard figures (the shipped default is 1.0)."""
 BLOCKS = {"dive_left", "dive_right", "plant", "squat"}
 
 
@@ -35,7 +37,7 @@ def _run(overrides, suite, seed, indices, n=100):
 @pytest.mark.parametrize("index", [24, 84])
 def test_penalty_shots_the_previous_rule_conceded_are_saved(index):
     _, old = _run(PREVIOUS, "penalty", 101, [index])
-    _, new = _run((), "penalty", 101, [index])
+    _, new = _run(MEASURED, "penalty", 101, [index])
     assert old[0][1].outcome == "goal"
     assert new[0][1].outcome == "save", new[0][1].motions
     assert any(name.startswith("dive") for _, name in new[0][1].motions)
