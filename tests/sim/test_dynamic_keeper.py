@@ -10,17 +10,12 @@ from goalie.sim.bodies import make_simulator
 from goalie.sim.dynamic_keeper import DynamicSimulator
 from goalie.sim.episode import SimPort
 from goalie.sim.params import SimParams
-from goalie.sim.session import KeeperSession, load_world
+from goalie.sim.session import KeeperSession, World, load_world
 from goalie.sim.simulator import Simulator
 
 
-def test_default_body_is_kinematic(settings: Settings) -> None:
-    assert settings.load(SimParams, "sim").body == "kinematic"
-    w = load_world(settings)
-    assert type(make_simulator(w.field, w.robot, w.sim_params)) is Simulator
-
-
-def test_dynamic_keeper_stands_walks_and_reports_its_sensors() -> None:
+def _dynamic_keeper_on_its_line() -> tuple[World, KeeperSession, DynamicSimulator, SimPort]:
+    """A keeper session on the dynamic body, standing on its line, and a port to drive it."""
     s = Settings()
     s.add_override('sim.body="dynamic"')
     w = load_world(s)
@@ -30,7 +25,17 @@ def test_dynamic_keeper_stands_walks_and_reports_its_sensors() -> None:
     start = Pose2D(w.field.own_goal_line_x + 0.25, 0.0, 0.0)
     ks.agent.reset(start)
     sim.reset(FieldXY(0.0, 0.0), start, ks.agent.initial_posture())
-    port = SimPort(sim, np.random.default_rng(0))
+    return w, ks, sim, SimPort(sim, np.random.default_rng(0))
+
+
+def test_default_body_is_kinematic(settings: Settings) -> None:
+    assert settings.load(SimParams, "sim").body == "kinematic"
+    w = load_world(settings)
+    assert type(make_simulator(w.field, w.robot, w.sim_params)) is Simulator
+
+
+def test_dynamic_keeper_stands_walks_and_reports_its_sensors() -> None:
+    w, ks, sim, port = _dynamic_keeper_on_its_line()
     dt = w.sim_params.motion_steps * w.sim_params.physics_dt_s
     stand = ks.agent.motion.standing_posture()
     for _ in range(round(1.0 / dt)):
@@ -38,7 +43,7 @@ def test_dynamic_keeper_stands_walks_and_reports_its_sensors() -> None:
         sim.step(w.sim_params.motion_steps)
     up, h = sim.torso_up_and_height()
     assert up > 0.98 and h > 0.28
-    assert abs(sim.base_pose.x - start.x) < 0.03  # the robot frame is where the feet are
+    assert abs(sim.base_pose.x - (w.field.own_goal_line_x + 0.25)) < 0.03  # the feet
     frame = port.sensor_frame(render=False)
     assert frame.joint_positions_rad is not None and len(frame.joint_positions_rad) == 25
     assert frame.imu is not None and abs(frame.imu.accel_mps2[2] - 9.81) < 1.5
@@ -54,16 +59,7 @@ def test_dynamic_keeper_starts_its_get_up_after_a_plant() -> None:
     often it then stands is `goalie bench motions --only get_up`'s figure)."""
     from goalie.bench.motions import _controller_cmd
 
-    s = Settings()
-    s.add_override('sim.body="dynamic"')
-    w = load_world(s)
-    ks = KeeperSession(w)
-    sim = ks.sim
-    assert isinstance(sim, DynamicSimulator)
-    start = Pose2D(w.field.own_goal_line_x + 0.25, 0.0, 0.0)
-    ks.agent.reset(start)
-    sim.reset(FieldXY(0.0, 0.0), start, ks.agent.initial_posture())
-    port = SimPort(sim, np.random.default_rng(0))
+    w, ks, sim, port = _dynamic_keeper_on_its_line()
     p = w.sim_params
     dt = p.motion_steps * p.physics_dt_s
     for _ in range(round(1.6 / dt)):  # the plant, commanded directly
