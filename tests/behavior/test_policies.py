@@ -275,6 +275,8 @@ REFERENCE = {
     "info_shrink": 0.6,
     "start_latency_s": 0.02,
     "min_gain": 0.05,
+    "deadline_max_time_std_s": math.inf,
+    "deadline_min_value": 0.0,
 }
 """The mechanism tests' parameters (the shipped ones are tuned and may move)."""
 
@@ -520,6 +522,30 @@ def test_ours_commits_when_waiting_would_be_too_late(settings, field):
     assert waits.action == "none" and "wait" in waits.reason, waits.reason
     d = _ours(settings, field, deadline_z=1.0).decide(i)
     assert d.action == "dive_left" and "deadline" in d.reason, d.reason
+
+
+def test_ours_deadline_caps_a_fresh_tracks_time_std(settings, field):
+    # The same shot with the time +-0.6 s (a track a few frames old): uncapped, the lower bound
+    # says "now"; capped at 0.05 s, 0.55 s leaves time, and the look-ahead rule waits.
+    i = _uncertain_time(make_inputs(settings, field, 1.0, 0.45, -1.9, 0.0, sigma_m=0.05), 0.6)
+    assert "deadline" in _ours(settings, field, deadline_z=1.0).decide(i).reason
+    d = _ours(settings, field, deadline_z=1.0, deadline_max_time_std_s=0.05).decide(i)
+    assert d.action == "none" and "wait" in d.reason, d.reason
+
+
+def test_ours_deadline_needs_a_motion_worth_it(settings, field):
+    i = _uncertain_time(make_inputs(settings, field, 1.0, 0.45, -1.9, 0.0, sigma_m=0.05), 0.15)
+    d = _ours(settings, field, deadline_z=1.0, deadline_min_value=0.99).decide(i)
+    assert d.action == "none" and "wait" in d.reason, d.reason
+
+
+def test_ours_rejects_a_negative_deadline_cap():
+    from goalie.config import ConfigError, Settings
+
+    s = Settings()
+    s.add_override("policy_ours.deadline_max_time_std_s=-0.1")
+    with pytest.raises(ConfigError, match="deadline_max_time_std_s"):
+        make_policy("ours", s, None)  # type: ignore[arg-type]
 
 
 def test_ours_deadline_keeps_waiting_with_time_to_spare(settings, field):

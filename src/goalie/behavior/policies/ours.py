@@ -71,6 +71,8 @@ PARAM_BOUNDS: Mapping[str, tuple[float, float]] = MappingProxyType(
         "penalty_mark_radius_m": (0.0, 2.0),
         "deadline_z": (-3.0, 3.0),
         "penalty_deadline_z": (-3.0, 3.0),
+        "deadline_max_time_std_s": (0.0, 10.0),
+        "deadline_min_value": (0.0, 1.0),
     }
 )
 """Valid range of every parameter (inclusive); config/policy_ours.toml and `goalie tune`'s
@@ -135,12 +137,18 @@ class OursParams:
     never by this rule; the look-ahead rule alone decides)."""
     penalty_deadline_z: float
     """`deadline_z` for a penalty kick."""
+    deadline_max_time_std_s: float
+    """The deadline's lower bound uses the arrival time's std up to this, seconds: a fresh
+    track's time std is large, and its lower bound alone would commit on the first frames."""
+    deadline_min_value: float
+    """The deadline commits only to a motion worth at least this now (goal probability times
+    coverage, minus the ground cost)."""
 
     def __post_init__(self) -> None:
         for f in fields(self):
             lo, hi = PARAM_BOUNDS[f.name]
             v = getattr(self, f.name)
-            if math.isinf(v) and f.name.endswith("deadline_z"):
+            if math.isinf(v) and f.name.endswith(("deadline_z", "max_time_std_s")):
                 continue  # inf: the rule is off
             if not lo <= v <= hi:  # NaN fails too
                 raise ConfigError(f"policy_ours: key '{f.name}' = {v} outside [{lo}, {hi}]")
@@ -266,8 +274,8 @@ class OursPolicy:
             return DefenceDecision(action, target_y_m=mu, reason=why)
         # Out of time: a later start would leave the best motion too little time to get there
         # (the arrival's lower bound), so what waiting would tell comes too late to use.
-        if math.isfinite(deadline_z):
-            left = t_k - deadline_z * t_std - lat - p.wait_s
+        if math.isfinite(deadline_z) and now[best.name] >= p.deadline_min_value:
+            left = t_k - deadline_z * min(t_std, p.deadline_max_time_std_s) - lat - p.wait_s
             if left < time_to_reach(best, abs(mu), r):
                 return DefenceDecision(action, target_y_m=mu, reason=f"{why}, deadline")
         # The value of deciding one look-ahead later, on better data.
