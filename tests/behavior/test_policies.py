@@ -481,12 +481,15 @@ def test_ours_early_track_waits_for_better_data(settings, field):
     assert d.action == "none" and "wait" in d.reason, d.reason
 
 
-def test_ours_rejects_out_of_range_parameters():
+@pytest.mark.parametrize(
+    ("key", "value"), [("info_shrink", 1.5), ("deadline_max_time_std_s", -0.1)]
+)
+def test_ours_rejects_out_of_range_parameters(key, value):
     from goalie.config import ConfigError, Settings
 
     s = Settings()
-    s.add_override("policy_ours.info_shrink=1.5")
-    with pytest.raises(ConfigError, match="info_shrink"):
+    s.add_override(f"policy_ours.{key}={value}")
+    with pytest.raises(ConfigError, match=key):
         make_policy("ours", s, None)  # type: ignore[arg-type]
 
 
@@ -537,15 +540,6 @@ def test_ours_deadline_needs_a_motion_worth_it(settings, field):
     i = _uncertain_time(make_inputs(settings, field, 1.0, 0.45, -1.9, 0.0, sigma_m=0.05), 0.15)
     d = _ours(settings, field, deadline_z=1.0, deadline_min_value=0.99).decide(i)
     assert d.action == "none" and "wait" in d.reason, d.reason
-
-
-def test_ours_rejects_a_negative_deadline_cap():
-    from goalie.config import ConfigError, Settings
-
-    s = Settings()
-    s.add_override("policy_ours.deadline_max_time_std_s=-0.1")
-    with pytest.raises(ConfigError, match="deadline_max_time_std_s"):
-        make_policy("ours", s, None)  # type: ignore[arg-type]
 
 
 def test_ours_deadline_keeps_waiting_with_time_to_spare(settings, field):
