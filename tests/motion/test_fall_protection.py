@@ -70,8 +70,8 @@ def test_a_push_over_starts_fall_protection_before_the_ground(
     ctl, up_at, up_end = _run(world, "stand", push, 2.0, 1)
     assert up_end < 0.5  # the push did knock it over
     assert ctl.protections == 1
-    # (then, asked to stand, it tries to get up: no front or back get-up exists, so it lies)
-    assert ctl.playing in ("fall_protect", "") and ctl.down
+    # (then, asked to stand, it lies until the gyro is calm and starts a get-up)
+    assert ctl.playing.startswith("get_up_") or (ctl.playing in ("fall_protect", "") and ctl.down)
     # started while the torso was still well off the floor (z-up 1 upright, 0 lying)
     assert up_at > 0.6
     # and it commanded the protective pose: arms in front (shoulder pitch), stiffness low
