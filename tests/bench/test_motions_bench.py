@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from goalie.bench.motions import MotionWorld, get_up_once, run_motion_bench
@@ -45,8 +47,16 @@ def test_get_up_runs_after_a_plant_and_a_dive(settings: Settings) -> None:
     rng = np.random.default_rng(3)
     r = get_up_once(w, "plant", rng)
     assert r.lay_on in ("upright", "tilted")  # the genuflect: torso up, body low
-    assert r.tries >= 1  # get_up_plant played (it stands in under half the runs: the bench)
-    assert (r.time_up_s < 5.0) == w.upright()  # a time up only when it stood up
+    assert r.tries >= 1  # get_up_plant played (then, where it falls, the front or back one)
+    assert math.isfinite(r.time_up_s) == w.upright()  # a time up only when it stood up
     d = get_up_once(w, "dive_left", rng)
     assert d.lay_on == "fallen_back"  # a dive ends on the back (the IMU says so)
-    assert d.tries == 0 and d.time_up_s == float("inf")  # no get-up from the back exists
+    # get_up_back (the roll onto the front, then the front get-up) at the first try
+    assert d.tries == 1 and d.time_up_s < 5.0 and w.upright()
+
+
+def test_gets_up_from_the_front_after_a_push(settings: Settings) -> None:
+    w = MotionWorld(settings)
+    r = get_up_once(w, "push_front", np.random.default_rng(5))
+    assert r.lay_on == "fallen_front"
+    assert r.tries == 1 and r.time_up_s < 5.0 and w.upright()
