@@ -6,13 +6,15 @@ seeded small disturbances; the best is written as a motion data file.
     nice -n 10 python scripts/get_up_search.py front --generations 30 --seed 0
     nice -n 10 python scripts/get_up_search.py back --generations 30 --seed 0
 
-writes src/goalie/motion/data/joint/get_up_front.toml (or _back). The motion is symmetric
-(left and right arm and leg mirror each other); a candidate is K keyframes of 10 angles (arm:
-shoulder pitch and roll, elbow yaw and roll; leg: HipYawPitch, hip roll, hip pitch, knee,
-ankle pitch and roll, in degrees, the left side) and a phase duration each, ending in the stand
-pose. Fitness per run: upright early and staying up (torso z up > 0.9, height > 0.26 m) scores
-most; short of that, how high and upright the torso is over the last second. `goalie bench
-motions --only get_up_front get_up_back --runs 100` then measures the result."""
+writes src/goalie/motion/data/joint/get_up_front.toml (or _back; the shipped front and back
+get-ups are not from this search, which found none that stands: get_up_front is B-Human's,
+get_up_back is made by scripts/get_up_roll_search.py; pass --out to keep them). The motion is
+symmetric (left and right arm and leg mirror each other); a candidate is K keyframes of 10
+angles (arm: shoulder pitch and roll, elbow yaw and roll; leg: HipYawPitch, hip roll, hip pitch,
+knee, ankle pitch and roll, in degrees, the left side) and a phase duration each, ending in the
+stand pose. Fitness per run: upright early and staying up (torso z up > 0.9, height > 0.26 m)
+scores most; short of that, how high and upright the torso is over the last second. `goalie
+bench motions --only get_up_front get_up_back --runs 100` then measures the result."""
 
 from __future__ import annotations
 
