@@ -84,3 +84,34 @@ def test_agent_perception_oracle_keeps_the_oracle_on_rendered_frames():
         assert r.frames_rendered > 0 and session.vision is None
     finally:
         session.close()
+
+
+def test_goalie_vision_truncated_image_and_missing_model_exit_2(
+    tmp_path, random_scenes, capsys, monkeypatch
+):
+    ok, data = cv2.imencode(".png", random_scenes[0].image[:, :, ::-1])
+    assert ok
+    cut = tmp_path / "cut.png"
+    cut.write_bytes(data.tobytes()[: len(data) // 3])
+    assert main(["vision", str(cut), "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "cut.png" in err[0]
+    # The cnn detector with its model file gone: one line naming it, exit 2.
+    from goalie.perception import ball_cnn
+
+    monkeypatch.setattr(ball_cnn, "load", lambda path=None: ball_cnn.BallCnn(tmp_path / "m.onnx"))
+    good = tmp_path / "good.png"
+    cv2.imwrite(str(good), random_scenes[0].image[:, :, ::-1])
+    args = ["vision", str(good), "--out", str(tmp_path), "--set", 'vision.ball_detector="cnn"']
+    assert main(args) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "m.onnx" in err[0]
+
+
+def test_bench_vision_lower_frames_json(tmp_path):
+    out = tmp_path / "v.json"
+    args = ["bench", "vision", "--frames", "2", "--lower-frames", "3", "--seed", "3"]
+    assert main([*args, "--set", 'vision.ball_detector="cnn"', "--json", str(out)]) == 0
+    d = json.loads(out.read_text())
+    assert d["lower_frames"] == 3 and d["frames"] == 2
+    assert set(d["ball_lower"]) >= {"precision", "recall", "tp", "fn"}

@@ -1,18 +1,21 @@
 """`goalie bench vision --dataset DIR --format voc|yolo|coco`: the ball detector (and, where
 segmentation masks exist, the field boundary) on labelled real images.
 
-Only the best detection per image counts; it is a hit when its box (centre +- radius) overlaps
-a labelled ball box with IoU >= 0.5. The camera pose of these images is unknown, so the ball is
-searched over scales and checked by the patch verifier (`detect_balls_without_pose`); the field
-boundary is compared per column with the top edge of the mask's field class.
+Every ball reported counts (`ball`; the best one per image alone: `ball_best_per_image`); a
+detection is a hit when its box (centre +- radius) overlaps a labelled ball box with IoU >= 0.5
+(greedy matching, one detection per box). The camera pose of these images is unknown, so the
+ball is searched over scales and checked by the detector `vision.ball_detector` names (the
+patch network, `detect_balls_cnn_without_pose`, or the MLP verifier,
+`detect_balls_without_pose`); the field boundary is compared per column with the top edge of
+the mask's field class.
 
 Layouts read: voc: images with a Pascal VOC XML of the same stem beside them (no XML: no
 ball); yolo: `images/*.png|jpg` with `labels/*.txt` (class cx cy w h, normalised; class 0 =
 ball) and optional `yoeo_segmentations/*.png` (2 = field); coco: `annotations/*.json` with
 `images/` holding the files (category `ball`).
 
-`ball_unseen` scores the images the ball verifier was not trained on (its weights list the
-images they were fitted on; `split_half` is how the training script picks them)."""
+`ball_unseen` scores the images the detector was not trained on (its weights or model card list
+the images they were fitted on; `split_half` is how the training scripts pick them)."""
 
 from __future__ import annotations
 
@@ -30,7 +33,9 @@ import numpy as np
 
 from goalie.bench.vision_eval import BOUNDARY_HIT_PX, FeatureScore
 from goalie.config import Settings
-from goalie.perception.ball import detect_balls_without_pose
+from goalie.perception import ball_cnn
+from goalie.perception.ball import BallCandidate, detect_balls_without_pose
+from goalie.perception.ball_cnn import detect_balls_cnn_without_pose
 from goalie.perception.ball_verifier import BallVerifier
 from goalie.perception.cvtypes import u8
 from goalie.perception.field_boundary import extract_field
@@ -149,11 +154,56 @@ def split_half(path: Path) -> str:
     return "A" if (int(m.group()) // SPLIT_BLOCK) % 2 == 0 else "B"
 
 
+def _box(c: BallCandidate) -> Box:
+    u, v = c.centre_px
+    r = c.radius_px
+    return (u - r, v - r, u + r, v + r)
+
+
+def score_balls(sc: FeatureScore, dets: list[BallCandidate], truth: list[Box]) -> None:
+    """Greedy matching of detections (best first) to labelled boxes at IoU >= 0.5: each box
+    matches at most one detection; centre and radius errors of the matches."""
+    pairs = sorted(
+        (
+            (iou(_box(c), b), i, j)
+            for i, c in enumerate(dets)
+            for j, b in enumerate(truth)
+            if iou(_box(c), b) >= 0.5
+        ),
+        reverse=True,
+    )
+    used_d: set[int] = set()
+    used_t: set[int] = set()
+    for _v, i, j in pairs:
+        if i in used_d or j in used_t:
+            continue
+        used_d.add(i)
+        used_t.add(j)
+        b = truth[j]
+        c = dets[i]
+        sc.tp += 1
+        sc.errors_px.append(math.dist(c.centre_px, ((b[0] + b[2]) / 2, (b[1] + b[3]) / 2)))
+        sc.errors_m.append(abs(c.radius_px - (b[2] - b[0] + b[3] - b[1]) / 4))
+    sc.fp += len(dets) - len(used_d)
+    sc.fn += len(truth) - len(used_t)
+
+
 def evaluate_dataset(settings: Settings, d: Path, fmt: str, console: Any = None) -> dict[str, Any]:
+    """Scores on one labelled set. `ball`: every ball the detector reports against every
+    labelled ball (greedy, IoU >= 0.5; `median_m` there is the median radius error in
+    pixels); `ball_best_per_image`: the best detection of each image only; `ball_unseen`:
+    every ball, on the images the detector was not trained on."""
     params = settings.load(VisionParams, "vision")
-    verifier = BallVerifier.load()
+    detector = params.ball_detector
+    if detector == "cnn":
+        cnn = ball_cnn.load()
+        trained_on = cnn.trained_on
+    else:
+        verifier = BallVerifier.load()
+        trained_on = verifier.trained_on
     items = READERS[fmt](d)
     ball = FeatureScore()
+    best1 = FeatureScore()
     ball_unseen = FeatureScore()
     n_unseen = 0
     fb = FeatureScore()
@@ -165,33 +215,17 @@ def evaluate_dataset(settings: Settings, d: Path, fmt: str, console: Any = None)
         h, w = rgb.shape[:2]
         half = u8(cv2.resize(rgb, (w // 2, h // 2), interpolation=cv2.INTER_AREA))
         fe = extract_field(rgb, params.field, half)
-        dets = detect_balls_without_pose(
-            rgb, fe.rows if fe is not None else None, params.ball_search, verifier
-        )[:1]
-        unseen = it.path.stem not in verifier.trained_on
-        scores = [ball, ball_unseen] if unseen else [ball]
+        rows = fe.rows if fe is not None else None
+        if detector == "cnn":
+            dets = detect_balls_cnn_without_pose(rgb, rows, params.ball_search, cnn)
+        else:
+            dets = detect_balls_without_pose(rgb, rows, params.ball_search, verifier)
+        unseen = it.path.stem not in trained_on
         n_unseen += unseen
-        matched: set[int] = set()
-        for c in dets:
-            box = (
-                c.centre_px[0] - c.radius_px,
-                c.centre_px[1] - c.radius_px,
-                c.centre_px[0] + c.radius_px,
-                c.centre_px[1] + c.radius_px,
-            )
-            best = max(range(len(it.balls)), key=lambda j: iou(box, it.balls[j]), default=None)
-            if best is not None and best not in matched and iou(box, it.balls[best]) >= 0.5:
-                matched.add(best)
-                b = it.balls[best]
-                err = math.dist(c.centre_px, ((b[0] + b[2]) / 2, (b[1] + b[3]) / 2))
-                for sc in scores:
-                    sc.tp += 1
-                    sc.errors_px.append(err)
-            else:
-                for sc in scores:
-                    sc.fp += 1
-        for sc in scores:
-            sc.fn += len(it.balls) - len(matched)
+        score_balls(ball, dets, it.balls)
+        score_balls(best1, dets[:1], it.balls)
+        if unseen:
+            score_balls(ball_unseen, dets, it.balls)
         if it.field_mask is not None:
             m = cv2.imread(str(it.field_mask), cv2.IMREAD_GRAYSCALE)
             if m is None:
@@ -216,8 +250,10 @@ def evaluate_dataset(settings: Settings, d: Path, fmt: str, console: Any = None)
     return {
         "dataset": str(d),
         "format": fmt,
+        "detector": detector,
         "images": len(items),
         "ball": ball.to_json(),
+        "ball_best_per_image": best1.to_json(),
         "ball_unseen": ball_unseen.to_json(),
         "unseen_images": n_unseen,
         "field_boundary": fb.to_json(),

@@ -14,7 +14,7 @@ from goalie.perception.head_angle import head_angle_ball_from_pixel
 from goalie.perception.pipeline import VisionPerception
 from goalie.representations.perception import Percepts
 from goalie.representations.sensor import CameraFrame, JointAngles, SensorFrame
-from goalie.sim.ground_truth import FrameTruth
+from goalie.sim.ground_truth import FrameTruth, TruthBall
 
 MAX_DISTANCE_M = 4.0
 """Features within this distance are scored (issue 3's targets)."""
@@ -89,12 +89,22 @@ class RenderedScores:
     """The thesis's head-angle estimator (§5.2.1.2) applied to the detected ball pixels."""
     frames: int = 0
     vision_ms: list[float] = field(default_factory=list)
+    ball_lower: FeatureScore = field(default_factory=FeatureScore)
+    """The ball in lower-camera views (ball near the feet), the pipeline run on that image."""
+    lower_frames: int = 0
+    robots: FeatureScore = field(default_factory=FeatureScore)
+    """Field robots within MAX_DISTANCE_M: found when a candidate the ball network takes for a
+    robot part lies in the robot's box (`ball_detector = "cnn"` only; fp: such candidates in
+    no robot's box, the shooter included)."""
 
     def to_json(self) -> dict[str, object]:
         return {
             "frames": self.frames,
+            "lower_frames": self.lower_frames,
             "max_distance_m": MAX_DISTANCE_M,
             "ball": self.ball.to_json(),
+            "ball_lower": self.ball_lower.to_json() if self.lower_frames else None,
+            "robots": self.robots.to_json() if self.robots.tp + self.robots.fn else None,
             "corners": self.corners.to_json(with_type=True),
             "corners_inner": self.corners_inner.to_json(with_type=True),
             "posts": self.posts.to_json(),
@@ -108,6 +118,63 @@ class RenderedScores:
         }
 
 
+def score_ball(
+    sc: FeatureScore,
+    tb: TruthBall | None,
+    percepts: Percepts,
+    camera: CameraModel,
+    ball_radius_m: float,
+    head_angle: FeatureScore | None = None,
+) -> None:
+    """One frame's ball detections against its truth ball (within MAX_DISTANCE_M)."""
+    det = [b for b in percepts.balls if b.position.distance <= MAX_DISTANCE_M + 0.3]
+    matched = False
+    for b in det:
+        if b.pixel is None:
+            sc.fp += 1
+            continue
+        if tb is not None and math.dist(b.pixel, tb.pixel) <= max(
+            4.0, BALL_GATE_RADII * tb.radius_px
+        ):
+            if matched:
+                sc.fp += 1
+                continue
+            matched = True
+            if tb.distance_m <= MAX_DISTANCE_M and tb.counted:
+                sc.tp += 1
+                sc.errors_px.append(math.dist(b.pixel, tb.pixel))
+                sc.errors_m.append(math.dist((b.position.x, b.position.y), tb.robot_xy))
+                if head_angle is not None:
+                    ha = head_angle_ball_from_pixel(camera, b.pixel, ball_radius_m)
+                    if all(math.isfinite(v) for v in ha):
+                        head_angle.errors_m.append(math.dist(ha, tb.robot_xy))
+        else:
+            sc.fp += 1
+    if tb is not None and tb.distance_m <= MAX_DISTANCE_M and tb.counted and not matched:
+        sc.fn += 1
+
+
+def score_robots(
+    sc: FeatureScore,
+    boxes: list[tuple[float, float, float, float, float]],
+    spots: tuple[tuple[float, float, float, float], ...],
+) -> None:
+    """Robot boxes (x0, y0, x1, y1, distance) within MAX_DISTANCE_M found by robot-part spots
+    (p, u, v, r); spots in no box at all are false."""
+
+    def inside(b: tuple[float, float, float, float, float], u: float, v: float) -> bool:
+        return b[0] <= u <= b[2] and b[1] <= v <= b[3]
+
+    for b in boxes:
+        if b[4] > MAX_DISTANCE_M:
+            continue
+        if any(inside(b, u, v) for _p, u, v, _r in spots):
+            sc.tp += 1
+        else:
+            sc.fn += 1
+    sc.fp += sum(1 for _p, u, v, _r in spots if not any(inside(b, u, v) for b in boxes))
+
+
 def score_frame(
     s: RenderedScores,
     truth: FrameTruth,
@@ -118,32 +185,7 @@ def score_frame(
 ) -> None:
     """Add one frame's detections against its truth."""
     s.frames += 1
-    # --- ball ---
-    tb = truth.ball
-    det = [b for b in percepts.balls if b.position.distance <= MAX_DISTANCE_M + 0.3]
-    matched = False
-    for b in det:
-        if b.pixel is None:
-            s.ball.fp += 1
-            continue
-        if tb is not None and math.dist(b.pixel, tb.pixel) <= max(
-            4.0, BALL_GATE_RADII * tb.radius_px
-        ):
-            if matched:
-                s.ball.fp += 1
-                continue
-            matched = True
-            if tb.distance_m <= MAX_DISTANCE_M and tb.counted:
-                s.ball.tp += 1
-                s.ball.errors_px.append(math.dist(b.pixel, tb.pixel))
-                s.ball.errors_m.append(math.dist((b.position.x, b.position.y), tb.robot_xy))
-                ha = head_angle_ball_from_pixel(camera, b.pixel, ball_radius_m)
-                if all(math.isfinite(v) for v in ha):
-                    s.ball_head_angle.errors_m.append(math.dist(ha, tb.robot_xy))
-        else:
-            s.ball.fp += 1
-    if tb is not None and tb.distance_m <= MAX_DISTANCE_M and tb.counted and not matched:
-        s.ball.fn += 1
+    score_ball(s.ball, truth.ball, percepts, camera, ball_radius_m, s.ball_head_angle)
     # --- corners and posts ---
     k = camera.intrinsics
     for kind, score in (
@@ -239,12 +281,15 @@ def evaluate_rendered(
     seed: int,
     progress: Callable[[int], None] | None = None,
     vision: VisionPerception | None = None,
+    lower_frames: int = 0,
 ) -> RenderedScores:
-    """Render `n_frames` random keeper views (own half) and score the pipeline on them."""
+    """Render `n_frames` random keeper views (own half) and score the pipeline on them; then
+    `lower_frames` lower-camera views with the ball near the feet (the pipeline run on that
+    image alone, `ball_lower`; their own generator, seeded `seed` + 1000)."""
     import time
 
     from goalie.config import Settings
-    from goalie.sim.ground_truth import render_random_view
+    from goalie.sim.ground_truth import render_random_view, robot_boxes
     from goalie.sim.session import KeeperSession, load_world
 
     assert isinstance(settings, Settings)
@@ -275,8 +320,30 @@ def evaluate_rendered(
             dbg = vp.last_debug
             rows = dbg.field.rows if dbg is not None and dbg.field is not None else None
             score_frame(scores, truth, percepts, rows, cam, world.field.ball_radius)
+            if dbg is not None and dbg.cnn is not None and view.frame is not None:
+                boxes = robot_boxes(cam, pose, view.robots)
+                score_robots(scores.robots, boxes, dbg.cnn.robots)
             if progress is not None:
                 progress(i)
+        rng = np.random.default_rng(seed + 1000)
+        for i in range(lower_frames):
+            view = render_random_view(sim, posture, rng, lower=True)
+            cf = view.frame if view.frame is not None else CameraFrame(view.image, view.camera, 0)
+            frame = SensorFrame(
+                time_s=sim.time,
+                joints=JointAngles(sim.joint_angle("head_yaw"), sim.joint_angle("head_pitch")),
+                camera=cf,
+                camera_model=cf.camera,
+                odometry=view.pose,
+                fallen=False,
+            )
+            percepts = vp.step(frame)
+            scores.lower_frames += 1
+            score_ball(
+                scores.ball_lower, view.truth.ball, percepts, view.camera, world.field.ball_radius
+            )
+            if progress is not None:
+                progress(n_frames + i)
     finally:
         session.close()
     return scores

@@ -5,7 +5,9 @@ A plain image has no camera pose: the pipeline then assumes a NAO standing uprig
 upper camera, the head at `--head-yaw` / `--head-pitch` (default 0 and 0.35 rad, looking at the
 field in front) and the knee bend of the standing posture (`--knee`, rad), intrinsics from the
 profile's camera TOML (config camera.toml, the ideal NAO camera by default) unless `--camera
-TOML` gives others; intrinsics are scaled to the image size."""
+TOML` gives others; intrinsics are scaled to the image size. With `vision.ball_detector = "cnn"`
+the ball is searched over all sizes (the pose-free search), not at the sizes the assumed pose
+gives."""
 
 from __future__ import annotations
 
@@ -64,6 +66,10 @@ def run(args: argparse.Namespace) -> int:
     field = FieldGeometry(settings.load(FieldDimensions, "field"))
     nao = settings.load(NaoDimensions, "robot")
     vp = VisionPerception.from_settings(settings, field)
+    if vp.model_error is not None:
+        raise CliError(vp.model_error)
+    # The pose is only assumed: the cnn detector searches all ball sizes.
+    vp.pose_free = True
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     motion = settings.load(MotionParams, "motion")
@@ -74,9 +80,9 @@ def run(args: argparse.Namespace) -> int:
     )
     for name in args.images:
         path = Path(name)
-        bgr = cv2.imread(str(path), cv2.IMREAD_COLOR)
+        bgr = cv2.imread(str(path), cv2.IMREAD_COLOR) if path.is_file() else None
         if bgr is None:
-            raise CliError(f"cannot read image {path}")
+            raise CliError(f"cannot read image {path} (missing, truncated or not an image)")
         rgb = np.ascontiguousarray(bgr[:, :, ::-1], dtype=np.uint8)
         h, w = rgb.shape[:2]
         k = calibrated

@@ -227,6 +227,9 @@ RANGES: dict[str, dict[str, Range]] = {
         "max_candidates": POS_INT,
         "sigma_m": NON_NEG,
         "sigma_per_m": NON_NEG,
+        "cnn_min_confidence": PROB,
+        "cnn_max_candidates": POS_INT,
+        "max_balls": POS_INT,
     },
     "goalie.perception.params.BallSearchParams": {
         "radii_px": NON_NEG,
@@ -236,6 +239,8 @@ RANGES: dict[str, dict[str, Range]] = {
         "radius_factors": NON_NEG,
         "min_confidence": NON_NEG,
         "max_balls": POS_INT,
+        "cnn_min_confidence": PROB,
+        "cnn_proposals_per_radius": POS_INT,
     },
     "goalie.perception.calibration.IntrinsicsParams": {
         "width": POS_INT,

@@ -49,6 +49,15 @@ def expected_radius_px(
     return np.asarray(r, dtype=np.float64)
 
 
+def expected_radius_rows(camera: CameraModel, radius_m: float) -> NDArray[np.float64]:
+    """Per image row, the radius (pixels) of a ball seen at the middle column of that row; NaN
+    at and above the horizon (the pose-guided search's scale per row)."""
+    k = camera.intrinsics
+    rows = np.arange(k.height, dtype=np.float64)
+    uv = np.column_stack([np.full(k.height, (k.width - 1) / 2.0), rows])
+    return expected_radius_px(camera, uv, radius_m)
+
+
 def candidate_mask(half_rgb: U8, half_hsv: U8, field_half: U8, p: BallParams) -> U8:
     if p.style == "orange":
         lo = np.array([p.orange_hue_min, p.orange_saturation_min, 60], np.uint8)
@@ -145,6 +154,53 @@ def blob_stats(mask: U8) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
             ce.append((float(pts[:, 0].mean()), float(pts[:, 1].mean())))
         st.append((x, y, w, h, area))
     return np.array(st, np.int64).reshape(-1, 5), np.array(ce, np.float64).reshape(-1, 2)
+
+
+def dark_blob_spots(
+    image: U8,
+    half_hsv: U8,
+    field_half: U8,
+    camera: CameraModel,
+    radius_m: float,
+    p: BallParams,
+    fp: FieldParams,
+    boundary_rows: NDArray[np.float64] | None = None,
+) -> NDArray[np.float64]:
+    """Candidate spots (N, 3: u, v, r) for the ball network from the dark blobs inside the
+    field (the black patches of the ball; `detect_balls`'s candidates): each blob's silhouette
+    centre (`refine`) and the radius projected there, largest blobs first. They find the balls
+    whose grey-white is no brighter than what surrounds them (far, dark, against the floor
+    beyond the field), which the centre-surround proposals miss."""
+    mask = candidate_mask(image, half_hsv, field_half, p)
+    stats, cents = blob_stats(mask)
+    out: list[tuple[float, float, float]] = []
+    if len(stats) == 0:
+        return np.zeros((0, 3), np.float64)
+    order = np.argsort(-stats[:, cv2.CC_STAT_AREA])[: 4 * p.max_candidates]
+    uv = f64((cents[order] + 0.5) * 2.0 - 0.5)
+    r_exp = expected_radius_px(camera, uv, radius_m)
+    for (u, v), re, idx in zip(uv, r_exp, order, strict=True):
+        if not math.isfinite(re) or re < 1.5:
+            continue
+        bw, bh = stats[idx, cv2.CC_STAT_WIDTH] * 2, stats[idx, cv2.CC_STAT_HEIGHT] * 2
+        if max(bw, bh) > 3.0 * re + 4:
+            continue
+        if boundary_rows is not None:
+            col = int(np.clip(round(u), 0, len(boundary_rows) - 1))
+            if v < boundary_rows[col] - re:
+                continue
+        ref = refine(image, float(u), float(v), float(re), p, fp)
+        if ref is None:
+            continue
+        cu, cv_, _cr = ref
+        if any(math.hypot(cu - q[0], cv_ - q[1]) < 0.5 * q[2] for q in out):
+            continue
+        re2 = float(expected_radius_px(camera, np.array([[cu, cv_]]), radius_m)[0])
+        if math.isfinite(re2) and re2 >= 1.5:
+            out.append((cu, cv_, re2))
+        if len(out) >= p.max_candidates:
+            break
+    return np.array(out, np.float64).reshape(-1, 3)
 
 
 def detect_balls(

@@ -7,7 +7,7 @@ the dark patches look like. At each radius of a geometric series the mean of a s
 is computed with box filters, on the half-size image for small radii and the quarter-size one
 for large radii; local maxima of that contrast, below the field boundary, are proposals:
 the strongest few per radius after non-maximum suppression at that radius. The patch verifier
-(`ball_verifier`) decides which proposal is a ball."""
+(`ball_verifier`) or the patch network (`ball_cnn`) decides which proposal is a ball."""
 
 from __future__ import annotations
 
@@ -21,12 +21,18 @@ from goalie.perception.cvtypes import U8
 from goalie.perception.params import BallSearchParams
 
 F64 = NDArray[np.float64]
+EXPECTED_STEP = 1.3
+"""Pose-guided search: radii a factor EXPECTED_STEP^2 apart, each taking the peaks whose row
+expects a radius within a factor EXPECTED_STEP of it."""
 REFERENCE_WIDTH_PX = 640.0
 """The radii searched are given for an image this wide and scale with the image width."""
 
 
-def _min_channel(rgb: U8, size: tuple[int, int]) -> NDArray[np.float32]:
+def _min_channel(rgb: U8, size: tuple[int, int], style: str = "bw") -> NDArray[np.float32]:
+    """min(R, G, B) at `size`; for the orange ball R - G (orange is far redder than grass)."""
     small = cv2.resize(rgb, size, interpolation=cv2.INTER_AREA)
+    if style == "orange":
+        return np.asarray(small[:, :, 0], np.float32) - np.asarray(small[:, :, 1], np.float32)
     return np.asarray(small.min(axis=2), np.float32)
 
 
@@ -41,11 +47,24 @@ def centre_surround(img: NDArray[np.float32], r: float) -> NDArray[np.float32]:
     return np.asarray(a1 - ring, np.float32)
 
 
-def ball_proposals(image: U8, boundary_rows: F64 | None, p: BallSearchParams) -> F64:
+def ball_proposals(
+    image: U8,
+    boundary_rows: F64 | None,
+    p: BallSearchParams,
+    expected_rows: F64 | None = None,
+    style: str = "bw",
+    per_radius: int | None = None,
+) -> F64:
     """Proposals (N, 4): contrast, centre u, v and radius (full-resolution pixels), strongest
     first, at most `p.proposals_per_radius` per radius (the contrast is not comparable across
     radii: the white between a ball's black patches wins at small radii). Empty for an image
-    it cannot read."""
+    it cannot read.
+
+    With `expected_rows` (the keeper's path: the radius a ball would have, per image row, from
+    the camera pose; NaN above the horizon) only the radii some row expects are searched, a
+    peak counts only where its row expects about that radius, and its radius is the expected
+    one. `style` "orange" searches R - G instead of min(R, G, B). `per_radius` overrides
+    `p.proposals_per_radius`."""
     empty = np.zeros((0, 4), np.float64)
     if image.ndim != 3 or image.shape[2] != 3 or image.dtype != np.uint8:
         return empty
@@ -56,8 +75,22 @@ def ball_proposals(image: U8, boundary_rows: F64 | None, p: BallSearchParams) ->
     levels: dict[int, NDArray[np.float32]] = {}
     found: list[tuple[float, float, float, float]] = []
     size = w / REFERENCE_WIDTH_PX
-    for r_ref in p.radii_px:
-        r_full = r_ref * size
+    n_keep = p.proposals_per_radius if per_radius is None else per_radius
+    radii = [r * size for r in p.radii_px]
+    if expected_rows is not None:
+        if len(expected_rows) != h:
+            return empty
+        ok = np.isfinite(expected_rows)
+        if not ok.any():
+            return empty
+        lo, hi = float(expected_rows[ok].min()), float(expected_rows[ok].max())
+        step = EXPECTED_STEP
+        radii = []
+        r = max(2.0, lo)
+        while r <= hi * step:
+            radii.append(r)
+            r *= step * step
+    for r_full in radii:
         if not (math.isfinite(r_full) and 2.0 <= r_full <= 0.5 * min(h, w)):
             continue
         # The coarsest level (half size or smaller) where the radius spans >= 3.5 pixels.
@@ -65,7 +98,7 @@ def ball_proposals(image: U8, boundary_rows: F64 | None, p: BallSearchParams) ->
         while r_full / (2 * s) >= 3.5 and s < 16:
             s *= 2
         if s not in levels:
-            levels[s] = _min_channel(image, (max(1, w // s), max(1, h // s)))
+            levels[s] = _min_channel(image, (max(1, w // s), max(1, h // s)), style)
         img = levels[s]
         r = r_full / s
         resp = centre_surround(img, r)
@@ -77,16 +110,25 @@ def ball_proposals(image: U8, boundary_rows: F64 | None, p: BallSearchParams) ->
         us = (xs + 0.5) * s - 0.5
         vs = (ys + 0.5) * s - 0.5
         keep: list[tuple[float, float, float, float]] = []
-        for k in np.argsort(-vals)[: 20 * p.proposals_per_radius]:
+        # Peaks above the field boundary, or (pose-guided) on rows expecting another radius,
+        # dropped at once; then the strongest, spread out by non-maximum suppression.
+        ok = np.ones(len(vals), bool)
+        if boundary_rows is not None and len(boundary_rows) == w:
+            row = boundary_rows[np.clip(np.round(us).astype(np.int64), 0, w - 1)]
+            ok &= ~(np.isfinite(row) & (vs < row - r_full))
+        rr_all = np.full(len(vals), float(r_full))
+        if expected_rows is not None:
+            re = expected_rows[np.clip(np.round(vs).astype(np.int64), 0, h - 1)]
+            with np.errstate(invalid="ignore"):
+                ok &= (re >= r_full / EXPECTED_STEP) & (re <= r_full * EXPECTED_STEP)
+            rr_all = re
+        idx = np.flatnonzero(ok)
+        for k in idx[np.argsort(-vals[idx])][: 20 * n_keep].tolist():
             u, v = float(us[k]), float(vs[k])
-            if boundary_rows is not None and len(boundary_rows) == w:
-                row = float(boundary_rows[int(np.clip(round(u), 0, w - 1))])
-                if math.isfinite(row) and v < row - r_full:
-                    continue
             if any(math.hypot(u - q[1], v - q[2]) < p.nms_fraction * r_full for q in keep):
                 continue
-            keep.append((float(vals[k]), u, v, float(r_full)))
-            if len(keep) >= p.proposals_per_radius:
+            keep.append((float(vals[k]), u, v, float(rr_all[k])))
+            if len(keep) >= n_keep:
                 break
         found += keep
     found.sort(key=lambda t: -t[0])

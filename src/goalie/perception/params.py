@@ -128,6 +128,12 @@ class BallParams:
     max_candidates: int
     sigma_m: float
     sigma_per_m: float
+    cnn_min_confidence: float
+    """`ball_detector = "cnn"`: network output p(ball) needed to report a ball."""
+    cnn_max_candidates: int
+    """`ball_detector = "cnn"`: pose-guided proposals given to the network per image."""
+    max_balls: int
+    """Balls reported per image (the MLP path: its best one only)."""
 
 
 @dataclass(frozen=True)
@@ -148,6 +154,10 @@ class BallSearchParams:
     min_confidence: float
     """Verifier output needed to report a ball."""
     max_balls: int
+    cnn_min_confidence: float
+    """`ball_detector = "cnn"`: network output p(ball) needed to report a ball."""
+    cnn_proposals_per_radius: int
+    """`ball_detector = "cnn"`: proposals per radius given to the network."""
 
 
 @dataclass(frozen=True)
@@ -158,3 +168,9 @@ class VisionParams:
     posts: PostParams
     ball: BallParams
     ball_search: BallSearchParams
+    ball_detector: Literal["cnn", "mlp"]
+    """"cnn": the learned patch network (`ball_cnn`, proposals from the camera pose, both
+    cameras, every ball); "mlp": the hand-made candidates and the numpy patch classifier and
+    verifier (upper camera, the best ball). The orange ball has the MLP only."""
+    lower_camera: bool
+    """Look for the ball in the lower camera's image too (`ball_detector = "cnn"` only)."""

@@ -1,27 +1,44 @@
 """`VisionPerception`: the vision pipeline as a percept provider, the drop-in replacement of the
 simulator's oracle (same `Percepts`). One call per camera frame:
 
-field boundary (reduced image) -> ball candidates (half resolution) -> goal posts -> IPM image
-of the field -> L/T/X corners -> percepts in the robot frame with a covariance that grows with
-distance. Bad input (no image, wrong shape or dtype, empty, black or saturated image, NaN camera
-pose) gives empty percepts with the reason counted in `Percepts.rejected` and in `self.rejected`."""
+field boundary (reduced image) -> balls -> goal posts -> IPM image of the field -> L/T/X
+corners -> percepts in the robot frame with a covariance that grows with distance.
+
+The balls (`vision.ball_detector`): "cnn", the learned patch network (`ball_cnn`) over
+proposals at the radius the camera pose gives per row, every ball reported, and the lower
+camera searched too when the frame has it (with that camera's model: the ball at the feet),
+its balls merged with the upper camera's; "mlp", the hand-made candidates and the numpy patch
+classifier, upper camera, the best ball. Bad input (no image, wrong shape, dtype or pixel
+format, empty, black or saturated image, NaN camera pose, a missing or wrong ball model) gives
+empty percepts (or no balls) with the reason counted in `Percepts.rejected` and in
+`self.rejected`."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections import Counter
 from dataclasses import dataclass
 
 import cv2
 import numpy as np
+from numpy.typing import NDArray
 
 from goalie.config import Settings
 from goalie.geometry.camera import CameraModel
 from goalie.geometry.field import FieldGeometry
 from goalie.geometry.frames import RobotXY
 from goalie.module import Contract
-from goalie.perception.ball import BallCandidate, detect_balls
+from goalie.perception import ball_cnn
+from goalie.perception.ball import BallCandidate, dark_blob_spots, detect_balls
 from goalie.perception.ball_classifier import BallClassifier
+from goalie.perception.ball_cnn import (
+    BallCnn,
+    CnnDetections,
+    ModelError,
+    detect_balls_cnn,
+    detect_balls_cnn_without_pose,
+)
 from goalie.perception.corners import Corner, detect_corners
 from goalie.perception.cvtypes import U8, u8
 from goalie.perception.field_boundary import FieldExtraction, extract_field
@@ -38,7 +55,10 @@ from goalie.representations.perception import (
     Side,
     diag_cov,
 )
-from goalie.representations.sensor import SensorFrame
+from goalie.representations.sensor import CameraFrame, SensorFrame
+
+SAME_BALL_M = 0.25
+"""Balls of the two cameras closer than this on the ground are one."""
 
 
 @dataclass(frozen=True)
@@ -50,6 +70,8 @@ class VisionDebug:
     posts: tuple[Post, ...]
     corners: tuple[Corner, ...]
     ipm: IpmView | None
+    cnn: CnnDetections | None = None
+    """What the ball network said of the upper image's candidates (`ball_detector = "cnn"`)."""
 
 
 def check_image(image: object) -> str | None:
@@ -79,21 +101,42 @@ class VisionPerception:
 
     NAME = "vision"
     CONTRACT = Contract(("sensor_frame",), ("percepts",), NAME)
-    reads_lower_camera = False
-    """The pipeline looks at the upper camera's image only (the simulator need not render the
-    lower one for it)."""
 
     def __init__(
         self,
         params: VisionParams,
         field: FieldGeometry,
         classifier: BallClassifier | None = None,
+        cnn: BallCnn | None = None,
     ) -> None:
         self.params = params
         self.field = field
-        self.classifier = classifier if classifier is not None else BallClassifier.load()
+        self.use_cnn = params.ball_detector == "cnn" and params.ball.style == "bw"
+        self.model_error: str | None = None
+        self.cnn: BallCnn | None = None
+        self.classifier: BallClassifier | None = None
+        if self.use_cnn:
+            if cnn is None:
+                try:
+                    cnn = ball_cnn.load()
+                except ModelError as e:
+                    # The keeper goes on without balls; every frame counts the reason.
+                    self.model_error = str(e)
+            self.cnn = cnn
+        else:
+            self.classifier = classifier if classifier is not None else BallClassifier.load()
         self.rejected: Counter[str] = Counter()
         self.last_debug: VisionDebug | None = None
+        self.last_lower_balls: tuple[BallCandidate, ...] = ()
+        self.pose_free = False
+        """The cnn detector's pose-free search over all ball sizes instead of the sizes the
+        camera pose gives (image files, whose camera pose is only assumed)."""
+
+    @property
+    def reads_lower_camera(self) -> bool:
+        """Whether the pipeline looks at the lower camera's image (else the simulator need not
+        render it)."""
+        return self.use_cnn and self.params.lower_camera
 
     @staticmethod
     def from_settings(settings: Settings, field: FieldGeometry) -> VisionPerception:
@@ -111,32 +154,120 @@ class VisionPerception:
     def step(self, frame: SensorFrame) -> Percepts:
         cf = frame.camera
         t = frame.time_s if isinstance(frame.time_s, float | int) else math.nan
+        self.last_lower_balls = ()
         if cf is None:
             return self._reject(t, "no_image")
-        image = cf.image
-        if cf.encoding == "yuyv":
-            # The NAO's cameras deliver YUYV (FACTS-NAO §3): converted once, here.
-            if not isinstance(image, np.ndarray) or image.dtype != np.uint8:
-                return self._reject(t, "image_dtype")
-            try:
-                image = yuyv_to_rgb(image)
-            except (ValueError, cv2.error):
-                return self._reject(t, "image_yuyv_shape")
-        reason = check_image(image)
-        if reason is not None:
-            return self._reject(t, reason)
-        cam = cf.camera
-        if not cam.is_valid():
-            return self._reject(t, "camera_pose_nan")
-        k = cam.intrinsics
-        if image.shape[:2] != (k.height, k.width):
-            return self._reject(t, "image_size_mismatch")
+        image, reason = self._checked(cf)
+        if image is None:
+            return self._reject(t, reason or "image")
         try:
-            return self.process(image, cam, cf.time_s)
+            percepts = self.process(image, cf.camera, cf.time_s)
         except (cv2.error, FloatingPointError, np.linalg.LinAlgError, ValueError):
             # Degenerate geometry (e.g. a camera looking straight up, a NaN from a projection
             # at the horizon): drop the frame, counted; the keeper goes on.
             return self._reject(t, "degenerate_geometry")
+        lf = frame.lower_camera
+        if lf is None or not self.reads_lower_camera:
+            return percepts
+        return self._with_lower(percepts, lf)
+
+    def _checked(self, cf: CameraFrame) -> tuple[U8 | None, str | None]:
+        """The RGB image of a camera frame (YUYV converted once, here: the NAO's cameras
+        deliver YUYV, FACTS-NAO §3) checked against its camera model, or the reason not."""
+        image = cf.image
+        if cf.encoding == "yuyv":
+            if not isinstance(image, np.ndarray) or image.dtype != np.uint8:
+                return None, "image_dtype"
+            try:
+                image = yuyv_to_rgb(image)
+            except (ValueError, cv2.error):
+                return None, "image_yuyv_shape"
+        reason = check_image(image)
+        if reason is not None:
+            return None, reason
+        assert isinstance(image, np.ndarray)
+        cam = cf.camera
+        if not cam.is_valid():
+            return None, "camera_pose_nan"
+        k = cam.intrinsics
+        if image.shape[:2] != (k.height, k.width):
+            return None, "image_size_mismatch"
+        return u8(image), None
+
+    def _with_lower(self, percepts: Percepts, lf: CameraFrame) -> Percepts:
+        """`percepts` with the balls the lower camera sees (one ball seen by both: the more
+        confident); a bad lower frame is counted and leaves `percepts` as they are."""
+        image, reason = self._checked(lf)
+        lower: list[BallCandidate] = []
+        if image is None:
+            reason = "lower_" + (reason or "image")
+        elif self.cnn is None:
+            reason = None  # counted once per frame by the upper camera
+        else:
+            try:
+                lower = self.lower_balls(image, lf.camera)
+            except (cv2.error, FloatingPointError, np.linalg.LinAlgError, ValueError):
+                reason = "lower_degenerate_geometry"
+        if reason is not None:
+            self.rejected[reason] += 1
+            rej = dict(percepts.rejected)
+            rej[reason] = rej.get(reason, 0) + 1
+            return dataclasses.replace(percepts, rejected=rej)
+        self.last_lower_balls = tuple(lower)
+        if not lower:
+            return percepts
+        balls = list(percepts.balls)
+        for b in lower:
+            bp = self._ball_percept(b)
+            same = [
+                i
+                for i, o in enumerate(balls)
+                if math.dist((o.position.x, o.position.y), b.position) < SAME_BALL_M
+            ]
+            if not same:
+                balls.append(bp)
+            elif all(balls[i].confidence < b.confidence for i in same):
+                for i in reversed(same):
+                    balls.pop(i)
+                balls.append(bp)
+        balls.sort(key=lambda q: -q.confidence)
+        return dataclasses.replace(percepts, balls=tuple(balls))
+
+    def _posefree_balls(
+        self, image: U8, cam: CameraModel, rows: NDArray[np.float64]
+    ) -> list[BallCandidate]:
+        """The pose-free search's balls, placed on the ground with `cam` where it projects
+        them (an assumed pose: image files)."""
+        assert self.cnn is not None
+        out = []
+        r = self.field.ball_radius
+        for b in detect_balls_cnn_without_pose(image, rows, self.params.ball_search, self.cnn):
+            g, ok = cam.pixel_to_ground(np.array([b.centre_px]), height_m=r)
+            if ok[0]:
+                out.append(dataclasses.replace(b, position=(float(g[0, 0]), float(g[0, 1]))))
+        return out
+
+    def lower_balls(self, image: U8, cam: CameraModel) -> list[BallCandidate]:
+        """Balls in a checked lower-camera image (the field boundary limits the search when
+        enough grass is seen; at the feet it may not be)."""
+        if self.cnn is None:
+            return []
+        p = self.params
+        h, w = image.shape[:2]
+        half = u8(cv2.resize(image, (w // 2, h // 2), interpolation=cv2.INTER_AREA))
+        fe = extract_field(image, p.field, half)
+        balls, _ = detect_balls_cnn(
+            image,
+            cam,
+            self.field.ball_radius,
+            p.ball,
+            p.ball_search,
+            self.cnn,
+            fe.rows if fe is not None else None,
+            None,
+            p.field,
+        )
+        return balls
 
     def process(self, image: U8, cam: CameraModel, time_s: float) -> Percepts:
         """Percepts of a checked image taken by `cam`."""
@@ -151,20 +282,34 @@ class VisionPerception:
             return Percepts(time_s, rejected={"no_field": 1})
         # Half resolution for the ball candidates and the posts.
         half_hsv = u8(cv2.cvtColor(half, cv2.COLOR_RGB2HSV))
-        field_half = u8(
-            cv2.resize(fe.mask_small, (w // 2, h // 2), interpolation=cv2.INTER_NEAREST)
-        )
-        balls = detect_balls(
-            image,
-            half_hsv,
-            field_half,
-            cam,
-            self.field.ball_radius,
-            p.ball,
-            p.field,
-            self.classifier,
-            fe.rows,
-        )
+        balls: list[BallCandidate] = []
+        found: CnnDetections | None = None
+        if self.cnn is not None and self.pose_free:
+            balls = self._posefree_balls(image, cam, fe.rows)
+        elif self.cnn is not None:
+            field_half = u8(
+                cv2.resize(fe.mask_small, (w // 2, h // 2), interpolation=cv2.INTER_NEAREST)
+            )
+            r = self.field.ball_radius
+            blobs = dark_blob_spots(image, half_hsv, field_half, cam, r, p.ball, p.field, fe.rows)
+            balls, found = detect_balls_cnn(
+                image, cam, r, p.ball, p.ball_search, self.cnn, fe.rows, blobs, p.field
+            )
+        elif self.classifier is not None:
+            field_half = u8(
+                cv2.resize(fe.mask_small, (w // 2, h // 2), interpolation=cv2.INTER_NEAREST)
+            )
+            balls = detect_balls(
+                image,
+                half_hsv,
+                field_half,
+                cam,
+                self.field.ball_radius,
+                p.ball,
+                p.field,
+                self.classifier,
+                fe.rows,
+            )
         # Posts on the field-extraction image when it has their resolution, else half size.
         post_hsv = fe.hsv_small if p.posts.downsample == fe.scale else half_hsv
         posts = detect_posts(
@@ -212,10 +357,16 @@ class VisionPerception:
                 if all(math.dist(c.position, q.position) > 0.2 for q in posts)
                 and all(math.dist(c.position, b.position) > 0.1 for b in balls)
             ]
-        self.last_debug = VisionDebug(fe, tuple(balls), tuple(posts), tuple(corners), view)
+        self.last_debug = VisionDebug(fe, tuple(balls), tuple(posts), tuple(corners), view, found)
+        rejected: dict[str, int] = {}
+        if self.use_cnn and self.cnn is None:
+            rejected["ball_model"] = 1
+            self.rejected["ball_model"] += 1
         return Percepts(
             time_s,
-            balls=tuple(self._ball_percept(b) for b in balls[:1]),
+            rejected=rejected,
+            # The MLP's candidates beyond its best one mask corners but are not reported.
+            balls=tuple(self._ball_percept(b) for b in (balls if self.use_cnn else balls[:1])),
             landmarks=tuple(self._corner_percept(c, cam) for c in corners)
             + tuple(self._post_percept(q, cam) for q in posts),
             boundary=FieldBoundary(

@@ -303,24 +303,46 @@ class RenderedView:
     truth: FrameTruth
     frame: CameraFrame | None = None
     """Realistic world: the frame as the robot gets it (YUYV, estimated camera pose)."""
+    robots: tuple[tuple[float, float, float, float], ...] = ()
+    """Realistic world: the field robots as upright cylinders (x, y, radius, height), field
+    frame, metres (`robot_boxes` gives their image boxes)."""
+
+
+def lower_view_ball(
+    field: FieldGeometry, pose: Pose2D, yaw_rad: float, rng: np.random.Generator
+) -> tuple[FieldXY, float]:
+    """For a lower-camera view: a ball 0.1 to 1.3 m in front of the keeper, about where the
+    head looks, and a head pitch (rad) that looks down at it."""
+    heading = pose.theta + yaw_rad + rng.uniform(-0.4, 0.4)
+    dist = rng.uniform(0.1, 1.3)
+    bx = float(np.clip(pose.x + dist * math.cos(heading), -field.half_length, 0.0))
+    by = float(np.clip(pose.y + dist * math.sin(heading), -field.half_width, field.half_width))
+    return FieldXY(bx, by), float(rng.uniform(0.0, 0.5))
 
 
 def render_random_view(
-    sim: Simulator, posture: BodyCommand, rng: np.random.Generator, settle_steps: int = 30
+    sim: Simulator,
+    posture: BodyCommand,
+    rng: np.random.Generator,
+    settle_steps: int = 30,
+    lower: bool = False,
 ) -> RenderedView:
     """Draw a `random_keeper_view`, put the keeper (in `posture`, head turned) and the ball
     there, let the body settle `settle_steps` physics steps, render the upper camera and
-    compute the frame's ground truth.
+    compute the frame's ground truth. With `lower` the ball lies near the feet
+    (`lower_view_ball`) and the lower camera is rendered instead.
 
     In the realistic world also a world (light, robots, a shooter standing behind the ball)
     and a head turning at a random rate (rolling shutter, blur) from the same `rng`; the truth
     counts only what no robot hides."""
     pose, ball, yaw, pitch = random_keeper_view(sim.field, rng)
+    if lower:
+        ball, pitch = lower_view_ball(sim.field, pose, yaw, rng)
     sim.reset(ball, pose, posture_with_head(posture, yaw, pitch))
     sim.step(settle_steps)
-    cam = sim.camera_model()
+    cam = sim.camera_model(lower)
     if sim.scene is None:
-        image = sim.render()
+        image = sim.render(lower)
         truth = frame_truth(sim.field, cam, sim.base_pose, tuple(sim.ball_position()))
         return RenderedView(image, cam, pose, truth)
     from goalie.perception.image_format import yuyv_to_rgb
@@ -339,9 +361,57 @@ def render_random_view(
     cams.begin_episode(w, np.random.default_rng([seed, 2]))
     omega = (float(rng.uniform(-0.3, 0.3)), float(rng.uniform(-1.5, 1.5)))
     cams.last_errors = cams.errors()
-    frame = cams.capture(False, omega)
+    frame = cams.capture(lower, omega)
     obstacles = robot_obstacles(w, 0.0)
     truth = frame_truth(
         sim.field, cam, sim.base_pose, tuple(sim.ball_position()), obstacles=obstacles
     )
-    return RenderedView(yuyv_to_rgb(frame.image), cam, pose, truth, frame)
+    return RenderedView(yuyv_to_rgb(frame.image), cam, pose, truth, frame, tuple(obstacles))
+
+
+def robot_boxes(
+    camera: CameraModel, pose: Pose2D, robots: tuple[tuple[float, float, float, float], ...]
+) -> list[tuple[float, float, float, float, float]]:
+    """Image boxes (x0, y0, x1, y1, distance m) of upright cylinders (x, y, radius, height,
+    field frame) seen by `camera` on a robot at `pose`: the box of the cylinder's rim points
+    in front of the camera, clipped to the image; none for a cylinder behind the camera or
+    outside the image. Overlapping boxes are merged into one (distance: the nearer)."""
+    k = camera.intrinsics
+    out: list[tuple[float, float, float, float, float]] = []
+    a = np.linspace(0.0, 2.0 * math.pi, 8, endpoint=False)
+    for x, y, r, h in robots:
+        rx, ry = _to_robot(pose, np.array([x]), np.array([y]))
+        px = np.concatenate([rx[0] + r * np.cos(a)] * 2)
+        py = np.concatenate([ry[0] + r * np.sin(a)] * 2)
+        pz = np.concatenate([np.zeros(8), np.full(8, h)])
+        uv, front = camera.project(np.column_stack([px, py, pz]))
+        if not front.all():
+            continue
+        x0, y0 = float(uv[:, 0].min()), float(uv[:, 1].min())
+        x1, y1 = float(uv[:, 0].max()), float(uv[:, 1].max())
+        x0, y0, x1, y1 = max(x0, 0.0), max(y0, 0.0), min(x1, k.width - 1.0), min(y1, k.height - 1.0)
+        if x1 - x0 < 2 or y1 - y0 < 2:
+            continue
+        out.append((x0, y0, x1, y1, float(math.hypot(rx[0], ry[0]))))
+    # Overlapping boxes are one robot (a fallen robot is three low cylinders; a robot behind
+    # another is not seen apart from it).
+    merged = True
+    while merged:
+        merged = False
+        for i in range(len(out)):
+            for j in range(i + 1, len(out)):
+                ba, bb = out[i], out[j]
+                if ba[0] <= bb[2] and bb[0] <= ba[2] and ba[1] <= bb[3] and bb[1] <= ba[3]:
+                    out[i] = (
+                        min(ba[0], bb[0]),
+                        min(ba[1], bb[1]),
+                        max(ba[2], bb[2]),
+                        max(ba[3], bb[3]),
+                        min(ba[4], bb[4]),
+                    )
+                    out.pop(j)
+                    merged = True
+                    break
+            if merged:
+                break
+    return out

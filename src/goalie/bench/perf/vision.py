@@ -1,6 +1,11 @@
-"""`vision_ms`: the whole vision pipeline on one rendered 640x480 frame (median over repeats and
-a few views), beside `cvtcolor_ms`, one cv2.cvtColor RGB->HSV pass over the same frame (the
-floor any colour-based pipeline pays). OpenCV runs single-threaded while measuring."""
+"""`vision_ms`: the keeper's whole vision on one rendered 640x480 upper frame and, when the
+pipeline reads it (`vision.ball_detector = "cnn"`), the 320x240 lower frame of the same moment
+(the ball searched in each; median over repeats and a few views); `vision_upper_ms`: the upper
+frame alone; `vision_posefree_ms`: the pipeline with the pose-free ball search (all sizes, as on
+image files) on the upper frame; beside `cvtcolor_ms`, one cv2.cvtColor RGB->HSV pass over the
+upper frame (the floor any colour-based pipeline pays), measured in the same loop. OpenCV runs
+single-threaded while measuring; all figures are the thread's CPU time (`time.thread_time`),
+not wall time (a shared machine's waits for a core inflate wall time)."""
 
 from __future__ import annotations
 
@@ -11,11 +16,15 @@ import numpy as np
 
 from goalie.config import Settings
 
+_clock = time.thread_time
+
 
 def measure(settings: Settings) -> dict[str, float]:
     import cv2
 
+    from goalie.geometry.frames import Pose2D
     from goalie.perception.pipeline import VisionPerception
+    from goalie.representations.sensor import CameraFrame, JointAngles, SensorFrame
     from goalie.sim.ground_truth import posture_with_head, random_keeper_view
     from goalie.sim.session import KeeperSession, load_world
 
@@ -27,7 +36,9 @@ def measure(settings: Settings) -> dict[str, float]:
     vp = VisionPerception.from_settings(settings, world.field)
     rng = np.random.default_rng(5)
     posture = session.agent.initial_posture()
-    vision: list[float] = []
+    both: list[float] = []
+    upper: list[float] = []
+    posefree: list[float] = []
     cvt: list[float] = []
     try:
         for _ in range(8):
@@ -36,17 +47,45 @@ def measure(settings: Settings) -> dict[str, float]:
             sim.step(30)
             image = sim.render()
             cam = sim.camera_model()
-            for _ in range(15):
-                t0 = time.perf_counter()
+            lower = sim.render(lower=True)
+            lcam = sim.camera_model(lower=True)
+            frame = SensorFrame(
+                time_s=0.0,
+                joints=JointAngles(yaw, pitch),
+                camera=CameraFrame(image, cam, 0.0),
+                camera_model=cam,
+                odometry=Pose2D(0.0, 0.0, 0.0),
+                fallen=False,
+                lower_camera=CameraFrame(lower, lcam, 0.0, name="lower"),
+            )
+            for _ in range(6):
+                vp.pose_free = False
+                t0 = _clock()
+                vp.step(frame)
+                both.append(_clock() - t0)
+                t0 = _clock()
                 vp.process(image, cam, 0.0)
-                vision.append(time.perf_counter() - t0)
-                t0 = time.perf_counter()
+                upper.append(_clock() - t0)
+                if vp.cnn is not None:
+                    vp.pose_free = True
+                    t0 = _clock()
+                    vp.process(image, cam, 0.0)
+                    posefree.append(_clock() - t0)
+                t0 = _clock()
                 cv2.cvtColor(image, cv2.COLOR_RGB2HSV)
-                cvt.append(time.perf_counter() - t0)
+                cvt.append(_clock() - t0)
     finally:
+        vp.pose_free = False
         session.close()
         cv2.setNumThreads(threads)
-    return {
-        "vision_ms": 1e3 * statistics.median(vision),
-        "cvtcolor_ms": 1e3 * statistics.median(cvt),
+    floor = statistics.median(cvt)
+    out = {
+        "vision_ms": 1e3 * statistics.median(both),
+        "vision_upper_ms": 1e3 * statistics.median(upper),
+        "cvtcolor_ms": 1e3 * floor,
+        "vision_over_cvtcolor": statistics.median(both) / floor,
     }
+    if posefree:
+        out["vision_posefree_ms"] = 1e3 * statistics.median(posefree)
+        out["vision_posefree_over_cvtcolor"] = statistics.median(posefree) / floor
+    return out
