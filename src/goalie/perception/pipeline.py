@@ -128,15 +128,12 @@ class VisionPerception:
         self.rejected: Counter[str] = Counter()
         self.last_debug: VisionDebug | None = None
         self.last_lower_balls: tuple[BallCandidate, ...] = ()
+        self.reads_lower_camera = self.use_cnn and params.lower_camera
+        """Whether the pipeline looks at the lower camera's image (else the simulator need not
+        render it; the MLP path does not)."""
         self.pose_free = False
         """The cnn detector's pose-free search over all ball sizes instead of the sizes the
         camera pose gives (image files, whose camera pose is only assumed)."""
-
-    @property
-    def reads_lower_camera(self) -> bool:
-        """Whether the pipeline looks at the lower camera's image (else the simulator need not
-        render it)."""
-        return self.use_cnn and self.params.lower_camera
 
     @staticmethod
     def from_settings(settings: Settings, field: FieldGeometry) -> VisionPerception:
