@@ -33,7 +33,9 @@ def _min_channel(rgb: U8, size: tuple[int, int], style: str = "bw") -> NDArray[n
     small = cv2.resize(rgb, size, interpolation=cv2.INTER_AREA)
     if style == "orange":
         return np.asarray(small[:, :, 0], np.float32) - np.asarray(small[:, :, 1], np.float32)
-    return np.asarray(small.min(axis=2), np.float32)
+    # cv2.min per channel pair: numpy's min over the last axis costs ten times more here.
+    lo = cv2.min(cv2.min(small[:, :, 0], small[:, :, 1]), small[:, :, 2])
+    return np.asarray(lo, np.float32)
 
 
 def centre_surround(img: NDArray[np.float32], r: float) -> NDArray[np.float32]:
