@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from goalie.perception import mlp
+from goalie.perception.patches import square_crop
 
 F64 = NDArray[np.float64]
 PATCH = 12
@@ -33,28 +34,15 @@ def patch_features(
 ) -> F64 | None:
     """Features of the square of side 2.4 r around (u, v): the grey patch (PATCH x PATCH,
     normalised) and colour statistics. None when the square is mostly outside the image."""
-    h, w = image.shape[:2]
     half = 1.2 * max(r, 1.0)
-    x0, x1 = math.floor(u - half), math.ceil(u + half) + 1
-    y0, y1 = math.floor(v - half), math.ceil(v + half) + 1
-    if x1 - x0 < 3 or y1 - y0 < 3:
+    if (
+        math.ceil(u + half) - math.floor(u - half) < 2
+        or math.ceil(v + half) - math.floor(v - half) < 2
+    ):
         return None
-    cx0, cy0, cx1, cy1 = max(0, x0), max(0, y0), min(w, x1), min(h, y1)
-    if (cx1 - cx0) * (cy1 - cy0) < 0.5 * (x1 - x0) * (y1 - y0):
+    crop = square_crop(image, u, v, half, 0.5)
+    if crop is None:
         return None
-    crop = image[cy0:cy1, cx0:cx1]
-    if (cx0, cy0, cx1, cy1) != (x0, y0, x1, y1):
-        crop = np.asarray(
-            cv2.copyMakeBorder(
-                np.ascontiguousarray(crop),
-                cy0 - y0,
-                y1 - cy1,
-                cx0 - x0,
-                x1 - cx1,
-                cv2.BORDER_REPLICATE,
-            ),
-            np.uint8,
-        )
     p = cv2.resize(np.ascontiguousarray(crop), (PATCH, PATCH), interpolation=cv2.INTER_AREA)
     pf = p.astype(np.float64) / 255.0
     mx = pf.max(axis=2)

@@ -42,6 +42,7 @@ from goalie.perception.ball import (
 )
 from goalie.perception.ball_proposals import ball_proposals
 from goalie.perception.params import BallParams, BallSearchParams, FieldParams
+from goalie.perception.patches import square_crop
 
 F32 = NDArray[np.float32]
 PATCH = 32
@@ -65,28 +66,9 @@ def crop_patch(
     replicated. None for a bad spot or one whose square lies mostly outside the image."""
     if not (math.isfinite(u) and math.isfinite(v) and math.isfinite(r)) or r < 1.0:
         return None
-    h, w = image.shape[:2]
-    half = CONTEXT * r
-    x0, x1 = math.floor(u - half), math.ceil(u + half) + 1
-    y0, y1 = math.floor(v - half), math.ceil(v + half) + 1
-    cx0, cy0, cx1, cy1 = max(0, x0), max(0, y0), min(w, x1), min(h, y1)
-    if cx1 - cx0 < 2 or cy1 - cy0 < 2:
+    crop = square_crop(image, u, v, CONTEXT * r, 0.25)
+    if crop is None:
         return None
-    if (cx1 - cx0) * (cy1 - cy0) < 0.25 * (x1 - x0) * (y1 - y0):
-        return None
-    crop = image[cy0:cy1, cx0:cx1]
-    if (cx0, cy0, cx1, cy1) != (x0, y0, x1, y1):
-        crop = np.asarray(
-            cv2.copyMakeBorder(
-                np.ascontiguousarray(crop),
-                cy0 - y0,
-                y1 - cy1,
-                cx0 - x0,
-                x1 - cx1,
-                cv2.BORDER_REPLICATE,
-            ),
-            np.uint8,
-        )
     interp = cv2.INTER_AREA if crop.shape[0] > size else cv2.INTER_LINEAR
     return np.asarray(cv2.resize(crop, (size, size), interpolation=interp), np.uint8)
 

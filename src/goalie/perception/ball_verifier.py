@@ -25,6 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from goalie.perception import mlp
+from goalie.perception.patches import square_crop
 
 F64 = NDArray[np.float64]
 PATCH = 24
@@ -54,21 +55,9 @@ def crop_patch(image: NDArray[np.uint8], u: float, v: float, r: float) -> NDArra
         return None
     if not (math.isfinite(u) and math.isfinite(v) and math.isfinite(r)) or r < 1.0:
         return None
-    h, w = image.shape[:2]
-    half = CONTEXT * r
-    x0, x1 = math.floor(u - half), math.ceil(u + half) + 1
-    y0, y1 = math.floor(v - half), math.ceil(v + half) + 1
-    cx0, cy0, cx1, cy1 = max(0, x0), max(0, y0), min(w, x1), min(h, y1)
-    if cx1 - cx0 < 2 or cy1 - cy0 < 2:
+    crop = square_crop(image, u, v, CONTEXT * r, 0.4)
+    if crop is None:
         return None
-    if (cx1 - cx0) * (cy1 - cy0) < 0.4 * (x1 - x0) * (y1 - y0):
-        return None
-    crop = np.ascontiguousarray(image[cy0:cy1, cx0:cx1])
-    if (cx0, cy0, cx1, cy1) != (x0, y0, x1, y1):
-        crop = np.asarray(
-            cv2.copyMakeBorder(crop, cy0 - y0, y1 - cy1, cx0 - x0, x1 - cx1, cv2.BORDER_REPLICATE),
-            np.uint8,
-        )
     return np.asarray(cv2.resize(crop, (PATCH, PATCH), interpolation=cv2.INTER_AREA), np.uint8)
 
 
