@@ -46,6 +46,7 @@ SEARCH_SPACE: dict[str, tuple[float, float]] = {
     "min_gain": (0.0, 0.2),
     "min_goal_probability_fall": (0.2, 0.8),
     "deadline_z": (0.0, 2.0),
+    "deadline_max_time_std_s": (0.05, 0.5),
 }
 """Default search ranges (inside `ours.PARAM_BOUNDS`); `--param NAME=LO:HI` replaces or adds."""
 
