@@ -10,6 +10,7 @@ instead (`ball_proposals`) and lets the patch verifier (`ball_verifier`) decide.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import cv2
@@ -156,6 +157,28 @@ def blob_stats(mask: U8) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
     return np.array(st, np.int64).reshape(-1, 5), np.array(ce, np.float64).reshape(-1, 2)
 
 
+def _ball_sized_blobs(
+    image: U8, half_hsv: U8, field_half: U8, camera: CameraModel, radius_m: float, p: BallParams
+) -> Iterator[tuple[float, float, float, int]]:
+    """The dark blobs inside the field, largest first (at most 4 x `max_candidates`), that a
+    ball could be: (u, v, expected radius px, blob area in half-resolution pixels) at full
+    resolution. A blob where no ball projects, or much larger than a ball there, is skipped."""
+    mask = candidate_mask(image, half_hsv, field_half, p)
+    stats, cents = blob_stats(mask)
+    if len(stats) == 0:
+        return
+    order = np.argsort(-stats[:, cv2.CC_STAT_AREA])[: 4 * p.max_candidates]
+    uv = f64((cents[order] + 0.5) * 2.0 - 0.5)
+    r_exp = expected_radius_px(camera, uv, radius_m)
+    for (u, v), re, idx in zip(uv, r_exp, order, strict=True):
+        if not math.isfinite(re) or re < 1.5:
+            continue
+        bw, bh = stats[idx, cv2.CC_STAT_WIDTH] * 2, stats[idx, cv2.CC_STAT_HEIGHT] * 2
+        if max(bw, bh) > 3.0 * re + 4:
+            continue
+        yield float(u), float(v), float(re), int(stats[idx, cv2.CC_STAT_AREA])
+
+
 def dark_blob_spots(
     image: U8,
     half_hsv: U8,
@@ -171,20 +194,8 @@ def dark_blob_spots(
     centre (`refine`) and the radius projected there, largest blobs first. They find the balls
     whose grey-white is no brighter than what surrounds them (far, dark, against the floor
     beyond the field), which the centre-surround proposals miss."""
-    mask = candidate_mask(image, half_hsv, field_half, p)
-    stats, cents = blob_stats(mask)
     out: list[tuple[float, float, float]] = []
-    if len(stats) == 0:
-        return np.zeros((0, 3), np.float64)
-    order = np.argsort(-stats[:, cv2.CC_STAT_AREA])[: 4 * p.max_candidates]
-    uv = f64((cents[order] + 0.5) * 2.0 - 0.5)
-    r_exp = expected_radius_px(camera, uv, radius_m)
-    for (u, v), re, idx in zip(uv, r_exp, order, strict=True):
-        if not math.isfinite(re) or re < 1.5:
-            continue
-        bw, bh = stats[idx, cv2.CC_STAT_WIDTH] * 2, stats[idx, cv2.CC_STAT_HEIGHT] * 2
-        if max(bw, bh) > 3.0 * re + 4:
-            continue
+    for u, v, re, _area in _ball_sized_blobs(image, half_hsv, field_half, camera, radius_m, p):
         if boundary_rows is not None:
             col = int(np.clip(round(u), 0, len(boundary_rows) - 1))
             if v < boundary_rows[col] - re:
@@ -215,25 +226,12 @@ def detect_balls(
     boundary_rows: NDArray[np.float64] | None = None,
 ) -> list[BallCandidate]:
     """Balls in an RGB image, best first; `half_hsv` and `field_half` at half resolution."""
-    mask = candidate_mask(image, half_hsv, field_half, p)
-    stats, cents = blob_stats(mask)
-    if len(stats) == 0:
-        return []
-    order = np.argsort(-stats[:, cv2.CC_STAT_AREA])[: 4 * p.max_candidates]
-    uv = f64((cents[order] + 0.5) * 2.0 - 0.5)
-    r_exp = expected_radius_px(camera, uv, radius_m)
     out: list[BallCandidate] = []
-    for (u, v), re, idx in zip(uv, r_exp, order, strict=True):
-        if not math.isfinite(re) or re < 1.5:
-            continue
-        # A dark blob much larger than a ball is not one.
-        bw, bh = stats[idx, cv2.CC_STAT_WIDTH] * 2, stats[idx, cv2.CC_STAT_HEIGHT] * 2
-        if max(bw, bh) > 3.0 * re + 4:
-            continue
+    for u, v, re, area in _ball_sized_blobs(image, half_hsv, field_half, camera, radius_m, p):
         if any(math.hypot(u - c.centre_px[0], v - c.centre_px[1]) < c.radius_px for c in out):
             continue
         # A ball's black patches cover a good part of its disc (at half size).
-        if stats[idx, cv2.CC_STAT_AREA] < 0.03 * math.pi * (re / 2.0) ** 2:
+        if area < 0.03 * math.pi * (re / 2.0) ** 2:
             continue
         if boundary_rows is not None:
             col = int(np.clip(round(u), 0, len(boundary_rows) - 1))
