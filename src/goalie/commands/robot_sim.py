@@ -16,18 +16,28 @@ def cmd_robot_sim(args: argparse.Namespace) -> int:
     from goalie.commands.common import CliError, settings_from_args
     from goalie.output import write_json
     from goalie.port.camera_wire import camera_socket_path
+    from goalie.port.realtime import MAX_RT_PRIORITY
     from goalie.port.robot_sim import RobotSim
     from goalie.sim.session import load_world
 
     if args.camera_hz <= 0 or args.lower_camera_hz <= 0:
         raise CliError("--camera-hz and --lower-camera-hz must be positive")
+    if not 0 <= args.rt_priority <= MAX_RT_PRIORITY:
+        raise CliError(f"--rt-priority must be 0..{MAX_RT_PRIORITY}, got {args.rt_priority}")
     if len(args.socket) > 100:
         raise CliError(f"--socket path too long for a Unix socket: {args.socket}")
     logging.basicConfig(level=logging.INFO, stream=sys.stderr, format="goalie: %(message)s")
     # A NAO sees a real field: the realistic world unless --world or --set says otherwise.
     world = load_world(settings_from_args(args, "realistic"))
     try:
-        rs = RobotSim(world, args.socket, args.seed, args.camera_hz, args.lower_camera_hz)
+        rs = RobotSim(
+            world,
+            args.socket,
+            args.seed,
+            args.camera_hz,
+            args.lower_camera_hz,
+            rt_priority=args.rt_priority,
+        )
     except OSError as e:
         raise CliError(f"cannot listen on {args.socket}: {e.strerror or e}") from None
 
@@ -55,7 +65,7 @@ def cmd_robot_sim(args: argparse.Namespace) -> int:
         f"goalie robot-sim: {summary['lola_cycles']} LoLA cycles, {summary['lola_late']} without "
         f"an answer in time; {summary['shots']} shots ({summary['saves']} saves, "
         f"{summary['goals']} goals); frames {summary['frames']}, {summary['frames_skipped']} "
-        f"skipped; dropped {bad}",
+        f"skipped; dropped {bad}; LoLA loop {summary['lola_realtime']}",
         file=sys.stderr,
         flush=True,
     )
@@ -79,4 +89,10 @@ def register(sub: Any, common: argparse.ArgumentParser) -> None:
     p.add_argument("--camera-hz", type=float, default=30.0, help="upper camera rate (30)")
     p.add_argument("--lower-camera-hz", type=float, default=30.0, help="lower camera rate (30)")
     p.add_argument("--json", help="write the summary JSON here")
+    p.add_argument(
+        "--rt-priority",
+        type=int,
+        default=20,
+        help="SCHED_FIFO priority of the LoLA loop, 1-99, as LoLA's own (0: normal; 20)",
+    )
     p.set_defaults(func=cmd_robot_sim)

@@ -246,4 +246,10 @@ def register(sub: Any, common: argparse.ArgumentParser) -> None:
     )
     lola.add_argument("--log-file-mb", type=float, default=64.0, help="rotate files past this")
     lola.add_argument("--log-max-mb", type=float, default=2048.0, help="drop oldest past this")
+    lola.add_argument(
+        "--rt-priority",
+        type=int,
+        default=10,
+        help="SCHED_FIFO priority of the motion thread, 1-99 (0: normal scheduling; 10)",
+    )
     p.set_defaults(func=run)

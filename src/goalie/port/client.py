@@ -54,6 +54,7 @@ from goalie.port.lola import (
     encode_actuators,
     imu_reading,
 )
+from goalie.port.realtime import set_realtime
 from goalie.representations.behavior import HeadRequest, MotionRequest
 from goalie.representations.motion import MotionStatus
 from goalie.representations.sensor import (
@@ -85,6 +86,8 @@ class RuntimeParams:
     """The cognition process runs this much nicer than motion (motion goes first)."""
     startup_timeout_s: float = 180.0
     """Cognition (a new process: imports, compiled kernels, cameras) must be up by then."""
+    motion_rt_priority: int = 10
+    """SCHED_FIFO priority of the motion thread (goalie.port.realtime; 0: normal scheduling)."""
 
 
 @dataclass(frozen=True)
@@ -122,6 +125,8 @@ class RunStats:
     events: Counter[str] = field(default_factory=Counter)
     t_start: float = 0.0
     t_end: float = 0.0
+    realtime: str = "off"
+    """The motion thread's scheduling (`goalie.port.realtime.set_realtime`)."""
     first_tally: tuple[int, int, int] | None = None
     tally: tuple[int, int, int] = (0, 0, 0)
 
@@ -305,6 +310,7 @@ class MotionSide:
 
     def motion_loop(self, conn: socket.socket, ring: HistoryRing, pipe: Any) -> None:
         st = self.stats
+        st.realtime = set_realtime(self.p.motion_rt_priority)
         stream = LolaStream()
         dec = LolaDecoder()
         conn.setblocking(False)
@@ -754,4 +760,5 @@ def summary(stats: RunStats) -> dict[str, Any]:
         "goals": goals,
         "rejected": dict(stats.rejected),
         "events": dict(stats.events),
+        "motion_realtime": stats.realtime,
     }

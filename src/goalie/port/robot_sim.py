@@ -47,6 +47,7 @@ from goalie.port.lola import (
     default_sensors,
     encode_sensors,
 )
+from goalie.port.realtime import set_realtime
 from goalie.representations.motion import BodyCommand
 from goalie.sim.bodies import make_simulator
 from goalie.sim.episode import begin_scene_episode, camera_rng
@@ -99,6 +100,8 @@ class RobotSimStats:
     """Shots kicked before the keeper had seen them (after `ACK_TIMEOUT_S`)."""
     shot_specs: list[ShotSpec] = field(default_factory=list)
     """The shots played, in order (their no-keeper outcomes give the save rate)."""
+    realtime: str = "off"
+    """The LoLA loop's scheduling (`goalie.port.realtime.set_realtime`)."""
 
     def summary(self, baseline: Sequence[str] | None = None) -> dict[str, Any]:
         """The run's counts; with each shot's no-keeper outcome (`baseline_outcomes`) the
@@ -118,6 +121,7 @@ class RobotSimStats:
             "lola_answered_in_time": self.answered,
             "lola_late": self.late,
             "server_overruns": self.overruns,
+            "lola_realtime": self.realtime,
             "frames": dict(self.frames),
             "frames_skipped": self.frames_skipped,
             "frames_skipped_by_reader": self.frames_skipped_by_reader,
@@ -356,8 +360,10 @@ class RobotSim:
         seed: int = 0,
         camera_hz: float = 30.0,
         lower_camera_hz: float = 30.0,
+        rt_priority: int = 0,
     ) -> None:
         self.world = world
+        self.rt_priority = rt_priority
         self.path = socket_path
         self.seed = seed
         self.sim = make_simulator(
@@ -564,6 +570,7 @@ class RobotSim:
     def _session(self, conn: socket.socket, t_stop: float | None, max_shots: int | None) -> None:
         stream = LolaStream()
         conn.setblocking(False)
+        self.stats.realtime = set_realtime(self.rt_priority)
         t0 = time.perf_counter()
         sim_target = self.sim.time
         k = 0

@@ -16,11 +16,14 @@ def run_lola(args: argparse.Namespace) -> int:
     from goalie.log.mcap_log import LogLimits, McapLog
     from goalie.output import write_json
     from goalie.port.client import KeeperRuntime, RuntimeParams, summary
+    from goalie.port.realtime import MAX_RT_PRIORITY
 
     if args.duration is not None and args.duration <= 0:
         raise CliError(f"--duration must be positive, got {args.duration}")
     if args.log_image_every < 1:
         raise CliError("--log-image-every must be >= 1")
+    if not 0 <= args.rt_priority <= MAX_RT_PRIORITY:
+        raise CliError(f"--rt-priority must be 0..{MAX_RT_PRIORITY}, got {args.rt_priority}")
     logging.basicConfig(level=logging.INFO, stream=sys.stderr, format="goalie: %(message)s")
     settings = settings_from_args(args)
     limits = LogLimits(
@@ -43,7 +46,9 @@ def run_lola(args: argparse.Namespace) -> int:
             },
         )
         meta.close()
-    params = RuntimeParams(image_every=args.log_image_every, seed=args.seed)
+    params = RuntimeParams(
+        image_every=args.log_image_every, seed=args.seed, motion_rt_priority=args.rt_priority
+    )
     rt = KeeperRuntime(settings, args.socket, args.camera, params, args.log, limits)
 
     def on_signal(signum: int, _frame: FrameType | None) -> None:
@@ -99,7 +104,8 @@ def run_lola(args: argparse.Namespace) -> int:
         f"p99 {out['motion_jitter_p99_ms']:.2f} ms; cognition {out['cognition_hz']:.1f} Hz "
         f"({out['cognition_missed']} deadlines missed); {out['shots']} shots, {out['saves']} "
         f"saves, {out['goals']} goals; dropped {out['rejected'] or 'none'}; "
-        f"events {out['events'] or 'none'}; camera {cam_stats}",
+        f"events {out['events'] or 'none'}; camera {cam_stats}; motion thread "
+        f"{out['motion_realtime']}",
         file=sys.stderr,
         flush=True,
     )
