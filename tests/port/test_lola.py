@@ -16,6 +16,7 @@ from goalie.port.fuzz import hostile_message, run_fuzz
 from goalie.port.lola import (
     SENSOR_KEYS,
     SENSOR_PACKET_BYTES,
+    SIM_EPISODE_KEY,
     LolaActuators,
     LolaDecoder,
     LolaError,
@@ -126,6 +127,18 @@ def test_actuator_round_trip() -> None:
     assert no_sonar.sonar is None and no_sonar.sim_body is None
     bad = msgpack.unpackb(encode_actuators(a))
     bad["Stiffness"] = [2.0] * 25
+    with pytest.raises(LolaError):
+        decode_actuators(msgpack.packb(bad))
+
+
+@pytest.mark.parametrize("value", [[1, 2], [1.5], "3", [True]])
+def test_the_simulators_placement_key_round_trips_and_bad_values_are_refused(
+    value: object,
+) -> None:
+    a = LolaActuators((0.0,) * 25, (1.0,) * 25, sim_episode=7)
+    assert decode_actuators(encode_actuators(a)).sim_episode == 7
+    bad = msgpack.unpackb(encode_actuators(a))
+    bad[SIM_EPISODE_KEY] = value
     with pytest.raises(LolaError):
         decode_actuators(msgpack.packb(bad))
 

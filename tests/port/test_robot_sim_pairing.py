@@ -52,3 +52,28 @@ def test_pair_runs_and_replays() -> None:
         res = replay(log_dir)
         assert res.cycles == rt.cognition_stats["cognition_cycles"]
         assert res.differences == [] and not res.log_problems
+
+
+@pytest.mark.slow
+def test_the_dynamic_nao_is_driven_through_lola_by_its_joints_and_stays_up() -> None:
+    """robot-sim's dynamic NAO and the keeper's joint-space layer at LoLA's 12 ms: the keeper
+    sees each placement (the answers name it), its stand and walk hold the body up."""
+    with tempfile.TemporaryDirectory() as d:
+        sock = os.path.join(d, "robocup")
+        dyn = Settings()
+        dyn.add_override('sim.body="dynamic"')
+        rs = RobotSim(load_world(dyn), sock, seed=0, lower_camera_hz=5.0)
+        server = threading.Thread(target=rs.serve, kwargs={"duration_s": 60.0}, daemon=True)
+        server.start()
+        rt = KeeperRuntime(Settings(), sock, "auto", RuntimeParams())
+        stats = rt.run(8.0)
+        up, height = rs.sim.torso_up_and_height()
+        rs.stop = True
+        server.join(timeout=10.0)
+        rs.close()
+        assert rs.robot_config[0].startswith("GOALIE-SIM-DYNAMIC")
+        assert summary(stats)["lola_cycles"] > 50 and rs.stats.answered > 50
+        assert rs.stats.ack_delay_s, "the keeper named the placement in its answers"
+        assert set(rs.stats.rejected) <= {"stale_episode", "camera_client_dropped"}
+        # standing or walking (or up again after a dive): the torso upright at its height
+        assert up > 0.9 and height > 0.25

@@ -142,7 +142,12 @@ def test_motion_loop_answers_drops_bad_messages_and_ends_when_lola_closes() -> N
     assert not th.is_alive()  # the socket closing ends the loop, no hang
     assert len(answers) == 3
     a = decode_actuators(msgpack.packb(answers[-1]))
-    assert len(a.position) == 25 and a.stiffness == (1.0,) * 25 and a.sim_body is None
+    # a NAO's body (not the simulator's puppet): the joint-space layer's stand, no sim keys
+    assert len(a.position) == 25 and a.sim_body is None and a.sim_episode is None
+    assert _body_of(a.position) == pytest.approx(_body_of(side.joints.stand), abs=1e-5)
+    legs = [LOLA_JOINT_INDEX[j] for j in ("LKneePitch", "RKneePitch", "LAnklePitch")]
+    arms = [LOLA_JOINT_INDEX[j] for j in ("LShoulderPitch", "RElbowRoll")]
+    assert all(a.stiffness[i] == 1.0 for i in legs) and all(a.stiffness[i] < 1.0 for i in arms)
     st = side.stats
     assert st.lola_cycles == 3 and st.rejected == {"nan": 1, "missing_key": 1, "wrong_type": 1}
     assert st.events["lola_socket_closed"] == 1
@@ -151,3 +156,70 @@ def test_motion_loop_answers_drops_bad_messages_and_ends_when_lola_closes() -> N
     st.t_start, st.t_end = 0.0, 1.0
     out = summary(st)
     assert out["lola_cycles"] == 3 and out["motion_jitter_p99_ms"] >= 0.0
+
+
+def _body_of(q: object) -> list[float]:
+    """The joints below the head (the head follows the head request)."""
+    return [float(v) for v in list(q)[2:]]  # type: ignore[call-overload]
+
+
+def _answers(side: MotionSide, sensors: bytes, n: int) -> list[object]:
+    """Run the motion loop for `n` sensor messages; its answers."""
+    ours, lola = socket.socketpair(socket.AF_UNIX, socket.SOCK_STREAM)
+    ring = HistoryRing(mp.get_context("spawn"))
+    th = threading.Thread(target=side.motion_loop, args=(ours, ring, _NoPipe([])), daemon=True)
+    th.start()
+    stream = LolaStream()
+    lola.settimeout(2.0)
+    out: list[object] = []
+    for _ in range(n):
+        lola.sendall(sensors)
+        data = b""
+        while not (objs := stream.feed(data)):
+            data = lola.recv(65536)
+        out += objs
+    lola.close()
+    th.join(timeout=3.0)
+    assert not th.is_alive()
+    return out
+
+
+def test_the_puppet_gets_its_body_key_and_a_simulated_nao_only_its_placement() -> None:
+    from goalie.port.robot_sim import SIM_DYNAMIC_ROBOT_CONFIG, SIM_ROBOT_CONFIG
+
+    side = MotionSide(Settings(), "unused", RuntimeParams())
+    a = decode_actuators(
+        msgpack.packb(_answers(side, encode_sensors(default_sensors(SIM_ROBOT_CONFIG)), 2)[-1])
+    )
+    assert a.sim_body is not None and a.sim_episode is None and a.stiffness == (1.0,) * 25
+    side = MotionSide(Settings(), "unused", RuntimeParams())
+    side.episode_done = 4
+    msg = encode_sensors(default_sensors(SIM_DYNAMIC_ROBOT_CONFIG))
+    a = decode_actuators(msgpack.packb(_answers(side, msg, 2)[-1]))
+    assert a.sim_body is None and a.sim_episode == 4
+    assert _body_of(a.position) == pytest.approx(_body_of(side.joints.stand), abs=1e-5)
+
+
+def test_camera_at_from_the_joints_is_the_forward_kinematics_with_the_sampled_head() -> None:
+    from goalie.geometry.nao_model import load_nao_model
+    from goalie.modeling.body_state import camera_pose
+
+    dims = Settings().load(NaoDimensions, "robot")
+    uc = dims.upper_camera
+    k = CameraIntrinsics.from_fov(uc.width, uc.height, uc.vfov_rad)
+    nm = load_nao_model()
+    side = MotionSide(Settings(), "unused", RuntimeParams())
+    stand = side.joints.stand.tolist()
+    sensors = replace(default_sensors(), position=tuple(stand))
+    s = replace(_sample(0.0, 0.3, 0.0), angles=(0.02, 0.1), sensors=sensors, joint_kinematics=True)
+    got = camera_at(dims, s, True, k, nm).robot_from_camera
+    q = list(stand)
+    q[LOLA_JOINT_INDEX["HeadYaw"]], q[LOLA_JOINT_INDEX["HeadPitch"]] = 0.3, 0.2
+    want = camera_pose(nm, tuple(q), 0.02, 0.1, uc)
+    assert np.allclose(got.rotation, want.rotation) and np.allclose(
+        got.translation, want.translation
+    )
+    # standing, the upper camera is about a NAO's head height (FACTS: ~0.5 m)
+    assert 0.4 < got.translation[2] < 0.6
+    with pytest.raises(ValueError, match="body model"):
+        camera_at(dims, s, True, k)

@@ -38,10 +38,13 @@ from goalie.geometry.field import FieldDimensions, FieldGeometry
 from goalie.geometry.frames import Pose2D, wrap_angle
 from goalie.geometry.kinematics import NaoDimensions, torso_from_camera
 from goalie.geometry.nao_joints import LOLA_JOINT_INDEX
+from goalie.geometry.nao_model import NaoModel, load_nao_model
 from goalie.geometry.transforms import Transform3, rot_x, rot_y
 from goalie.log.codec import schema_of
 from goalie.log.mcap_log import McapLog
+from goalie.modeling.body_state import camera_pose, is_fallen
 from goalie.motion.engine import MotionEngine, MotionParams
+from goalie.motion.joint_engine import JointController
 from goalie.perception.image_format import yuyv_to_rgb
 from goalie.port import puppet
 from goalie.port.camera import CapturedFrame
@@ -52,6 +55,7 @@ from goalie.port.lola import (
     LolaSensors,
     LolaStream,
     encode_actuators,
+    foot_pressure,
     imu_reading,
 )
 from goalie.port.realtime import set_realtime
@@ -106,6 +110,9 @@ class MotionSample:
     odometry: Pose2D
     fallen: bool
     sensors: LolaSensors
+    joint_kinematics: bool = False
+    """The camera pose comes from the measured joints (a NAO's legs hold the torso), not from
+    the commanded torso placement (the simulator's puppet)."""
 
 
 @dataclass
@@ -166,15 +173,29 @@ def sample_at(history: list[MotionSample], t: float) -> tuple[MotionSample, bool
         odo,
         near.fallen,
         near.sensors,
+        near.joint_kinematics,
     )
     return s, True
 
 
 def camera_at(
-    dims: NaoDimensions, s: MotionSample, upper: bool, intrinsics: CameraIntrinsics
+    dims: NaoDimensions,
+    s: MotionSample,
+    upper: bool,
+    intrinsics: CameraIntrinsics,
+    model: NaoModel | None = None,
 ) -> CameraModel:
-    """The camera in the robot frame from the torso's placement (commanded offset, IMU roll and
-    pitch) and the measured head angles."""
+    """The camera in the robot frame. A NAO (`s.joint_kinematics`): forward kinematics of the
+    measured joints (the head's interpolated) from the lower sole, tilted by the IMU's roll and
+    pitch (needs the body `model`). The puppet: its commanded torso placement, the IMU's tilt
+    and the measured head angles."""
+    if s.joint_kinematics:
+        if model is None:
+            raise ValueError("a camera pose from the joints needs the NAO's body model")
+        q = list(s.sensors.position)
+        q[_HY], q[_HP] = s.head
+        mount = dims.upper_camera if upper else dims.lower_camera
+        return CameraModel(intrinsics, camera_pose(model, tuple(q), *s.angles, mount))
     torso = Transform3(rot_y(s.angles[1]) @ rot_x(s.angles[0]), np.array(s.torso_offset_m))
     return CameraModel(intrinsics, torso @ torso_from_camera(dims, s.head[0], s.head[1], upper))
 
@@ -182,9 +203,9 @@ def camera_at(
 MOTION_NAMES = ("stand", "walk", "dive_left", "dive_right", "plant", "squat", "get_up", "kick")
 """Motion names the ring can carry (the engine's, by index; unknown ones as 'stand')."""
 _NJ = 25
-_SLOT = 1 + 13 + 4 + _NJ + 3 + 3 + 2 + 8 + 1
+_SLOT = 1 + 13 + 4 + _NJ + 3 + 3 + 2 + 8 + 1 + 1
 """seq, t, episode, head 2, angles 2, torso 3, odometry 3, fallen; status 4; positions;
-gyro, accel (keeper sign), angles; fsr; seq again."""
+gyro, accel (keeper sign), angles; fsr; joint kinematics; seq again."""
 
 
 class HistoryRing:
@@ -222,6 +243,7 @@ class HistoryRing:
             *imu.accel_mps2,
             *imu.angles_rad,
             *s.fsr,
+            float(m.joint_kinematics),
         ]
         b = self.buf
         b[base] = float(n)
@@ -261,6 +283,7 @@ def _unpack_slot(v: list[float]) -> tuple[MotionSample, MotionStatus]:
         Pose2D(v[10], v[11], v[12]),
         bool(v[13]),
         sensors,  # type: ignore[arg-type]
+        bool(v[j + 16]),
     )
     status = MotionStatus(MOTION_NAMES[int(v[14])], v[15], bool(v[16]), bool(v[17]))
     return m, status
@@ -283,6 +306,9 @@ class MotionSide:
         self.p = params
         robot = settings.load(NaoDimensions, "robot")
         self.motion = MotionEngine(settings.load(MotionParams, MotionEngine.NAME), robot)
+        self.joints = JointController(load_nao_model())
+        """A NAO's joint-space motion layer (walk, joint motions, fall protection, get-ups);
+        the puppet takes the motion engine's 14 joints and `SIM_BODY_KEY` instead."""
         self.stats = RunStats()
         self.stop = threading.Event()
         self.episode_done = -1
@@ -360,6 +386,7 @@ class MotionSide:
                     req = (msg[1], msg[2], msg[3])
                 elif msg[0] == "reset" and msg[1] != self.episode_done:
                     self.motion.reset()
+                    self.joints.reset()
                     req = req_seen = None
                     self.episode_done = msg[1]
                 elif msg[0] == "stats":
@@ -384,9 +411,12 @@ class MotionSide:
                         self.motion.set_request(req[1], req[2])
                         req_seen = req
             cmd = self.motion.tick(CYCLE_S)
-            positions = puppet.to_lola(cmd.joints, positions)
             body = None
-            if s.is_simulated:
+            episode = None
+            puppet_body = s.is_puppet
+            if puppet_body:
+                positions = puppet.to_lola(cmd.joints, positions)
+                stiffness = (1.0,) * len(positions)
                 d = cmd.base_delta
                 body = (
                     float(self.episode_done),
@@ -397,7 +427,14 @@ class MotionSide:
                     cmd.torso_roll_rad,
                     cmd.torso_pitch_rad,
                 )
-            act = LolaActuators(tuple(positions), (1.0,) * len(positions), sim_body=body)
+            else:
+                targets, stiff = self.joints.tick(
+                    cmd, CYCLE_S, np.asarray(s.position), imu_reading(s), foot_pressure(s)
+                )
+                positions, stiffness = targets.tolist(), tuple(stiff.tolist())
+                if s.is_simulated:
+                    episode = self.episode_done
+            act = LolaActuators(tuple(positions), stiffness, sim_body=body, sim_episode=episode)
             try:
                 conn.sendall(encode_actuators(act))
             except BlockingIOError:
@@ -414,6 +451,8 @@ class MotionSide:
             status = self.motion.status()
             roll, pitch = s.angles
             tilted = abs(roll) > FALLEN_TILT_RAD or abs(pitch) > FALLEN_TILT_RAD
+            if not puppet_body:
+                tilted = tilted or is_fallen(self.joints.state)
             sample = MotionSample(
                 t,
                 self.episode_done,
@@ -423,6 +462,7 @@ class MotionSide:
                 self.motion.odometry,
                 status.fallen or tilted,
                 s,
+                not puppet_body,
             )
             ring.write(sample, status)
             if self.mcap is not None:
@@ -431,7 +471,13 @@ class MotionSide:
                 self.mcap.put(
                     "/lola/actuators",
                     ns,
-                    {"position": list(positions), "sim_body": body, "motion": status.active},
+                    {
+                        "position": list(positions),
+                        "stiffness": list(stiffness),
+                        "sim_body": body,
+                        "sim_episode": episode,
+                        "motion": status.active,
+                    },
                 )
 
 
@@ -470,6 +516,7 @@ class CognitionSide:
         uc, lc = self.robot.upper_camera, self.robot.lower_camera
         self.k_upper = CameraIntrinsics.from_fov(uc.width, uc.height, uc.vfov_rad)
         self.k_lower = CameraIntrinsics.from_fov(lc.width, lc.height, lc.vfov_rad)
+        self.body_model = load_nao_model()
         self.stats: Counter[str] = Counter()
         self.episode = -1
         self.t0 = cfg.t0
@@ -568,8 +615,8 @@ class CognitionSide:
 
     def _sensor_frame(self, f: CapturedFrame, ms: MotionSample) -> SensorFrame:
         t = f.exposure_s - self.t0
-        cam = camera_at(self.robot, ms, True, self.k_upper)
-        low = camera_at(self.robot, ms, False, self.k_lower)
+        cam = camera_at(self.robot, ms, True, self.k_upper, self.body_model)
+        low = camera_at(self.robot, ms, False, self.k_lower, self.body_model)
         lf = self.lower.latest()
         lower = None
         if lf is not None and abs(lf.exposure_s - f.exposure_s) < 0.1:

@@ -65,6 +65,12 @@ puppet's base motion and torso placement (dx, dy, dtheta, torso x, y, z, roll, p
 which a real NAO's legs produce by themselves."""
 SIM_BODY_ID_PREFIX = "GOALIE-SIM"
 SIM_BODY_COUNT = 9
+SIM_PUPPET_ID_PREFIX = SIM_BODY_ID_PREFIX + "-PUPPET"
+"""Body ID of the simulator's kinematic puppet (it needs `SIM_BODY_KEY`); any other simulated
+body is driven by its joints alone, as a NAO, and is told only the placement it obeys."""
+SIM_EPISODE_KEY = "GoalieSimEpisode"
+"""Simulator-only actuator key for a simulated body that is not the puppet: [the shot
+(placement) the command is meant for]."""
 MAX_MESSAGE_BYTES = 65536
 """Anything longer is not a LoLA message (the sensor message is 896 bytes)."""
 
@@ -112,6 +118,11 @@ class LolaSensors:
     def is_simulated(self) -> bool:
         return self.robot_config[0].startswith(SIM_BODY_ID_PREFIX)
 
+    @property
+    def is_puppet(self) -> bool:
+        """The simulator's kinematic puppet: its legs do not walk; `SIM_BODY_KEY` moves it."""
+        return self.robot_config[0].startswith(SIM_PUPPET_ID_PREFIX)
+
 
 def imu_reading(s: LolaSensors) -> ImuReading:
     """The IMU in the keeper's convention (accelerometer negated as B-Human and HULKs do)."""
@@ -137,7 +148,9 @@ class LolaActuators:
     sonar: tuple[bool, bool] | None = None
     """Enable left/right; None leaves the key out (B-Human does)."""
     sim_body: tuple[float, ...] | None = None
-    """SIM_BODY_KEY's values, only for the simulated NAO."""
+    """SIM_BODY_KEY's values, only for the simulator's puppet."""
+    sim_episode: int | None = None
+    """SIM_EPISODE_KEY's value, only for another simulated body."""
 
 
 # --- encode ---------------------------------------------------------------------------------
@@ -172,6 +185,8 @@ def encode_actuators(a: LolaActuators) -> bytes:
         m["Sonar"] = [bool(a.sonar[0]), bool(a.sonar[1])]
     if a.sim_body is not None:
         m[SIM_BODY_KEY] = list(a.sim_body)
+    if a.sim_episode is not None:
+        m[SIM_EPISODE_KEY] = [int(a.sim_episode)]
     out: bytes = msgpack.packb(m, use_single_float=True)
     return out
 
@@ -293,7 +308,15 @@ def actuators_from_map(m: Any) -> LolaActuators:
             raise LolaError("wrong_type", "Sonar")
         sonar = (bool(v[0]), bool(v[1]))
     body = _floats(m, SIM_BODY_KEY, SIM_BODY_COUNT) if SIM_BODY_KEY in m else None
-    return LolaActuators(pos, stiff, leds, sonar, body)
+    episode = None
+    if SIM_EPISODE_KEY in m:
+        v = m[SIM_EPISODE_KEY]
+        if not isinstance(v, list | tuple) or len(v) != 1:
+            raise LolaError("wrong_length", SIM_EPISODE_KEY)
+        if isinstance(v[0], bool) or not isinstance(v[0], int):
+            raise LolaError("wrong_type", SIM_EPISODE_KEY)
+        episode = int(v[0])
+    return LolaActuators(pos, stiff, leds, sonar, body, episode)
 
 
 def decode_actuators(data: bytes) -> LolaActuators:

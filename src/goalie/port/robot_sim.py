@@ -7,8 +7,12 @@
 - Cameras (FACTS-NAO §3): upper 640x480 and lower 320x240, YUYV, 30 Hz, rendered on their own
   thread from a copy of the physics state and served on `camera_socket_path` (goalie.port.
   camera_wire). A frame that is still being rendered when the next is due is skipped, counted.
-- The body is the kinematic puppet (goalie.port.puppet): its 14 joints follow the LoLA
-  positions, its torso the simulator-only `GoalieSimBody` key.
+- The body is `sim.body`'s. The dynamic NAO (goalie.sim.dynamic_keeper) is driven as a NAO:
+  the 25 LoLA positions and stiffnesses go to its servos each cycle, and the sensor message
+  carries its encoders, IMU and foot sensors with their noise; the keeper names the shot it
+  acts on in `GoalieSimEpisode`, and until it has seen a new placement the body is held in
+  the stand (a referee's placement). The kinematic puppet (goalie.port.puppet): its 14 joints
+  follow the LoLA positions, its torso the simulator-only `GoalieSimBody` key.
 - Shots come as in `goalie run --backend sim`: `random_shots(field, 100, seed * 1000 + batch)`,
   one after another, each decided by the referee."""
 
@@ -39,6 +43,7 @@ from goalie.port.lola import (
     CYCLE_S,
     SIM_BODY_COUNT,
     SIM_BODY_ID_PREFIX,
+    SIM_PUPPET_ID_PREFIX,
     LolaActuators,
     LolaError,
     LolaSensors,
@@ -58,13 +63,16 @@ from goalie.sim.simulator import SlipNoise
 
 log = logging.getLogger("goalie.robot_sim")
 SIM_ROBOT_CONFIG = (
-    f"{SIM_BODY_ID_PREFIX}-PUPPET001",
+    f"{SIM_PUPPET_ID_PREFIX}001",
     "6.0.0",
     f"{SIM_BODY_ID_PREFIX}-HEAD-0001",
     "6.0.0",
 )
-"""Body ID (20 characters) etc.: tells the keeper it talks to this simulator."""
+"""Body ID (20 characters) etc.: tells the keeper it talks to this simulator's puppet."""
+SIM_DYNAMIC_ROBOT_CONFIG = (f"{SIM_BODY_ID_PREFIX}-DYNAMIC01", *SIM_ROBOT_CONFIG[1:])
+"""... to this simulator's dynamic NAO (driven by its joints alone, as a NAO)."""
 assert len(SIM_ROBOT_CONFIG[0]) == 20 and len(SIM_ROBOT_CONFIG[2]) == 20
+assert len(SIM_DYNAMIC_ROBOT_CONFIG[0]) == 20
 GRAVITY = 9.81
 ACK_TIMEOUT_S = 3.0
 """The longest a shot waits for the keeper to see it before the kick's countdown, seconds."""
@@ -300,7 +308,12 @@ class _Cameras:
 
     def _drain(self) -> None:
         while self.conn.poll():
-            msg = self.conn.recv()
+            try:
+                msg = self.conn.recv()
+            except (EOFError, OSError):
+                self.error = self.error or "the camera process ended"
+                self.busy = True  # nothing more to submit to
+                return
             if msg[0] == "error":
                 self.error = msg[1]
             else:
@@ -364,6 +377,8 @@ class RobotSim:
     ) -> None:
         self.world = world
         self.rt_priority = rt_priority
+        self.dynamic = world.sim_params.body == "dynamic"
+        self.robot_config = SIM_DYNAMIC_ROBOT_CONFIG if self.dynamic else SIM_ROBOT_CONFIG
         self.path = socket_path
         self.seed = seed
         self.sim = make_simulator(
@@ -426,7 +441,11 @@ class RobotSim:
         self.reset_time = self.sim.time
         self._schedule_kick(self.sim.time + self._ack_timeout_s())
         self.kicked = False
-        self.commanded = puppet.to_lola(stand.joints, puppet.default_positions())
+        if self.dynamic:
+            self.commanded = self.sim.controller.stand.tolist()  # type: ignore[attr-defined]
+            self.stiffness = [1.0] * NUM_LOLA_JOINTS
+        else:
+            self.commanded = puppet.to_lola(stand.joints, puppet.default_positions())
         self._prev_vel = np.zeros(3)
 
     def _ack_timeout_s(self) -> float:
@@ -481,6 +500,8 @@ class RobotSim:
         self._start_shot(next(self._shots))
 
     def sensors(self) -> LolaSensors:
+        if self.dynamic:
+            return self._dynamic_sensors()
         sim = self.sim
         pos = list(self.commanded)
         for name, lola in puppet.PUPPET_TO_LOLA.items():
@@ -515,7 +536,49 @@ class RobotSim:
             robot_config=SIM_ROBOT_CONFIG,
         )
 
+    def _dynamic_sensors(self) -> LolaSensors:
+        """The dynamic NAO's own sensors, with their noise: encoders, IMU, foot sensors."""
+        sim: Any = self.sim
+        body, rng, noise = sim.body, sim.sensor_rng, sim.noise
+        enc = body.joint_positions(rng, noise)
+        imu = body.imu(rng, noise)
+        fsr = body.fsr(rng, noise)
+        a = imu.accel_mps2  # LoLA's raw sign is the negative (FACTS-NAO §2.2)
+        base = default_sensors(self.robot_config)
+        return LolaSensors(
+            position=tuple(float(v) for v in enc),
+            stiffness=tuple(self.stiffness),
+            current=base.current,
+            temperature=base.temperature,
+            status=base.status,
+            accelerometer=(-a[0], -a[1], -a[2]),
+            gyroscope=imu.gyro_radps,
+            angles=imu.angles_rad,
+            battery=base.battery,
+            fsr=(*fsr.left_kg, *fsr.right_kg),
+            touch=base.touch,
+            sonar=base.sonar,
+            robot_config=self.robot_config,
+        )
+
+    def _apply_dynamic(self, a: LolaActuators) -> None:
+        """The answer's joints to the servos. An answer for an earlier shot (the keeper has not
+        seen the placement yet) holds the stand instead: the referee has just placed the body."""
+        sim: Any = self.sim
+        if a.sim_episode == self.episode:
+            self._acknowledged()
+            q, k = np.asarray(a.position), np.asarray(a.stiffness)
+        else:
+            if a.sim_episode is not None:
+                self.stats.rejected["stale_episode"] += 1
+            q, k = sim.controller.stand, np.ones(NUM_LOLA_JOINTS)
+        self.commanded, self.stiffness = q.tolist(), k.tolist()
+        sim.body.command(q, k, CYCLE_S)
+
     def apply(self, a: LolaActuators) -> None:
+        if self.dynamic:
+            self._apply_dynamic(a)
+            return
         self.commanded = list(a.position)
         self.stiffness = list(a.stiffness)
         body = a.sim_body

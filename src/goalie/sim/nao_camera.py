@@ -110,8 +110,10 @@ class NaoCameras:
         self.sim = sim
         self.params = params
         m = sim.model
-        self._head = m.body("head").id
-        self._neck = m.body("neck").id
+        # the kinematic keeper's links, or the dynamic NAO's (its URDF names)
+        head, neck = ("Head", "Neck") if sim.params.body == "dynamic" else ("head", "neck")
+        self._head = m.body(head).id
+        self._neck = m.body(neck).id
         self._torso = m.body("torso").id
         self.states = {"upper": SensorState(), "lower": SensorState()}
         self.world: EpisodeWorld | None = None
