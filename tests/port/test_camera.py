@@ -15,11 +15,14 @@ import pytest
 from goalie.port.camera import CameraUnavailable, SocketCameras, V4l2Camera
 from goalie.port.camera_wire import (
     HEADER,
+    SUBSCRIBE,
     FrameHeader,
     WireError,
     camera_socket_path,
     pack_header,
+    pack_subscription,
     unpack_header,
+    unpack_subscription,
 )
 
 
@@ -46,6 +49,8 @@ def _serve(path: str, payload: bytes, then_close: bool, ready: threading.Event) 
     srv.settimeout(3.0)
     ready.set()
     c, _ = srv.accept()
+    c.settimeout(1.0)
+    assert unpack_subscription(c.recv(SUBSCRIBE.size)) == 0b11  # as robot-sim reads it
     c.sendall(payload)
     if not then_close:
         time.sleep(1.5)
@@ -106,3 +111,36 @@ def test_no_camera_is_a_clear_error() -> None:
     with tempfile.TemporaryDirectory() as d, pytest.raises(CameraUnavailable, match="no camera"):
         SocketCameras(os.path.join(d, "robocup"), connect_timeout_s=0.1)
     _ = np
+
+
+@pytest.mark.parametrize(
+    ("sent", "mask", "bad"),
+    [
+        (pack_subscription(True, False), 0b01, False),
+        (pack_subscription(True, True), 0b11, False),
+        (b"", 0b11, False),  # a reader that says nothing gets both
+        (b"GSUB\x07", 0b11, True),
+        (b"junk!", 0b11, True),
+    ],
+)
+def test_a_reader_gets_the_cameras_it_subscribed_to(sent: bytes, mask: int, bad: bool) -> None:
+    from goalie.port.robot_sim import _CameraClient
+
+    server_side, reader = socket.socketpair(socket.AF_UNIX, socket.SOCK_STREAM)
+    if sent:
+        reader.sendall(sent)
+    c = _CameraClient(server_side)
+    assert c.mask == mask and c.bad_subscription == bad
+    c.offer(b"frame")
+    reader.settimeout(2.0)
+    assert reader.recv(16) == b"frame"
+    c.alive = False
+    reader.close()
+
+
+def test_subscription_round_trip_and_refusals() -> None:
+    assert unpack_subscription(pack_subscription(True, False)) == 1
+    assert unpack_subscription(pack_subscription(False, True)) == 2
+    for bad in (pack_subscription(False, False), b"GSUB", b"XSUB\x01"):
+        with pytest.raises(WireError):
+            unpack_subscription(bad)

@@ -22,7 +22,13 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from goalie.port.camera_wire import HEADER, WireError, camera_socket_path, unpack_header
+from goalie.port.camera_wire import (
+    HEADER,
+    WireError,
+    camera_socket_path,
+    pack_subscription,
+    unpack_header,
+)
 
 UPPER_DEVICE = "/dev/video-top"
 LOWER_DEVICE = "/dev/video-bottom"
@@ -105,7 +111,10 @@ class _Latest:
 class SocketCameras:
     """Both simulated cameras from one socket; a reader thread splits the stream."""
 
-    def __init__(self, lola_socket: str, connect_timeout_s: float = 5.0) -> None:
+    def __init__(
+        self, lola_socket: str, connect_timeout_s: float = 5.0, lower: bool = True
+    ) -> None:
+        """`lower`: read the lower camera too (else only the upper one is sent and rendered)."""
         self.path = camera_socket_path(lola_socket)
         self.upper = _Latest("upper")
         self.lower = _Latest("lower")
@@ -124,6 +133,11 @@ class SocketCameras:
                     ) from None
                 time.sleep(0.05)
         self.sock.settimeout(0.5)
+        try:
+            self.sock.sendall(pack_subscription(True, lower))
+        except OSError as e:
+            self.sock.close()
+            raise CameraUnavailable(f"camera socket {self.path}: {e.strerror or e}") from None
         self.stop = False
         self.thread = threading.Thread(target=self._run, name="cameras", daemon=True)
         self.thread.start()
@@ -243,15 +257,16 @@ class V4l2Camera:
         self.cap.release()
 
 
-def open_cameras(lola_socket: str, source: str) -> tuple[Any, Any, Any]:
+def open_cameras(lola_socket: str, source: str, lower: bool = True) -> tuple[Any, Any, Any]:
     """(upper, lower, owner to close) for `source` 'auto' (the simulated NAO's socket when it
-    exists, else the V4L2 devices), 'socket' or 'v4l2'."""
+    exists, else the V4L2 devices), 'socket' or 'v4l2'. Without `lower` the simulated NAO
+    renders and sends only the upper camera (the lower device is still opened on a NAO)."""
     if source == "socket" or (source == "auto" and SocketCameras.available(lola_socket)):
-        cams = SocketCameras(lola_socket)
+        cams = SocketCameras(lola_socket, lower=lower)
         return cams.upper, cams.lower, cams
     upper = V4l2Camera("upper", UPPER_DEVICE, UPPER_SIZE, CAMERA_HZ)
     try:
-        lower = V4l2Camera("lower", LOWER_DEVICE, LOWER_SIZE, CAMERA_HZ)
+        lower_cam = V4l2Camera("lower", LOWER_DEVICE, LOWER_SIZE, CAMERA_HZ)
     except CameraUnavailable:
         upper.close()
         raise
@@ -259,6 +274,6 @@ def open_cameras(lola_socket: str, source: str) -> tuple[Any, Any, Any]:
     class _Both:
         def close(self) -> None:
             upper.close()
-            lower.close()
+            lower_cam.close()
 
-    return upper.latest, lower.latest, _Both()
+    return upper.latest, lower_cam.latest, _Both()

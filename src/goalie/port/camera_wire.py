@@ -19,7 +19,12 @@ devices, FACTS-NAO §3):
 | shots, saves, goals | 3 x u32 | the referee's tally so far (the scoreboard) |
 
 The placement fields are what a referee (GameController 'set') would tell the keeper in a
-game; a real camera has none (episode -1)."""
+game; a real camera has none (episode -1).
+
+A reader may send, right after connecting, a subscription `SUBSCRIBE` (b"GSUB", u8 mask: bit 0
+upper, bit 1 lower): the cameras it reads. Only those are sent to it, and a camera no reader
+subscribes to is not rendered (as a NAO's device that nobody opened does not stream). A reader
+that sends none gets both."""
 
 from __future__ import annotations
 
@@ -29,6 +34,9 @@ from dataclasses import dataclass
 MAGIC = b"GCAM"
 VERSION = 1
 HEADER = struct.Struct("<4sBBHHIdQidddIII")
+SUBSCRIBE = struct.Struct("<4sB")
+SUBSCRIBE_MAGIC = b"GSUB"
+BOTH_CAMERAS = 0b11
 CAMERA_NAMES = ("upper", "lower")
 MAX_PAYLOAD = 1280 * 960 * 2
 
@@ -72,6 +80,20 @@ def pack_header(h: FrameHeader) -> bytes:
 
 class WireError(ValueError):
     pass
+
+
+def pack_subscription(upper: bool, lower: bool) -> bytes:
+    return SUBSCRIBE.pack(SUBSCRIBE_MAGIC, int(upper) | (int(lower) << 1))
+
+
+def unpack_subscription(data: bytes) -> int:
+    """The camera mask of a subscription (bit 0 upper, bit 1 lower)."""
+    if len(data) != SUBSCRIBE.size:
+        raise WireError("bad_subscription")
+    magic, mask = SUBSCRIBE.unpack(data)
+    if magic != SUBSCRIBE_MAGIC or not 0 < mask <= BOTH_CAMERAS:
+        raise WireError("bad_subscription")
+    return int(mask)
 
 
 def unpack_header(data: bytes) -> FrameHeader:

@@ -527,7 +527,8 @@ class CognitionSide:
 
             self.mcap = McapLog(Path(cfg.log_dir), cfg.log_limits, prefix="cognition")
             declare_keeper_channels(self.mcap)
-        self.upper, self.lower, self.cams = open_cameras(cfg.socket_path, cfg.camera)
+        reads_lower = bool(getattr(vision, "reads_lower_camera", True))
+        self.upper, self.lower, self.cams = open_cameras(cfg.socket_path, cfg.camera, reads_lower)
         self.tally_first: tuple[int, int, int] | None = None
         self.tally: tuple[int, int, int] | None = None
 

@@ -38,7 +38,15 @@ from goalie.geometry.nao_joints import LOLA_JOINT_INDEX, NUM_LOLA_JOINTS
 from goalie.motion.engine import MotionEngine, MotionParams
 from goalie.perception.image_format import rgb_to_yuyv
 from goalie.port import puppet
-from goalie.port.camera_wire import FrameHeader, camera_socket_path, pack_header
+from goalie.port.camera_wire import (
+    BOTH_CAMERAS,
+    SUBSCRIBE,
+    FrameHeader,
+    WireError,
+    camera_socket_path,
+    pack_header,
+    unpack_subscription,
+)
 from goalie.port.lola import (
     CYCLE_S,
     SIM_BODY_COUNT,
@@ -165,6 +173,17 @@ class _CameraClient:
 
     def __init__(self, sock: socket.socket) -> None:
         self.sock = sock
+        self.mask = BOTH_CAMERAS
+        """The cameras this reader subscribed to (goalie.port.camera_wire; none sent: both)."""
+        self.bad_subscription = False
+        sock.settimeout(0.3)  # a reader subscribes right after connecting, if at all
+        with contextlib.suppress(OSError):
+            data = sock.recv(SUBSCRIBE.size)
+            if data:
+                try:
+                    self.mask = unpack_subscription(data)
+                except WireError:
+                    self.bad_subscription = True
         self.sock.settimeout(5.0)
         self.cv = threading.Condition()
         self.frame: bytes | None = None
@@ -231,7 +250,7 @@ def _render_worker(world: World, path: str, lower_every: int, jobs: Any) -> None
     seq = [0, 0]
     n = 0
     episode = -1
-    jobs.send(("ready", 0, 0, 0, 0, 0.0))
+    jobs.send(("ready", 0, 0, 0, 0, 0, 0.0))
     while True:
         if not jobs.poll(1.0):
             continue
@@ -256,9 +275,12 @@ def _render_worker(world: World, path: str, lower_every: int, jobs: Any) -> None
         if sim.scene is not None:
             sim.scene.update(d, sim_t)
         mujoco.mj_forward(m, d)
-        done = [0, 0, 0, 0]
-        msgs = []
-        both_cams = n % lower_every == 0
+        done = [0, 0, 0, 0, 0]
+        msgs: dict[int, bytes] = {}
+        # the lower camera only for a reader that reads it (rendering it costs as much as the
+        # upper one)
+        wants_lower = any(c.mask & 2 for c in clients)
+        both_cams = n % lower_every == 0 and wants_lower
         frames = cams.capture_both(both_cams) if cams is not None else None
         for idx in (0, 1) if both_cams else (0,):
             if frames is not None:
@@ -271,16 +293,19 @@ def _render_worker(world: World, path: str, lower_every: int, jobs: Any) -> None
                 yuyv = rgb_to_yuyv(np.asarray(r.render()))
             h, w = yuyv.shape[:2]
             msg = pack_header(FrameHeader(idx, w, h, w * h * 2, t, seq[idx], ep, start, tally))
-            msgs.append(msg + yuyv.tobytes())
+            msgs[idx] = msg + yuyv.tobytes()
             seq[idx] += 1
             done[idx] += 1
-        both = b"".join(msgs)  # one job's frames go together (a slot holds one message)
         for c in clients:
-            c.offer(both)
+            # one job's frames go together (a slot holds one message)
+            mine = b"".join(m for i, m in msgs.items() if c.mask >> i & 1)
+            if mine:
+                c.offer(mine)
         for c in [c for c in clients if not c.alive]:
             clients.remove(c)
             done[2] += 1
         done[3] = sum(c.skipped for c in clients)
+        done[4] = sum(c.bad_subscription for c in clients)
         n += 1
         jobs.send(("done", *done, time.perf_counter() - t_render))
     for c in clients:
@@ -323,7 +348,9 @@ class _Cameras:
                 if msg[3]:
                     self.stats.rejected["camera_client_dropped"] += msg[3]
                 self.stats.frames_skipped_by_reader = msg[4]
-                self.stats.render_s.append(msg[5])
+                if msg[5]:
+                    self.stats.rejected["camera_bad_subscription"] = msg[5]
+                self.stats.render_s.append(msg[6])
 
     def wait_ready(self, timeout_s: float) -> None:
         t = time.monotonic() + timeout_s
