@@ -60,3 +60,22 @@ def test_gets_up_from_the_front_after_a_push(settings: Settings) -> None:
     r = get_up_once(w, "push_front", np.random.default_rng(5))
     assert r.lay_on == "fallen_front"
     assert r.tries == 1 and r.time_up_s < 5.0 and w.upright()
+
+
+def test_a_motions_runs_do_not_depend_on_the_others_run(settings: Settings) -> None:
+    # seeded by the motion's name: --only squat gives squat the same runs as beside stand
+    alone = run_motion_bench(settings, 1, 7, ("squat",))["motions"]
+    both = run_motion_bench(settings, 1, 7, ("squat", "stand"))["motions"]
+    assert alone["squat"] == both["squat"]  # type: ignore[index]
+    other = run_motion_bench(settings, 1, 8, ("squat",))["motions"]
+    assert other["squat"]["reach_m"] != alone["squat"]["reach_m"]  # type: ignore[index]
+
+
+def test_gets_up_from_real_plants_at_the_first_try(settings: Settings) -> None:
+    # the bench's stream for the plant start: its fourth run fell backwards on the way to the
+    # split on both feet with B-Human's first keyframe (the hips 10-15 deg less bent)
+    w = MotionWorld(settings)
+    rng = np.random.default_rng([0, 502])
+    for _ in range(4):
+        r = get_up_once(w, "plant", rng)
+        assert r.tries == 1 and r.time_up_s < 3.0 and w.upright()

@@ -9,6 +9,7 @@ played at the motion rate from the measured joints at its start, as the keeper p
 from __future__ import annotations
 
 import math
+import zlib
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -327,20 +328,28 @@ class MotionFigures:
     time_up: list[float] = field(default_factory=list)
 
 
+def motion_rng(seed: int, name: str) -> np.random.Generator:
+    """The random stream of the runs of the motion `name`: by the name (its CRC-32), so that
+    a motion's figures do not depend on which other motions run beside it (`--only`)."""
+    return np.random.default_rng([seed, zlib.crc32(name.encode())])
+
+
 def run_motion_bench(
     settings: Settings,
     runs: int,
     seed: int,
     only: tuple[str, ...] = (),
     progress: Callable[[str], None] | None = None,
+    walk_m: float = 0.0,
 ) -> dict[str, object]:
-    """Every motion (or those in `only`) `runs` times; the JSON of `goalie bench motions`."""
+    """Every motion (or those in `only`) `runs` times, the walk over at least `walk_m`; the
+    JSON of `goalie bench motions`."""
     world = MotionWorld(settings)
     # fall protection is not benched from a stand (it is a reaction to a fall; not measured)
     names = [n for n in sorted(world.motions) if (not only or n in only) and n != "fall_protect"]
     out: dict[str, object] = {}
-    for k, name in enumerate(names):
-        rng = np.random.default_rng([seed, k])
+    for name in names:
+        rng = motion_rng(seed, name)
         fig = MotionFigures(duration_s=world.motions[name].duration_s)
         for _ in range(runs):
             r = world.run(name, rng)
@@ -383,7 +392,7 @@ def run_motion_bench(
         "reach_sample_s": REACH_SAMPLE_S,
     }
     if not only or "walk" in only:
-        result["walk"] = run_walk_bench(world, runs, seed, progress)
+        result["walk"] = run_walk_bench(world, runs, seed, progress, walk_m)
     if (not only or "get_up" in only) and any(n.startswith("get_up_") for n in world.motions):
         result["get_up"] = run_get_up_bench(world, runs, seed, progress)
     return result
@@ -503,7 +512,9 @@ def run_get_up_bench(
 
 @dataclass(frozen=True)
 class WalkRun:
-    """One walk: the speeds reached after the first second (m/s, rad/s), falls, distance."""
+    """One walk: the speeds reached after the first second (m/s, rad/s), falls, and the
+    distance covered: start to end in a straight line (to and from each fall), metres (the
+    path of the feet's midpoint would count every step's sway and a turn's shuffle)."""
 
     vx: float
     vy: float
@@ -538,7 +549,7 @@ def walk_once(
     yaw_total, yaw_at1, last_yaw = 0.0, 0.0, start[2]
     falls = 0
     dist = 0.0
-    prev = start
+    seg = start  # where the current stretch (to the end or to a fall) began
     n = round(seconds / tick)
     push_ticks = max(1, round(push_every_s / tick))
     one_s = round(1.0 / tick)
@@ -554,19 +565,19 @@ def walk_once(
         f = world.robot_frame()
         yaw_total += (f[2] - last_yaw + math.pi) % (2 * math.pi) - math.pi
         last_yaw = f[2]
-        dist += math.hypot(f[0] - prev[0], f[1] - prev[1])
-        prev = f
         if i == one_s:
             at1, yaw_at1 = f, yaw_total
         if world.fallen():
             falls += 1
+            dist += math.hypot(f[0] - seg[0], f[1] - seg[1])
             x, y, yaw = f
             world.body.place(world.stand, (x, y, yaw))
             walk = Walk(world.nao, params)
             walk.request(*request)
-            prev = world.robot_frame()
-            last_yaw = prev[2]
+            seg = world.robot_frame()
+            last_yaw = seg[2]
     end = world.robot_frame()
+    dist += math.hypot(end[0] - seg[0], end[1] - seg[1])
     t = seconds - 1.0
     c, s_ = math.cos(start[2]), math.sin(start[2])
     dx, dy = end[0] - at1[0], end[1] - at1[1]
@@ -575,17 +586,48 @@ def walk_once(
     )
 
 
+def poisson_upper95(k: int) -> float:
+    """The one-sided 95 % upper bound of a Poisson mean after `k` events (3.0 for none):
+    the mean at which k or fewer events have 5 % probability (bisection on the CDF)."""
+    lo, hi = 0.0, 10.0 + 3.0 * k
+
+    def cdf(lam: float) -> float:
+        term = total = math.exp(-lam)
+        for i in range(1, k + 1):
+            term *= lam / i
+            total += term
+        return total
+
+    for _ in range(60):
+        mid = (lo + hi) / 2
+        lo, hi = (mid, hi) if cdf(mid) > 0.05 else (lo, mid)
+    return (lo + hi) / 2
+
+
+WALK_RUN_S = 6.0
+"""Each walk run: this long at one requested speed from the stand, seconds."""
+
+
 def run_walk_bench(
-    world: MotionWorld, runs: int, seed: int, progress: Callable[[str], None] | None = None
+    world: MotionWorld,
+    runs: int,
+    seed: int,
+    progress: Callable[[str], None] | None = None,
+    min_distance_m: float = 0.0,
 ) -> dict[str, float]:
     """The walk at its top speed forward, sideways (left and right) and turning, with small
-    seeded pushes; falls per 100 m over all of it."""
+    seeded pushes, `runs` // 4 rounds of the three (more while the distance walked is below
+    `min_distance_m`); falls per 100 m over all of it."""
     p = WalkParams()
     rng = np.random.default_rng([seed, 999])
-    seconds = 6.0
+    seconds = WALK_RUN_S
     fwd, side, turn = [], [], []
     falls, dist = 0, 0.0
-    for k in range(max(1, runs // 4)):
+    k = 0
+    rounds = max(1, runs // 4)
+    # a walk that gets nowhere ends too: at most a round per 0.3 m asked for
+    cap = rounds + math.ceil(min_distance_m / 0.3)
+    while k < rounds or (dist < min_distance_m and k < cap):
         for req in (
             (p.max_forward_mps, 0.0, 0.0),
             (0.0, p.max_sideways_mps * (1 if k % 2 == 0 else -1), 0.0),
@@ -602,11 +644,14 @@ def run_walk_bench(
                 turn.append(abs(r.vtheta))
             if progress is not None:
                 progress("walk")
+        k += 1
     return {
         "forward_mps": float(np.mean(fwd)),
         "sideways_mps": float(np.mean(side)),
         "turn_radps": float(np.mean(turn)),
         "falls_per_100m": falls / max(dist, 1e-9) * 100.0,
+        "falls_per_100m_upper95": poisson_upper95(falls) / max(dist, 1e-9) * 100.0,
         "falls": float(falls),
         "distance_m": dist,
+        "runs": float(len(fwd) + len(side) + len(turn)),
     }

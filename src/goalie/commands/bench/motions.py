@@ -1,9 +1,10 @@
-"""`goalie bench motions --json PATH [--runs N] [--seed S] [--only NAME ...]`: every joint-space
-motion on the dynamic NAO body under physics (see `goalie.bench.motions`)."""
+"""`goalie bench motions --json PATH [--runs N] [--seed S] [--only NAME ...] [--walk-m M]`:
+every joint-space motion on the dynamic NAO body under physics (see `goalie.bench.motions`)."""
 
 from __future__ import annotations
 
 import argparse
+import math
 from typing import Any
 
 
@@ -18,6 +19,8 @@ def run(args: argparse.Namespace) -> int:
 
     if args.runs < 1:
         raise CliError("--runs must be at least 1")
+    if not 0.0 <= args.walk_m <= 10_000.0:
+        raise CliError("--walk-m must be in 0..10000 m")
     names = load_joint_motions()
     for n in args.only or ():
         if n not in names and n not in ("walk", "get_up"):
@@ -25,7 +28,9 @@ def run(args: argparse.Namespace) -> int:
     settings = settings_from_args(args)
     console = Console(stderr=True)
     count = len([n for n in args.only or names if n not in ("walk", "fall_protect", "get_up")])
-    walks = 3 * max(1, args.runs // 4) if not args.only or "walk" in args.only else 0
+    walks = 0
+    if not args.only or "walk" in args.only:  # a round of three covers about 1.5 m
+        walks = 3 * max(max(1, args.runs // 4), math.ceil(args.walk_m / 1.5))
     if (not args.only or "get_up" in args.only) and any(n.startswith("get_up_") for n in names):
         walks += 4 * args.runs  # the get-ups from dives and pushes
     with progress_bar("motions", console) as prog:
@@ -36,6 +41,7 @@ def run(args: argparse.Namespace) -> int:
             args.seed,
             tuple(args.only or ()),
             progress=lambda _n: prog.update(task, advance=1),
+            walk_m=args.walk_m,
         )
     table = Table(title=f"goalie bench motions: {args.runs} runs each, seed {args.seed}")
     cols = ("motion", "reach@0.5s (m)", "final reach (m)", "to ground (s)", "success", "dur (s)")
@@ -87,6 +93,12 @@ def register(sub: Any, common: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument(
         "--only", nargs="+", help="only these motions ('walk', 'get_up': from dives and pushes)"
+    )
+    p.add_argument(
+        "--walk-m",
+        type=float,
+        default=0.0,
+        help="walk at least this far in all (more rounds of the walk's runs), metres",
     )
     p.add_argument("--json", help="write the figures here")
     p.set_defaults(func=run)
