@@ -237,3 +237,38 @@ def test_bad_model_data_is_refused() -> None:
         parse_model({"gear": {"g": {"stall_nm": 0.0, "no_load_radps": 4.0}}}, "x.toml")
     with pytest.raises(NaoModelError, match=r"unknown key 'gear\.g\.rpm'"):
         parse_model({"gear": {"g": {"rpm": 1}}}, "x.toml")
+
+
+def test_one_read_is_the_three_sensor_reads(
+    world: tuple[mujoco.MjModel, mujoco.MjData, NaoBody],
+) -> None:
+    from goalie.sim.nao_body import NormalBlocks
+
+    m, d, body = world
+    body.place(stand_angles())
+    for _ in range(30):  # moving a little, feet loaded
+        body.command(stand_angles() + 0.05, np.ones(25), DT * 2)
+        mujoco.mj_step(m, d, 2)
+    noise = SensorNoise()
+    a, b = np.random.default_rng(9), np.random.default_rng(9)
+    blocks = NormalBlocks(b, block=50)  # a reading crosses a block's end
+    for _ in range(3):
+        q = body.joint_positions(a, noise)
+        imu, fsr = body.imu(a, noise), body.fsr(a, noise)
+        q2, imu2, fsr2 = body.read(blocks, noise)
+        assert np.array_equal(q, q2)
+        assert imu == imu2 and fsr == fsr2
+    assert sum(fsr.left_kg) + sum(fsr.right_kg) > 3.0  # the feet carry the body
+
+
+def test_servo_kernel_clamps_counts_and_slews() -> None:
+    from goalie.sim.nao_body import servo_targets
+
+    lower, upper = np.array([-1.0, -1.0, -1.0, -1.0]), np.array([1.0, 1.0, 1.0, 1.0])
+    target = np.array([0.0, 0.5, 0.9, 0.0])
+    step = np.full(4, 0.2)
+    t = np.array([0.1, 3.0, -0.5, math.nan])
+    n = servo_targets(t, lower, upper, target, step)
+    assert n == 2  # 3.0 past the limit, the NaN
+    # to 0.1 (within a step), towards the limit by a step, towards -0.5 by a step, held
+    assert target.tolist() == pytest.approx([0.1, 0.7, 0.7, 0.0])

@@ -104,6 +104,7 @@ class JointController:
         self.balance_params = balance
         self.model = model
         self.motions = motions if motions is not None else load_joint_motions()
+        self._head_moving: dict[str, bool] = {}
         self.walk_params = walk if walk is not None else WalkParams()
         stand = JointMotionPlayer(self.motions["stand"], np.zeros(len(LOLA_JOINTS))).at(1e9)[0]
         self.stand = stand
@@ -209,10 +210,7 @@ class JointController:
             if self.t >= self.player.duration_s and not self.down:
                 self.player, self.playing = None, ""
             q = q.copy()
-            moves_head = any(
-                j in ("HeadYaw", "HeadPitch") for k in self.player_keyframes() for j, _ in k
-            )
-            if not moves_head:
+            if not self._moves_head(self.playing):
                 for j, v in head.items():
                     q[LOLA_JOINT_INDEX[j]] = v
             return q, s
@@ -260,6 +258,15 @@ class JointController:
 
     def _can_get_up(self) -> bool:
         return any(n.startswith("get_up_") for n in self.motions)
+
+    def _moves_head(self, name: str) -> bool:
+        """Whether the motion `name` sets a head joint (then the command's head waits)."""
+        v = self._head_moving.get(name)
+        if v is None:
+            keyframes = self.motions[name].keyframes if name else ()
+            v = any(j in ("HeadYaw", "HeadPitch") for k in keyframes for j, _ in k.angles)
+            self._head_moving[name] = v
+        return v
 
     def player_keyframes(self) -> list[tuple[tuple[str, float], ...]]:
         if not self.playing:

@@ -10,6 +10,7 @@ import math
 
 import mujoco
 import numpy as np
+from numpy.typing import NDArray
 
 from goalie.geometry.field import FieldGeometry
 from goalie.geometry.frames import Pose2D
@@ -20,7 +21,7 @@ from goalie.modeling.body_state import is_fallen
 from goalie.motion.joint_engine import JointController
 from goalie.representations.motion import BodyCommand
 from goalie.representations.sensor import FootPressure, ImuReading
-from goalie.sim.nao_body import NaoBody, SensorNoise, body_mjcf
+from goalie.sim.nao_body import NaoBody, NormalBlocks, SensorNoise, body_mjcf
 from goalie.sim.params import SimParams
 from goalie.sim.realism import WorldParams
 from goalie.sim.simulator import Simulator, SlipNoise
@@ -74,11 +75,12 @@ class DynamicSimulator(Simulator):
         self.controller = JointController(self.nao)
         self.noise = SensorNoise()
         self.sensor_rng = np.random.default_rng(0)
+        self._normals = NormalBlocks(self.sensor_rng)
         self._motion_dt = self.params.motion_steps * self.params.physics_dt_s
         self._lfoot = m.body("LFoot").id
         self._rfoot = m.body("RFoot").id
         self._joint_qadr = {k: int(m.joint(v).qposadr[0]) for k, v in _KEEPER_TO_LOLA.items()}
-        self._sensors: tuple[tuple[float, ...], ImuReading, FootPressure] | None = None
+        self._sensors: tuple[NDArray[np.float64], ImuReading, FootPressure] | None = None
 
     def reset(self, ball: object, keeper: Pose2D | None, command: BodyCommand | None) -> None:
         mujoco.mj_resetData(self.model, self.data)
@@ -93,6 +95,7 @@ class DynamicSimulator(Simulator):
         # sensor noise seeded by the episode's start, so a shot runs the same in any worker
         k = keeper if keeper is not None else Pose2D(0.0, 0.0, 0.0)
         self.sensor_rng = np.random.default_rng(abs(hash((bx, by, k.x, k.y, k.theta))))
+        self._normals = NormalBlocks(self.sensor_rng)
         if keeper is not None:
             q = self.controller.stand.copy()
             for n, v in command.joints if command is not None else ():
@@ -102,13 +105,8 @@ class DynamicSimulator(Simulator):
             self._update_base()
         mujoco.mj_forward(self.model, self.data)
 
-    def _read(self) -> tuple[tuple[float, ...], ImuReading, FootPressure]:
-        b, rng = self.body, self.sensor_rng
-        s = (
-            tuple(b.joint_positions(rng, self.noise).tolist()),
-            b.imu(rng, self.noise),
-            b.fsr(rng, self.noise),
-        )
+    def _read(self) -> tuple[NDArray[np.float64], ImuReading, FootPressure]:
+        s = self.body.read(self._normals, self.noise)
         self._sensors = s
         return s
 
@@ -116,23 +114,23 @@ class DynamicSimulator(Simulator):
         """The command through the joint-space motion layer to the servos (no slip is added:
         the feet slip or not under physics)."""
         joints, imu, fsr = self._read()
-        q, s = self.controller.tick(cmd, self._motion_dt, np.array(joints), imu, fsr)
+        q, s = self.controller.tick(cmd, self._motion_dt, joints, imu, fsr)
         self.body.command(q, s, self._motion_dt)
         self.last_command = cmd
         self._update_base()
 
     def _update_base(self) -> None:
         d = self.data
-        la, ra = d.xpos[self._lfoot], d.xpos[self._rfoot]
-        rot = d.xmat[self._torso_body]
-        yaw = math.atan2(float(rot[3]), float(rot[0]))
-        self.base_pose = Pose2D(float(la[0] + ra[0]) / 2, float(la[1] + ra[1]) / 2, yaw)
+        lx, ly, _ = d.xpos[self._lfoot].tolist()
+        rx, ry, _ = d.xpos[self._rfoot].tolist()
+        rot = d.xmat[self._torso_body].tolist()
+        self.base_pose = Pose2D((lx + rx) / 2, (ly + ry) / 2, math.atan2(rot[3], rot[0]))
 
     def body_sensors(
         self,
     ) -> tuple[tuple[float, ...] | None, ImuReading | None, FootPressure | None]:
-        s = self._sensors if self._sensors is not None else self._read()
-        return s
+        joints, imu, fsr = self._sensors if self._sensors is not None else self._read()
+        return tuple(joints.tolist()), imu, fsr
 
     def imu_fallen(self) -> bool | None:
         return is_fallen(self.controller.state)

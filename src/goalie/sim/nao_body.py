@@ -33,6 +33,7 @@ from goalie.geometry.kinematics import CameraMount, NaoDimensions
 from goalie.geometry.nao_joints import LOLA_JOINTS
 from goalie.geometry.nao_model import LinkSpec, MotorSpec, NaoModel
 from goalie.geometry.transforms import rot_y
+from goalie.jit import njit
 from goalie.representations.sensor import FootPressure, ImuReading
 
 FSR_NAMES = ("FL", "FR", "RL", "RR")
@@ -291,6 +292,12 @@ class NaoBody:
         m = mj_model
         self._mj = mujoco
         self.act = np.array([m.actuator(j).id for j in LOLA_JOINTS], dtype=np.intp)  # type: ignore[attr-defined]
+        a0 = int(self.act[0])
+        contiguous = bool((self.act == np.arange(a0, a0 + len(self.act))).all())
+        self._ctrl: slice | NDArray[np.intp] = (
+            slice(a0, a0 + len(self.act)) if contiguous else self.act
+        )
+        """Where the targets go in `ctrl` (a slice where the actuators are in LoLA order)."""
         self.qadr = np.array(
             [int(m.joint(j).qposadr[0]) for j in LOLA_JOINTS],  # type: ignore[attr-defined]
             dtype=np.intp,
@@ -329,6 +336,8 @@ class NaoBody:
         for name in ("imu_gyro", "imu_acc", *(f"{s}Fsr{n}" for s in "LR" for n in FSR_NAMES)):
             s = m.sensor(name)  # type: ignore[attr-defined]
             self._sens[name] = int(s.adr[0])
+        self._gyro_adr = self._sens["imu_gyro"]
+        self._acc_adr = self._sens["imu_acc"]
         self._fsr_adr = np.array(
             [self._sens[f"{s}Fsr{n}"] for s in "LR" for n in FSR_NAMES], dtype=np.intp
         )
@@ -369,19 +378,15 @@ class NaoBody:
     ) -> None:
         """Targets (rad, LoLA order) and stiffness for the next `dt_s`: clamped to the limits
         (counted), moved towards at most at the motor's speed."""
-        t = np.asarray(targets, float)
-        bad = ~np.isfinite(t)
-        if bad.any():  # a NaN target is never sent: hold the previous one
-            t = np.where(bad, self.target, t)
-            self.clamped += int(bad.sum())
-        # np.minimum/maximum: np.clip's dispatch costs more than the maths on 25 values
-        c = np.minimum(np.maximum(t, self.lower), self.upper)
-        self.clamped += int(np.count_nonzero(c != t))
+        # a NaN target is never sent: the previous one is held (and counted)
+        t = np.asarray(targets, dtype=np.float64)
         if self._step_dt[0] != dt_s:
             self._step_dt = (dt_s, self.speed * dt_s)
-        step = self._step_dt[1]
-        self.target = self.target + np.minimum(np.maximum(c - self.target, -step), step)
-        self.d.ctrl[self.act] = self.target  # type: ignore[attr-defined]
+        # clamp, count, slew in one compiled pass (a dozen numpy calls on 25 values cost more)
+        target = self.target.copy()
+        self.clamped += servo_targets(t, self.lower, self.upper, target, self._step_dt[1])
+        self.target = target
+        self.d.ctrl[self._ctrl] = target  # type: ignore[attr-defined]
         self.set_stiffness(stiffness)
 
     def place(
@@ -447,6 +452,34 @@ class NaoBody:
             (float(ang[0]), float(ang[1])),
         )
 
+    def read(
+        self, normals: NormalBlocks, noise: SensorNoise
+    ) -> tuple[NDArray[np.float64], ImuReading, FootPressure]:
+        """Encoders, IMU and FSRs at once, with noise from `normals`: the same values as
+        `joint_positions`, `imu` and `fsr` called in that order with the generator that
+        `normals` draws from (41 normals a reading, in the same order), for less per call."""
+        d = self.d
+        w = normals.take(_READ_NORMALS)
+        q = d.qpos[self.qadr] + noise.encoder_rad * w[:25]  # type: ignore[attr-defined]
+        sd = d.sensordata  # type: ignore[attr-defined]
+        g0, a0 = self._gyro_adr, self._acc_adr
+        gx, gy, gz = sd[g0 : g0 + 3].tolist()
+        ax, ay, az = sd[a0 : a0 + 3].tolist()
+        # world z in the torso frame: the rotation's third row
+        ux, uy, uz = d.site_xmat[self.imu_site][6:9].tolist()  # type: ignore[attr-defined]
+        z = w[25:33].tolist()
+        sg, sa, sn = noise.gyro_radps, noise.accel_mps2, noise.angle_rad
+        roll = math.atan2(uy, uz) + sn * z[6]
+        pitch = math.atan2(-ux, math.hypot(uy, uz)) + sn * z[7]
+        imu = ImuReading(
+            (gx + sg * z[0], gy + sg * z[1], gz + sg * z[2]),
+            (ax + sa * z[3], ay + sa * z[4], az + sa * z[5]),
+            (roll, pitch),
+        )
+        v = sd[self._fsr_adr] / GRAVITY_MPS2 + noise.fsr_kg * w[33:41]
+        f = np.maximum(0.0, v).tolist()
+        return q, imu, FootPressure((f[0], f[1], f[2], f[3]), (f[4], f[5], f[6], f[7]))
+
     def fsr(self, rng: np.random.Generator | None, noise: SensorNoise) -> FootPressure:
         """The eight FSRs, kg (the normal force under each sensor's quarter of the sole / g)."""
         v = np.array(self.d.sensordata[self._fsr_adr]) / GRAVITY_MPS2  # type: ignore[attr-defined]
@@ -478,3 +511,54 @@ def _geom_bottom(m: object, d: object, g: int) -> float:
     if typ == 3:  # capsule: half-length along local z
         return float(pos[2] - abs(rot[2, 2]) * size[1] - size[0])
     return float(pos[2])
+
+
+_READ_NORMALS = 41
+"""Normals a noisy reading draws: 25 encoders, 3 gyro, 3 accelerometer, 2 angles, 8 FSRs."""
+
+
+class NormalBlocks:
+    """Standard normal draws from `rng`, fetched in blocks (one numpy call per `block` values
+    instead of three per reading): `take(n)` gives the next n of the same sequence as drawing
+    them n at a time (numpy's `normal(0, s, n)` is `s` times them)."""
+
+    def __init__(self, rng: np.random.Generator, block: int = 4100) -> None:
+        self.rng = rng
+        self.block = block
+        self._buf: NDArray[np.float64] = np.empty(0)
+        self._i = 0
+
+    def take(self, n: int) -> NDArray[np.float64]:
+        i = self._i
+        if i + n > len(self._buf):
+            self._buf = np.concatenate([self._buf[i:], self.rng.standard_normal(self.block)])
+            i = 0
+        self._i = i + n
+        return self._buf[i : i + n]
+
+
+@njit
+def servo_targets(
+    t: NDArray[np.float64],
+    lower: NDArray[np.float64],
+    upper: NDArray[np.float64],
+    target: NDArray[np.float64],
+    step: NDArray[np.float64],
+) -> int:
+    """Moves `target` (in place) towards the commands `t`, clamped to [lower, upper], by at
+    most `step` per joint; a NaN command holds the joint's target. Returns how many commands
+    were clamped or NaN."""
+    clamped = 0
+    for i in range(t.shape[0]):
+        v = t[i]
+        if not math.isfinite(v):
+            v = target[i]
+            clamped += 1
+        else:
+            c = min(max(v, lower[i]), upper[i])
+            if c != v:
+                clamped += 1
+            v = c
+        dv = min(max(v - target[i], -step[i]), step[i])
+        target[i] = target[i] + dv
+    return clamped

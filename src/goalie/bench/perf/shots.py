@@ -3,6 +3,8 @@ cores (the `ours` policy, suite `standard`), for a run of 300 shots, the size th
 targets ask for (n >= 300), so the worker start (about 0.8 s: imports, compiled kernels, the
 sessions) weighs as much as in a real run; `shots_per_s_features_60`: the same for a 60-shot
 run. The wall time includes the no-keeper baseline episodes every run needs.
+`shots_per_s_features_dynamic` (or `_kinematic` when `sim.body` is "dynamic"): the 300-shot
+figure with the other keeper body.
 `realtime_factor_pixels`: simulated seconds per wall-clock second at the pixels tier
 (rendering + vision), one process.
 
@@ -15,6 +17,7 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import time
+from dataclasses import replace
 
 from goalie.config import Settings
 
@@ -43,6 +46,7 @@ def host_reference_ms(processes: int) -> float:
 def measure(settings: Settings) -> dict[str, float]:
     from goalie.bench.runner import SettingsSpec
     from goalie.bench.shots import default_workers, run_benchmark
+    from goalie.sim.params import SimParams
 
     spec = SettingsSpec(settings.robot, settings.scenario, tuple(settings.set_items))
     workers = default_workers()
@@ -50,6 +54,12 @@ def measure(settings: Settings) -> dict[str, float]:
     for n, key in ((300, "shots_per_s_features"), (60, "shots_per_s_features_60")):
         feats = run_benchmark(spec, "standard", n, 123, "features", ["ours"], workers=workers)
         out[key] = n / feats.wall_s
+    # the other keeper body, the same 300 shots (the dynamic NAO costs more physics per step)
+    body = settings.load(SimParams, "sim").body
+    other = "kinematic" if body == "dynamic" else "dynamic"
+    other_spec = replace(spec, overrides=(*spec.overrides, f'sim.body="{other}"'))
+    feats = run_benchmark(other_spec, "standard", 300, 123, "features", ["ours"], workers=workers)
+    out[f"shots_per_s_features_{other}"] = 300 / feats.wall_s
     pix = run_benchmark(spec, "standard", 3, 123, "pixels", ["ours"], workers=1)
     out["realtime_factor_pixels"] = pix.sim_s / pix.wall_s
     out["host_ref_after_ms"] = host_reference_ms(workers)
