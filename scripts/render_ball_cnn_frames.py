@@ -7,8 +7,10 @@ Each frame is a `render_random_view` of the realistic world (robots, the SPL bal
 hall light, NAO camera noise, blur, rolling shutter, YUYV), upper camera, or the lower one
 (ball near the feet) for every `--lower-every`-th frame. Written per frame: NNNNN.png (RGB as
 the robot's YUYV decodes) and NNNNN.json (the truth ball's pixel, radius and distance, robot
-boxes, and the radius a ball would have per image row from the robot's *estimated* camera
-pose, as the keeper's path computes it). Frames already in --out are skipped, so an
+boxes (the shooter included, with the arms' and toes' margin), the radius a ball would have
+per image row from the robot's *estimated* camera pose, as the keeper's path computes it, and
+the keeper path's dark-blob candidates of the upper camera, the spots the network is asked
+about besides the proposals). Frames already in --out are skipped, so an
 interrupted run resumes. Seeded; the benchmark's seeds (0..10) are not used. runs/ is
 gitignored; regenerate with the same command."""
 
@@ -27,8 +29,16 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
 from goalie.config import Settings  # noqa: E402
-from goalie.perception.ball import expected_radius_rows  # noqa: E402
-from goalie.sim.ground_truth import render_random_view, robot_boxes  # noqa: E402
+from goalie.geometry.camera import CameraModel  # noqa: E402
+from goalie.perception.ball import dark_blob_spots, expected_radius_rows  # noqa: E402
+from goalie.perception.cvtypes import u8  # noqa: E402
+from goalie.perception.field_boundary import extract_field  # noqa: E402
+from goalie.perception.params import VisionParams  # noqa: E402
+from goalie.sim.ground_truth import (  # noqa: E402
+    ROBOT_VISUAL_MARGIN_M,
+    render_random_view,
+    robot_boxes,
+)
 from goalie.sim.session import KeeperSession, load_world  # noqa: E402
 
 
@@ -48,6 +58,7 @@ def main() -> int:
     sim = session.sim
     posture = session.agent.initial_posture()
     r_ball = world.field.ball_radius
+    vp = st.load(VisionParams, "vision")
     t0 = time.time()
     try:
         for i in range(a.frames):
@@ -70,7 +81,11 @@ def main() -> int:
                     "distance_m": tb.distance_m,
                     "counted": tb.counted,
                 },
-                "robots": [list(b) for b in robot_boxes(view.camera, view.pose, view.robots)],
+                "robots": [
+                    list(b)
+                    for b in robot_boxes(view.camera, view.pose, view.robots, ROBOT_VISUAL_MARGIN_M)
+                ],
+                "blob_spots": [] if lower else blob_spots(view.image, cam, r_ball, vp),
                 "expected_rows": [
                     None if not np.isfinite(x) else round(float(x), 3)
                     for x in expected_radius_rows(cam, r_ball)
@@ -83,6 +98,24 @@ def main() -> int:
     finally:
         session.close()
     return 0
+
+
+def blob_spots(
+    image: np.ndarray, cam: CameraModel, r_ball: float, vp: VisionParams
+) -> list[list[float]]:
+    """The dark-blob spots (u, v, r) the keeper's cnn path gives the network (as
+    `VisionPerception.process` computes them)."""
+    h, w = image.shape[:2]
+    half = u8(cv2.resize(image, (w // 2, h // 2), interpolation=cv2.INTER_AREA))
+    fe = extract_field(image, vp.field, half)
+    if fe is None:
+        return []
+    half_hsv = u8(cv2.cvtColor(half, cv2.COLOR_RGB2HSV))
+    field_half = u8(cv2.resize(fe.mask_small, (w // 2, h // 2), interpolation=cv2.INTER_NEAREST))
+    spots = dark_blob_spots(
+        u8(image), half_hsv, field_half, cam, r_ball, vp.ball, vp.field, fe.rows
+    )
+    return [[round(float(x), 2) for x in row] for row in spots]
 
 
 if __name__ == "__main__":

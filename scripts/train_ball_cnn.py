@@ -46,7 +46,15 @@ sys.path.insert(0, str(ROOT / "src"))
 
 from goalie.bench.vision_dataset import READERS, iou, split_half  # noqa: E402
 from goalie.config import Settings  # noqa: E402
-from goalie.perception.ball_cnn import CLASSES, CONTEXT, MODEL_PATH, PATCH, crop_patch  # noqa: E402
+from goalie.perception.ball_cnn import (  # noqa: E402
+    CLASSES,
+    CONTEXT,
+    INPUT_SIDES,
+    MODEL_PATH,
+    PATCH,
+    crop_patch,
+    to_input,
+)
 from goalie.perception.ball_proposals import ball_proposals  # noqa: E402
 from goalie.perception.field_boundary import extract_field  # noqa: E402
 from goalie.perception.image_format import rgb_to_yuyv, yuyv_to_rgb  # noqa: E402
@@ -59,6 +67,9 @@ REAL_SETS = (("nimbro-train-subset", "voc"),)
 VAL = 10
 """Added to a sample's source code when it belongs to the validation split."""
 SOURCES = ("upper", "lower", "nimbro")
+HARD_P = 0.3
+"""A non-ball sample the mining model gives p(ball) above this is a hard negative."""
+Rng = np.random.Generator
 
 
 # ---------------------------------------------------------------- synthetic objects
@@ -242,11 +253,16 @@ def paste_objects(
 
 
 class Samples:
-    def __init__(self) -> None:
+    def __init__(self, miner: object | None = None, hard_copies: int = 0) -> None:
         self.x: list[Arr] = []
         self.y: list[int] = []
         self.reg: list[tuple[float, float, float]] = []
         self.src: list[int] = []
+        self.hard: list[bool] = []
+        self.miner = miner
+        """The current model (`BallCnn`): its false balls are the hard negatives."""
+        self.hard_copies = hard_copies
+        self.n_hard = 0
 
     def add(
         self,
@@ -265,6 +281,29 @@ class Samples:
         self.y.append(y)
         self.reg.append(reg)
         self.src.append(src)
+        self.hard.append(False)
+
+    def mine(self, img: Arr, start: int, spots: list[tuple[float, float, float]], rng: Rng) -> None:
+        """Hard negatives: the samples from `start` on that are no ball but that the current
+        model takes for one (p(ball) > HARD_P) are added again `hard_copies` times, each
+        jittered a little in place and scale (training frames only)."""
+        if self.miner is None or self.hard_copies <= 0 or start >= len(self.y):
+            return
+        idx = [i for i in range(start, len(self.y)) if self.y[i] != 1]
+        if not idx:
+            return
+        out = self.miner.predict(np.stack([self.x[i] for i in idx]))  # type: ignore[attr-defined]
+        for j, i in enumerate(idx):
+            if float(out.p_ball[j]) <= HARD_P:
+                continue
+            self.n_hard += 1
+            self.hard[i] = True
+            u, v, r = spots[i - start]
+            for _ in range(self.hard_copies):
+                rr = r * math.exp(rng.normal(0, 0.12))
+                uu, vv = u + rng.normal(0, 0.1) * r, v + rng.normal(0, 0.1) * r
+                self.add(img, uu, vv, rr, self.y[i], (0.0, 0.0, 0.0), self.src[i])
+                self.hard[-1] = True
 
 
 def label_spots(
@@ -278,10 +317,26 @@ def label_spots(
     rng: np.random.Generator,
     neg_keep: float,
     n_jitter: int,
+    expected: Arr | None = None,
 ) -> None:
     truths = [
         ((b[0] + b[2]) / 2, (b[1] + b[3]) / 2, (b[2] - b[0] + b[3] - b[1]) / 4) for b in balls
     ]
+    start = len(s.y)
+    added: list[tuple[float, float, float]] = []
+    # Robot feet and shins at the size a ball would have there (the keeper path's worst false
+    # balls): extra candidates, labelled like every other spot below.
+    h = img.shape[0]
+    for b in robots:
+        for _ in range(4):
+            v = rng.uniform(b[3] - 0.2 * (b[3] - b[1]), b[3])
+            re = math.nan
+            if expected is not None and len(expected) == h:
+                re = float(expected[int(np.clip(round(v), 0, h - 1))])
+            if not math.isfinite(re):
+                re = rng.uniform(0.04, 0.12) * (b[3] - b[1])
+            r = max(2.0, re * math.exp(rng.normal(0, 0.2)))
+            spots = [*spots, (rng.uniform(b[0], b[2]), v, r)]
     for u, v, r in spots:
         lab = None
         for cx, cy, rr in truths:
@@ -296,7 +351,12 @@ def label_spots(
             if not in_robot and rng.random() > neg_keep:
                 continue
             lab = (2 if in_robot else 0, (0.0, 0.0, 0.0))
+        n0 = len(s.y)
         s.add(img, u, v, r, lab[0], lab[1], src)
+        if len(s.y) > n0:
+            added.append((u, v, r))
+    if src < VAL:
+        s.mine(img, start, added, rng)
     for cx, cy, rr in truths:
         if rr < 1.5:
             continue
@@ -352,8 +412,9 @@ def rendered(s: Samples, frames_dir: Path, seed: int, vp: VisionParams, copies: 
             (u, v), r = tb["pixel"], tb["radius_px"]
             (balls if tb["counted"] else hidden).append((u - r, v - r, u + r, v + r))
         robots = [tuple(b[:4]) for b in meta["robots"]]
+        blobs = [(float(u), float(v), float(r)) for u, v, r in meta.get("blob_spots", [])]
         for k in range(1 if val else copies):
-            one(s, img, expected, balls, hidden, robots, src, rng, vp, augment=k > 0)
+            one(s, img, expected, balls, hidden, robots, src, rng, vp, k > 0, blobs)
         n += 1
         if n % 200 == 0:
             print(f"  frames {n} {time.time() - t0:.0f}s {len(s.y)} samples", flush=True)
@@ -371,6 +432,7 @@ def one(
     rng: np.random.Generator,
     vp: VisionParams,
     augment: bool,
+    blobs: list[tuple[float, float, float]] = (),  # type: ignore[assignment]
 ) -> None:
     balls = list(balls)
     robots = list(robots)
@@ -381,7 +443,9 @@ def one(
             paste_objects(img, fe.rows if fe is not None else None, rng, balls, robots)
         img = augment_image(img, rng)
     spots, _ = spots_of(img, vp, expected)
-    label_spots(s, img, spots, balls, hidden, robots, src, rng, 0.3, 4)
+    # The keeper path's dark-blob candidates (of the frame before augmentation): every one
+    # kept, they are where its false balls were.
+    label_spots(s, img, list(blobs) + spots, balls, hidden, robots, src, rng, 0.3, 4, expected)
 
 
 def real_items(real: Path) -> list[tuple[str, object, str]]:
@@ -434,7 +498,12 @@ def real(s: Samples, real_dir: Path, seed: int, vp: VisionParams, copies: int) -
 
 def cmd_data(a: argparse.Namespace) -> None:
     vp = Settings().load(VisionParams, "vision")
-    s = Samples()
+    miner = None
+    if a.mine != "none":
+        from goalie.perception.ball_cnn import BallCnn
+
+        miner = BallCnn(Path(a.mine))
+    s = Samples(miner, a.hard_copies)
     t0 = time.time()
     trained = real(s, Path(a.real), a.seed, vp, a.real_copies)
     print(
@@ -442,6 +511,7 @@ def cmd_data(a: argparse.Namespace) -> None:
     )
     nf = rendered(s, Path(a.frames), a.seed, vp, a.copies)
     print(f"rendered: {nf} frames, {len(s.y)} samples in all, {time.time() - t0:.0f}s")
+    print(f"hard negatives: {s.n_hard} spots, {int(np.sum(s.hard))} samples with their copies")
     y = np.array(s.y, np.int64)
     print(
         f"total {len(y)} samples: "
@@ -454,6 +524,7 @@ def cmd_data(a: argparse.Namespace) -> None:
         y=y,
         reg=np.array(s.reg, np.float32),
         src=np.array(s.src, np.int64),
+        hard=np.array(s.hard, bool),
         trained_on=np.array(sorted(trained)),
         recipe=json.dumps(vars(a)),
     )
@@ -468,12 +539,18 @@ def cmd_train(a: argparse.Namespace) -> None:
     rng = np.random.default_rng(a.seed)
     d = np.load(a.cache)
     x, y, reg, src = d["x"], d["y"], d["reg"], d["src"]
+    hard = d["hard"] if "hard" in d else np.zeros(len(y), bool)
     if a.max_samples and len(y) > a.max_samples:
-        # Keep every ball and the validation split; thin the others evenly (seeded).
-        keep = np.flatnonzero((y == 1) | (src >= VAL))
+        # Keep every ball, every hard negative and the validation split; thin the others
+        # evenly (seeded).
+        keep = np.flatnonzero((y == 1) | (src >= VAL) | hard)
         rest = rng.permutation(np.flatnonzero(y != 1))[: max(0, a.max_samples - len(keep))]
         sel = np.sort(np.concatenate([keep, rest]))
         x, y, reg, src = x[sel], y[sel], reg[sel], src[sel]
+    side = a.input_side
+    if side != PATCH:
+        # The network sees the cut patches area-resized, as `BallCnn` gives them.
+        x = np.concatenate([to_input(x[i : i + 4096], side) for i in range(0, len(x), 4096)])
     # The fixed validation split: rendered frames numbered 0 mod 10 and NimbRo half B.
     val = np.flatnonzero(src >= VAL)
     tr = np.flatnonzero(src < VAL)
@@ -482,28 +559,24 @@ def cmd_train(a: argparse.Namespace) -> None:
     class Net(nn.Module):
         def __init__(self) -> None:
             super().__init__()
+            layers: list[nn.Module] = []
+            c_in = 3
+            for c in widths:
+                layers += [nn.Conv2d(c_in, c, 3, padding=1), nn.ReLU(), nn.MaxPool2d(2)]
+                c_in = c
+            last = side // 2 ** len(widths)
             self.f = nn.Sequential(
-                nn.Conv2d(3, 8, 3, padding=1),
-                nn.ReLU(),
-                nn.MaxPool2d(2),
-                nn.Conv2d(8, 16, 3, padding=1),
-                nn.ReLU(),
-                nn.MaxPool2d(2),
-                nn.Conv2d(16, 32, 3, padding=1),
-                nn.ReLU(),
-                nn.MaxPool2d(2),
-                nn.Conv2d(32, 48, 3, padding=1),
-                nn.ReLU(),
-                nn.MaxPool2d(2),
+                *layers,
                 nn.Flatten(),
-                nn.Linear(48 * (PATCH // 16) ** 2, 64),
+                nn.Linear(c_in * last * last, a.hidden),
                 nn.ReLU(),
-                nn.Linear(64, len(CLASSES) + 3),
+                nn.Linear(a.hidden, len(CLASSES) + 3),
             )
 
         def forward(self, t: torch.Tensor) -> torch.Tensor:
             return self.f(t / 255.0 - 0.5)  # type: ignore[no-any-return]
 
+    widths = [int(c) for c in a.widths.split(",")]
     net = Net()
     xt = torch.from_numpy(x).permute(0, 3, 1, 2).float()
     yt = torch.from_numpy(y)
@@ -566,6 +639,23 @@ def cmd_train(a: argparse.Namespace) -> None:
         "val_centre_err_r": float(np.median(np.hypot(*(ov[pos, 3:5] - reg[val][pos, :2]).T))),
         "val_logscale_err": float(np.median(np.abs(ov[pos, 5] - reg[val][pos, 2]))),
     }
+    # Per threshold on p(ball): recall of the balls, false balls per 1000 non-ball samples
+    # (upper camera, lower camera, NimbRo half B): where the detector's thresholds come from.
+    for k, name in enumerate(SOURCES):
+        m = src[val] == k
+        for t in (0.5, 0.9, 0.98, 0.995, 0.999):
+            mp, mn = m & pos, m & ~pos
+            if mp.any() and mn.any():
+                stats[f"val_{name}@{t}"] = (
+                    round(float((pv[mp, 1] > t).mean()), 4),
+                    round(1000 * float((pv[mn, 1] > t).mean()), 2),
+                )
+        # The robot class on the same split: recall of robot samples, precision of p > 0.5.
+        mr = m & (yv == 2)
+        pr = m & (pv[:, 2] > 0.5)
+        if mr.any() and pr.any():
+            stats[f"val_robot_recall_{name}"] = float((pv[mr, 2] > 0.5).mean())
+            stats[f"val_robot_precision_{name}"] = float((yv[pr] == 2).mean())
     for k, name in enumerate(SOURCES):
         m = src[val] == k
         if m.any():
@@ -578,7 +668,7 @@ def cmd_train(a: argparse.Namespace) -> None:
     out.parent.mkdir(parents=True, exist_ok=True)
     torch.onnx.export(
         net,
-        (torch.zeros(1, 3, PATCH, PATCH),),
+        (torch.zeros(1, 3, side, side),),
         str(out),
         input_names=["patch"],
         output_names=["out"],
@@ -587,7 +677,7 @@ def cmd_train(a: argparse.Namespace) -> None:
         dynamo=False,
     )
     card = {
-        "input": [3, PATCH, PATCH],
+        "input": [3, side, side],
         "classes": list(CLASSES),
         "outputs": ["logit_" + c for c in CLASSES] + ["du_per_r", "dv_per_r", "log_scale"],
         "context": CONTEXT,
@@ -613,6 +703,12 @@ def main() -> None:
     d.add_argument("--real", default="/work/shared/data/real-dev")
     d.add_argument("--real-copies", type=int, default=4)
     d.add_argument("--cache", default=cache)
+    d.add_argument(
+        "--mine",
+        default=str(MODEL_PATH),
+        help="model whose false balls are added again as hard negatives ('none': no mining)",
+    )
+    d.add_argument("--hard-copies", type=int, default=3)
     t = sub.add_parser("train")
     t.add_argument("--epochs", type=int, default=20)
     t.add_argument("--batch", type=int, default=256)
@@ -620,6 +716,9 @@ def main() -> None:
     t.add_argument("--threads", type=int, default=1)
     t.add_argument("--max-samples", type=int, default=60000)
     t.add_argument("--real-weight", type=float, default=1.0)
+    t.add_argument("--widths", default="8,16,32,48", help="channels of the conv layers")
+    t.add_argument("--hidden", type=int, default=64)
+    t.add_argument("--input-side", type=int, default=PATCH, choices=INPUT_SIDES)
     t.add_argument("--cache", default=cache)
     t.add_argument("--out", default=str(MODEL_PATH))
     a = ap.parse_args()

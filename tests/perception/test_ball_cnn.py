@@ -23,6 +23,7 @@ from goalie.perception import ball_cnn
 from goalie.perception.ball import BallCandidate, expected_radius_px, expected_radius_rows
 from goalie.perception.ball_cnn import (
     CLASSES,
+    INPUT_SIDES,
     MODEL_PATH,
     PATCH,
     BallCnn,
@@ -30,6 +31,7 @@ from goalie.perception.ball_cnn import (
     box_iou,
     crop_patch,
     detect_balls_cnn_without_pose,
+    to_input,
 )
 from goalie.perception.ball_proposals import ball_proposals
 from goalie.perception.image_format import rgb_to_yuyv
@@ -95,7 +97,8 @@ def _copy_model(tmp_path, card_edit=None, onnx=MODEL_PATH):
 
 def test_the_shipped_model_loads_with_its_card():
     m = BallCnn(MODEL_PATH)
-    assert m.card["input"] == [3, PATCH, PATCH] and tuple(m.card["classes"]) == CLASSES
+    assert m.card["input"] == [3, m.side, m.side] and m.side in INPUT_SIDES
+    assert tuple(m.card["classes"]) == CLASSES
     assert MODEL_PATH.stat().st_size < 3_000_000
     # NaoTH and TORSO-21 frames are held out: never trained on.
     assert not any("naoth" in t.lower() or "torso" in t.lower() for t in m.trained_on)
@@ -104,7 +107,9 @@ def test_the_shipped_model_loads_with_its_card():
 @pytest.mark.parametrize(
     ("edit", "message"),
     [
-        (lambda c: c.update(input=[3, 24, 24]), "input"),
+        (lambda c: c.update(input=[3, 16, 16]), "input"),
+        (lambda c: c.update(input=[3, 24, 32]), "input"),
+        (lambda c: c.update(input="32"), "input"),
         (lambda c: c.update(classes=["background", "ball"]), "classes"),
         (lambda c: c.update(context=3.0), "context"),
         (lambda c: c.update(sha256="0" * 64), "sha256"),
@@ -169,6 +174,15 @@ def test_crop_patch():
         assert crop_patch(img, *bad) is None
 
 
+def test_patches_are_resized_to_the_network_input_in_one_go():
+    rng = np.random.default_rng(3)
+    p = rng.integers(0, 256, (9, PATCH, PATCH, 3), dtype=np.uint8)
+    for side in INPUT_SIDES:
+        one = np.stack([cv2.resize(q, (side, side), interpolation=cv2.INTER_AREA) for q in p])
+        assert np.array_equal(to_input(p, side), one)
+    assert to_input(p[:0], 24).shape == (0, PATCH, PATCH, 3)
+
+
 def test_network_tells_a_ball_from_grass_and_lines_and_fits_its_circle():
     img = _grass()
     _draw_ball(img, 200, 200, 20)
@@ -219,6 +233,20 @@ def test_pose_guided_proposals_take_the_radius_each_row_expects(renderer, params
         assert r == pytest.approx(rows[int(np.clip(round(v), 0, 479))])
     # Rows of another image height: no proposals rather than wrong ones.
     assert len(ball_proposals(s.image, None, params.ball_search, rows[:100])) == 0
+    # Filtering only the band of rows each radius applies to changes nothing (with and
+    # without a field boundary, with and without the caller's half image).
+    half = cv2.resize(s.image, (320, 240), interpolation=cv2.INTER_AREA)
+    boundary = np.full(640, 150.0)
+    for b in (None, boundary):
+        for hf in (None, half):
+            args = (s.image, b, params.ball_search, rows, "bw", 12)
+            full = ball_proposals(*args, band=False, half_rgb=hf)
+            fast = ball_proposals(*args, half_rgb=hf)
+            assert len(full) > 0 and fast.shape == full.shape
+            np.testing.assert_allclose(fast, full, atol=1e-3)
+        # The caller's half image is the half-size level itself: the same proposals.
+        direct = ball_proposals(s.image, b, params.ball_search, rows, "bw", 12)
+        np.testing.assert_allclose(fast, direct, atol=1e-3)
 
 
 # ---------------------------------------------------------------- the pipeline, both cameras
@@ -336,8 +364,16 @@ def test_every_ball_is_scored_once():
 def test_robots_found_by_their_parts():
     sc = FeatureScore()
     boxes = [(10.0, 10.0, 50.0, 100.0, 2.0), (200.0, 10.0, 240.0, 100.0, 3.0), (0, 0, 5, 5, 6.0)]
-    score_robots(sc, boxes, ((0.9, 20.0, 50.0, 5.0), (0.8, 400.0, 50.0, 5.0)))
+    spots = FeatureScore()
+    score_robots(
+        sc,
+        boxes,
+        ((0.9, 20.0, 50.0, 5.0), (0.8, 400.0, 50.0, 5.0), (0.7, 2.0, 2.0, 3.0)),
+        spots,
+    )
     assert (sc.tp, sc.fn, sc.fp) == (1, 1, 1)  # the 6 m robot is not scored
+    # Its box still holds a robot part: the robot class's precision counts it as right.
+    assert (spots.tp, spots.fp) == (2, 1)
 
 
 def test_lower_views_are_seeded_and_show_the_ball_near_the_feet(renderer):
@@ -354,7 +390,7 @@ def test_lower_views_are_seeded_and_show_the_ball_near_the_feet(renderer):
 
 
 def test_robot_boxes_project_cylinders_and_merge_overlaps(renderer):
-    from goalie.sim.ground_truth import robot_boxes
+    from goalie.sim.ground_truth import ROBOT_VISUAL_MARGIN_M, robot_boxes
 
     s = renderer.scene(Pose2D(-4.0, 0.0, 0.0), FieldXY(-2.0, 0.0), 0.0, 0.2)
     one = robot_boxes(s.camera, s.pose, ((-2.0, 0.0, 0.09, 0.55),))
@@ -365,3 +401,8 @@ def test_robot_boxes_project_cylinders_and_merge_overlaps(renderer):
     fallen = ((-2.0, 0.5, 0.08, 0.12), (-2.15, 0.5, 0.08, 0.12), (-2.3, 0.5, 0.08, 0.12))
     assert len(robot_boxes(s.camera, s.pose, fallen)) == 1
     assert robot_boxes(s.camera, s.pose, ((-5.0, 0.0, 0.09, 0.55),)) == []
+    # The arms' and toes' margin widens the box on both sides and raises its top.
+    (wx0, wy0, wx1, _wy1, wd) = robot_boxes(
+        s.camera, s.pose, ((-2.0, 0.0, 0.09, 0.55),), ROBOT_VISUAL_MARGIN_M
+    )[0]
+    assert wx0 < x0 - 5 and wx1 > x1 + 5 and wy0 < y0 and wd == pytest.approx(d)

@@ -217,7 +217,7 @@ def evaluate_dataset(settings: Settings, d: Path, fmt: str, console: Any = None)
         fe = extract_field(rgb, params.field, half)
         rows = fe.rows if fe is not None else None
         if detector == "cnn":
-            dets = detect_balls_cnn_without_pose(rgb, rows, params.ball_search, cnn)
+            dets = detect_balls_cnn_without_pose(rgb, rows, params.ball_search, cnn, half)
         else:
             dets = detect_balls_without_pose(rgb, rows, params.ball_search, verifier)
         unseen = it.path.stem not in trained_on

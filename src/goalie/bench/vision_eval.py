@@ -93,9 +93,30 @@ class RenderedScores:
     """The ball in lower-camera views (ball near the feet), the pipeline run on that image."""
     lower_frames: int = 0
     robots: FeatureScore = field(default_factory=FeatureScore)
-    """Field robots within MAX_DISTANCE_M: found when a candidate the ball network takes for a
-    robot part lies in the robot's box (`ball_detector = "cnn"` only; fp: such candidates in
-    no robot's box, the shooter included)."""
+    """Robots (the field robots and the shooter) within MAX_DISTANCE_M in the upper image:
+    found (tp) when a candidate the ball network takes for a robot part lies in the robot's
+    box (arms and toes included), else missed (fn); `ball_detector = "cnn"` only."""
+    robot_spots: FeatureScore = field(default_factory=FeatureScore)
+    """The candidates the ball network takes for robot parts: in some robot's box, at any
+    distance (tp), or in none (fp): the robot class's precision."""
+
+    def _robots_json(self) -> dict[str, float | int | None] | None:
+        """Recall over the robots within MAX_DISTANCE_M, precision over the robot spots."""
+        if self.robots.tp + self.robots.fn == 0:
+            return None
+        sp = self.robot_spots
+        return {
+            "recall": self.robots.tp / (self.robots.tp + self.robots.fn),
+            "precision": sp.tp / (sp.tp + sp.fp) if sp.tp + sp.fp else None,
+            "robots_found": self.robots.tp,
+            "robots_missed": self.robots.fn,
+            "spots_in_robot": sp.tp,
+            "spots_elsewhere": sp.fp,
+            # The table's columns: robots found and missed, spots in no robot's box.
+            "tp": self.robots.tp,
+            "fn": self.robots.fn,
+            "fp": sp.fp,
+        }
 
     def to_json(self) -> dict[str, object]:
         return {
@@ -104,7 +125,7 @@ class RenderedScores:
             "max_distance_m": MAX_DISTANCE_M,
             "ball": self.ball.to_json(),
             "ball_lower": self.ball_lower.to_json() if self.lower_frames else None,
-            "robots": self.robots.to_json() if self.robots.tp + self.robots.fn else None,
+            "robots": self._robots_json(),
             "corners": self.corners.to_json(with_type=True),
             "corners_inner": self.corners_inner.to_json(with_type=True),
             "posts": self.posts.to_json(),
@@ -158,9 +179,11 @@ def score_robots(
     sc: FeatureScore,
     boxes: list[tuple[float, float, float, float, float]],
     spots: tuple[tuple[float, float, float, float], ...],
+    spot_sc: FeatureScore | None = None,
 ) -> None:
     """Robot boxes (x0, y0, x1, y1, distance) within MAX_DISTANCE_M found by robot-part spots
-    (p, u, v, r); spots in no box at all are false."""
+    (p, u, v, r) (`sc` tp / fn); spots in no box at all are false (`sc.fp`), and with
+    `spot_sc` the spots in some box count there as tp, the others as fp."""
 
     def inside(b: tuple[float, float, float, float, float], u: float, v: float) -> bool:
         return b[0] <= u <= b[2] and b[1] <= v <= b[3]
@@ -172,7 +195,11 @@ def score_robots(
             sc.tp += 1
         else:
             sc.fn += 1
-    sc.fp += sum(1 for _p, u, v, _r in spots if not any(inside(b, u, v) for b in boxes))
+    outside = sum(1 for _p, u, v, _r in spots if not any(inside(b, u, v) for b in boxes))
+    sc.fp += outside
+    if spot_sc is not None:
+        spot_sc.fp += outside
+        spot_sc.tp += len(spots) - outside
 
 
 def score_frame(
@@ -289,7 +316,7 @@ def evaluate_rendered(
     import time
 
     from goalie.config import Settings
-    from goalie.sim.ground_truth import render_random_view, robot_boxes
+    from goalie.sim.ground_truth import ROBOT_VISUAL_MARGIN_M, render_random_view, robot_boxes
     from goalie.sim.session import KeeperSession, load_world
 
     assert isinstance(settings, Settings)
@@ -321,8 +348,8 @@ def evaluate_rendered(
             rows = dbg.field.rows if dbg is not None and dbg.field is not None else None
             score_frame(scores, truth, percepts, rows, cam, world.field.ball_radius)
             if dbg is not None and dbg.cnn is not None and view.frame is not None:
-                boxes = robot_boxes(cam, pose, view.robots)
-                score_robots(scores.robots, boxes, dbg.cnn.robots)
+                boxes = robot_boxes(cam, pose, view.robots, ROBOT_VISUAL_MARGIN_M)
+                score_robots(scores.robots, boxes, dbg.cnn.robots, scores.robot_spots)
             if progress is not None:
                 progress(i)
         rng = np.random.default_rng(seed + 1000)

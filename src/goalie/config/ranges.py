@@ -229,6 +229,7 @@ RANGES: dict[str, dict[str, Range]] = {
         "sigma_per_m": NON_NEG,
         "cnn_min_confidence": PROB,
         "cnn_max_candidates": POS_INT,
+        "cnn_max_candidates_lower": POS_INT,
         "max_balls": POS_INT,
     },
     "goalie.perception.params.BallSearchParams": {

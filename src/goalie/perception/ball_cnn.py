@@ -46,7 +46,10 @@ from goalie.perception.patches import square_crop
 
 F32 = NDArray[np.float32]
 PATCH = 32
-"""Side of the network's input patch, pixels."""
+"""Side of the patch cut around a candidate (`crop_patch`), pixels."""
+INPUT_SIDES = (24, 32)
+"""Sides of the network's input a model may have (its card says which): patches are cut at
+PATCH and area-resized to it (`to_input`), in training as here."""
 CONTEXT = 2.0
 """Half side of the square cut around a candidate, in candidate radii."""
 CLASSES = ("background", "ball", "robot")
@@ -59,18 +62,45 @@ class ModelError(RuntimeError):
     """The model file is missing, unreadable or not the network this code expects."""
 
 
+HALF_FROM_RADIUS = 16.0
+"""`crop_patch` with the half-size image: candidates this large or larger are cut from it (the
+square is then still at least 2 x PATCH pixels there; area averaging twice is nearly once, at
+a quarter of the cost)."""
+
+
 def crop_patch(
-    image: NDArray[np.uint8], u: float, v: float, r: float, size: int = PATCH
+    image: NDArray[np.uint8],
+    u: float,
+    v: float,
+    r: float,
+    size: int = PATCH,
+    half: NDArray[np.uint8] | None = None,
 ) -> NDArray[np.uint8] | None:
     """The square of half side CONTEXT r around (u, v), resized to size x size (RGB); borders
-    replicated. None for a bad spot or one whose square lies mostly outside the image."""
+    replicated. None for a bad spot or one whose square lies mostly outside the image. With
+    `half` (the image at half size, INTER_AREA) a large candidate's square is cut from it."""
     if not (math.isfinite(u) and math.isfinite(v) and math.isfinite(r)) or r < 1.0:
         return None
+    if half is not None and r >= HALF_FROM_RADIUS:
+        # Pixel centres: full-size x is half-size (x + 0.5) / 2 - 0.5.
+        return crop_patch(half, (u + 0.5) / 2 - 0.5, (v + 0.5) / 2 - 0.5, r / 2, size)
     crop = square_crop(image, u, v, CONTEXT * r, 0.25)
     if crop is None:
         return None
     interp = cv2.INTER_AREA if crop.shape[0] > size else cv2.INTER_LINEAR
     return np.asarray(cv2.resize(crop, (size, size), interpolation=interp), np.uint8)
+
+
+def to_input(patches: NDArray[np.uint8], side: int) -> NDArray[np.uint8]:
+    """Patches (N, S, S, 3) area-resized to (N, side, side, 3), all in one resize: stacked
+    into one tall image, no output row straddles two patches when S / side is 4 / 3 or an
+    integer (the same pixels as one resize per patch)."""
+    n, s = len(patches), patches.shape[1]
+    if s == side or n == 0:
+        return patches
+    tall = np.ascontiguousarray(patches).reshape(n * s, s, 3)
+    out = cv2.resize(tall, (side, n * side), interpolation=cv2.INTER_AREA)
+    return np.asarray(out, np.uint8).reshape(n, side, side, 3)
 
 
 @dataclass(frozen=True)
@@ -101,10 +131,15 @@ class BallCnn:
             raise ModelError(f"ball model card unreadable: {card_path}: {e}") from None
         if not isinstance(card, dict):
             raise ModelError(f"ball model card is not a JSON object: {card_path}")
-        if card.get("input") != [3, PATCH, PATCH]:
+        inp = card.get("input")
+        if not (isinstance(inp, list) and len(inp) == 3 and inp[0] == 3 and inp[1] == inp[2]) or (
+            inp[1] not in INPUT_SIDES
+        ):
             raise ModelError(
-                f"ball model input {card.get('input')}, expected [3, {PATCH}, {PATCH}]"
+                f"ball model input {inp}, expected [3, S, S] with S one of {list(INPUT_SIDES)}"
             )
+        self.side = int(inp[1])
+        """The network's input side, pixels."""
         if tuple(card.get("classes", ())) != CLASSES:
             raise ModelError(f"ball model classes {card.get('classes')}, expected {list(CLASSES)}")
         if card.get("context") != CONTEXT:
@@ -129,13 +164,14 @@ class BallCnn:
             raise ModelError(f"ball model output shape {out.shape[1:]}, expected ({N_OUT},)")
 
     def _forward(self, patches: NDArray[np.uint8]) -> F32:
+        patches = to_input(patches, self.side)
         blob = np.ascontiguousarray(patches.transpose(0, 3, 1, 2), dtype=np.float32)
         self.net.setInput(blob)
         out = np.asarray(self.net.forward(), np.float32)
         return out.reshape(len(patches), -1)
 
     def predict(self, patches: NDArray[np.uint8]) -> PatchOutput:
-        """Outputs for patches (N, PATCH, PATCH, 3) RGB uint8."""
+        """Outputs for patches (N, PATCH, PATCH, 3) RGB uint8 (`crop_patch`)."""
         n = len(patches)
         if n == 0:
             z = np.zeros(0, np.float32)
@@ -191,12 +227,14 @@ def classify_spots(
     cnn: BallCnn,
     min_confidence: float,
     max_balls: int,
+    half_rgb: NDArray[np.uint8] | None = None,
 ) -> CnnDetections:
-    """The network over candidate spots (N, 3: u, v, r) of an RGB image."""
+    """The network over candidate spots (N, 3: u, v, r) of an RGB image (`half_rgb`: the image
+    at half size, for large candidates' patches)."""
     patches: list[NDArray[np.uint8]] = []
     kept: list[int] = []
     for i, (u, v, r) in enumerate(spots):
-        p = crop_patch(image, float(u), float(v), float(r))
+        p = crop_patch(image, float(u), float(v), float(r), half=half_rgb)
         if p is not None:
             patches.append(p)
             kept.append(i)
@@ -240,21 +278,35 @@ def detect_balls_cnn(
     boundary_rows: NDArray[np.float64] | None = None,
     extra_spots: NDArray[np.float64] | None = None,
     fp: FieldParams | None = None,
+    half_rgb: NDArray[np.uint8] | None = None,
+    max_candidates: int | None = None,
 ) -> tuple[list[BallCandidate], CnnDetections]:
     """Balls in an RGB image taken by `camera` (pose known), best first, and what the network
     said of the candidates: the centre-surround proposals at the radius each row expects, and
     `extra_spots` (N, 3: u, v, r; the dark-blob candidates, `dark_blob_spots`). With `fp` a
-    ball's circle is the silhouette's where that agrees with the network's."""
+    ball's circle is the silhouette's where that agrees with the network's. `half_rgb`: the
+    image at half size when the caller has it; `max_candidates` overrides
+    `p.cnn_max_candidates`."""
     expected = expected_radius_rows(camera, radius_m)
     props = ball_proposals(
-        image, boundary_rows, search, expected, "bw", search.cnn_proposals_per_radius
+        image,
+        boundary_rows,
+        search,
+        expected,
+        "bw",
+        search.cnn_proposals_per_radius,
+        half_rgb=half_rgb,
     )
-    spots = props[: p.cnn_max_candidates, 1:4]
+    h, w = image.shape[:2]
+    if half_rgb is not None and half_rgb.shape[:2] != (h // 2, w // 2):
+        half_rgb = None
+    n_max = p.cnn_max_candidates if max_candidates is None else max_candidates
+    spots = props[:n_max, 1:4]
     if extra_spots is not None and len(extra_spots):
         spots = np.concatenate([np.asarray(extra_spots, np.float64).reshape(-1, 3), spots])
     if len(spots) == 0:
         return [], CnnDetections((), ())
-    found = classify_spots(image, spots, cnn, p.cnn_min_confidence, 2 * p.max_balls)
+    found = classify_spots(image, spots, cnn, p.cnn_min_confidence, 2 * p.max_balls, half_rgb)
     out: list[BallCandidate] = []
     for c, u0, v0, r0 in found.balls:
         u, v, r = u0, v0, r0
@@ -282,14 +334,21 @@ def detect_balls_cnn_without_pose(
     boundary_rows: NDArray[np.float64] | None,
     p: BallSearchParams,
     cnn: BallCnn,
+    half_rgb: NDArray[np.uint8] | None = None,
 ) -> list[BallCandidate]:
     """Black-and-white balls in an RGB image whose camera pose is unknown, best first: the
     proposals over all radii below the field boundary, decided and fitted by the network.
-    Positions are NaN. An image it cannot read gives no balls."""
+    Positions are NaN. An image it cannot read gives no balls. `half_rgb`: the image at half
+    size (INTER_AREA) when the caller has it."""
     if image.ndim != 3 or image.shape[2] != 3 or image.dtype != np.uint8:
         return []
-    props = ball_proposals(image, boundary_rows, p, per_radius=p.cnn_proposals_per_radius)
+    h, w = image.shape[:2]
+    if half_rgb is not None and half_rgb.shape[:2] != (h // 2, w // 2):
+        half_rgb = None
+    props = ball_proposals(
+        image, boundary_rows, p, per_radius=p.cnn_proposals_per_radius, half_rgb=half_rgb
+    )
     if len(props) == 0:
         return []
-    found = classify_spots(image, props[:, 1:4], cnn, p.cnn_min_confidence, p.max_balls)
+    found = classify_spots(image, props[:, 1:4], cnn, p.cnn_min_confidence, p.max_balls, half_rgb)
     return [BallCandidate((u, v), r, r, c, (math.nan, math.nan)) for c, u, v, r in found.balls]

@@ -30,7 +30,8 @@ REFERENCE_WIDTH_PX = 640.0
 
 def _min_channel(rgb: U8, size: tuple[int, int], style: str = "bw") -> NDArray[np.float32]:
     """min(R, G, B) at `size`; for the orange ball R - G (orange is far redder than grass)."""
-    small = cv2.resize(rgb, size, interpolation=cv2.INTER_AREA)
+    same = rgb.shape[:2] == (size[1], size[0])
+    small = rgb if same else cv2.resize(rgb, size, interpolation=cv2.INTER_AREA)
     if style == "orange":
         return np.asarray(small[:, :, 0], np.float32) - np.asarray(small[:, :, 1], np.float32)
     # cv2.min per channel pair: numpy's min over the last axis costs ten times more here.
@@ -49,6 +50,30 @@ def centre_surround(img: NDArray[np.float32], r: float) -> NDArray[np.float32]:
     return np.asarray(a1 - ring, np.float32)
 
 
+def _band(
+    expected_rows: F64,
+    boundary_rows: F64 | None,
+    w: int,
+    level_h: int,
+    s: int,
+    r_full: float,
+) -> tuple[int, int] | None:
+    """Rows [y0, y1) of a level `s` times smaller where a peak of radius `r_full` can count:
+    the rows expecting a radius within a factor EXPECTED_STEP of it, not above the field
+    boundary everywhere; None if there are none."""
+    h = len(expected_rows)
+    vs = (np.arange(level_h) + 0.5) * s - 0.5
+    re = expected_rows[np.clip(np.round(vs).astype(np.int64), 0, h - 1)]
+    with np.errstate(invalid="ignore"):
+        ok = (re >= r_full / EXPECTED_STEP) & (re <= r_full * EXPECTED_STEP)
+    if boundary_rows is not None and len(boundary_rows) == w and np.isfinite(boundary_rows).all():
+        ok &= vs >= float(boundary_rows.min()) - r_full
+    idx = np.flatnonzero(ok)
+    if len(idx) == 0:
+        return None
+    return int(idx[0]), int(idx[-1]) + 1
+
+
 def ball_proposals(
     image: U8,
     boundary_rows: F64 | None,
@@ -56,6 +81,8 @@ def ball_proposals(
     expected_rows: F64 | None = None,
     style: str = "bw",
     per_radius: int | None = None,
+    band: bool = True,
+    half_rgb: U8 | None = None,
 ) -> F64:
     """Proposals (N, 4): contrast, centre u, v and radius (full-resolution pixels), strongest
     first, at most `p.proposals_per_radius` per radius (the contrast is not comparable across
@@ -66,7 +93,9 @@ def ball_proposals(
     the camera pose; NaN above the horizon) only the radii some row expects are searched, a
     peak counts only where its row expects about that radius, and its radius is the expected
     one. `style` "orange" searches R - G instead of min(R, G, B). `per_radius` overrides
-    `p.proposals_per_radius`."""
+    `p.proposals_per_radius`. `band` False filters the whole image at every radius (the same
+    proposals, slower; for tests). `half_rgb`: the image at half size (INTER_AREA), when the
+    caller has it already."""
     empty = np.zeros((0, 4), np.float64)
     if image.ndim != 3 or image.shape[2] != 3 or image.dtype != np.uint8:
         return empty
@@ -100,15 +129,32 @@ def ball_proposals(
         while r_full / (2 * s) >= 3.5 and s < 16:
             s *= 2
         if s not in levels:
-            levels[s] = _min_channel(image, (max(1, w // s), max(1, h // s)), style)
+            size_s = (max(1, w // s), max(1, h // s))
+            if s == 2 and half_rgb is not None and half_rgb.shape[:2] == size_s[::-1]:
+                levels[s] = _min_channel(half_rgb, size_s, style)  # the caller's half image
+            else:
+                levels[s] = _min_channel(image, size_s, style)
         img = levels[s]
         r = r_full / s
-        resp = centre_surround(img, r)
+        y0, y1 = 0, img.shape[0]
+        if expected_rows is not None and band:
+            # Only the band of rows that expect about this radius (and lie below the field
+            # boundary) can give a peak: the filters run on it and the rows the filters need
+            # around it, the same responses there for a fraction of the work.
+            band_rows = _band(expected_rows, boundary_rows, w, img.shape[0], s, r_full)
+            if band_rows is None:
+                continue
+            y0, y1 = band_rows
+        pad = round(3.2 * r) // 2 + 3
+        c0, c1 = max(0, y0 - pad), min(img.shape[0], y1 + pad)
+        resp = centre_surround(img[c0:c1], r)
         peak = cv2.dilate(resp, np.ones((3, 3), np.uint8))
-        ys, xs = np.nonzero((resp >= peak) & (resp > p.min_contrast))
+        ys, xs = np.nonzero(((resp >= peak) & (resp > p.min_contrast))[y0 - c0 : y1 - c0])
         if len(xs) == 0:
             continue
+        ys = ys + (y0 - c0)
         vals = resp[ys, xs]
+        ys = ys + c0
         us = (xs + 0.5) * s - 0.5
         vs = (ys + 0.5) * s - 0.5
         keep: list[tuple[float, float, float, float]] = []

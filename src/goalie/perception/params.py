@@ -132,6 +132,8 @@ class BallParams:
     """`ball_detector = "cnn"`: network output p(ball) needed to report a ball."""
     cnn_max_candidates: int
     """`ball_detector = "cnn"`: pose-guided proposals given to the network per image."""
+    cnn_max_candidates_lower: int
+    """The same for the lower camera (a ball there is large and stands out: fewer)."""
     max_balls: int
     """Balls reported per image (the MLP path: its best one only)."""
 

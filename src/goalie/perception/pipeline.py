@@ -231,14 +231,15 @@ class VisionPerception:
         return dataclasses.replace(percepts, balls=tuple(balls))
 
     def _posefree_balls(
-        self, image: U8, cam: CameraModel, rows: NDArray[np.float64]
+        self, image: U8, cam: CameraModel, rows: NDArray[np.float64], half: U8 | None = None
     ) -> list[BallCandidate]:
         """The pose-free search's balls, placed on the ground with `cam` where it projects
         them (an assumed pose: image files)."""
         assert self.cnn is not None
         out = []
         r = self.field.ball_radius
-        for b in detect_balls_cnn_without_pose(image, rows, self.params.ball_search, self.cnn):
+        found = detect_balls_cnn_without_pose(image, rows, self.params.ball_search, self.cnn, half)
+        for b in found:
             g, ok = cam.pixel_to_ground(np.array([b.centre_px]), height_m=r)
             if ok[0]:
                 out.append(dataclasses.replace(b, position=(float(g[0, 0]), float(g[0, 1]))))
@@ -263,6 +264,8 @@ class VisionPerception:
             fe.rows if fe is not None else None,
             None,
             p.field,
+            half,
+            p.ball.cnn_max_candidates_lower,
         )
         return balls
 
@@ -282,7 +285,7 @@ class VisionPerception:
         balls: list[BallCandidate] = []
         found: CnnDetections | None = None
         if self.cnn is not None and self.pose_free:
-            balls = self._posefree_balls(image, cam, fe.rows)
+            balls = self._posefree_balls(image, cam, fe.rows, half)
         elif self.cnn is not None:
             field_half = u8(
                 cv2.resize(fe.mask_small, (w // 2, h // 2), interpolation=cv2.INTER_NEAREST)
@@ -290,7 +293,7 @@ class VisionPerception:
             r = self.field.ball_radius
             blobs = dark_blob_spots(image, half_hsv, field_half, cam, r, p.ball, p.field, fe.rows)
             balls, found = detect_balls_cnn(
-                image, cam, r, p.ball, p.ball_search, self.cnn, fe.rows, blobs, p.field
+                image, cam, r, p.ball, p.ball_search, self.cnn, fe.rows, blobs, p.field, half
             )
         elif self.classifier is not None:
             field_half = u8(

@@ -363,23 +363,40 @@ def render_random_view(
     cams.last_errors = cams.errors()
     frame = cams.capture(lower, omega)
     obstacles = robot_obstacles(w, 0.0)
+    if shooter is not None:
+        # The shooter stands behind the ball (its kick long past): a robot like the others.
+        from goalie.sim.robots import shooter_stance
+
+        sx, sy, _ = shooter_stance(ball.x, ball.y, shooter[0], shooter[1])
+        obstacles.append((sx, sy, 0.09, 0.55))
     truth = frame_truth(
         sim.field, cam, sim.base_pose, tuple(sim.ball_position()), obstacles=obstacles
     )
     return RenderedView(yuyv_to_rgb(frame.image), cam, pose, truth, frame, tuple(obstacles))
 
 
+ROBOT_VISUAL_MARGIN_M = 0.045
+"""A robot's arms and toes reach this far beyond its occlusion cylinder (shoulder 0.098 m off
+the axis plus the arm's 0.026 m radius; toe 0.095 m ahead, 0.088 m aside): `robot_boxes`
+with `margin_m` this gives the box a person would draw around the robot."""
+
+
 def robot_boxes(
-    camera: CameraModel, pose: Pose2D, robots: tuple[tuple[float, float, float, float], ...]
+    camera: CameraModel,
+    pose: Pose2D,
+    robots: tuple[tuple[float, float, float, float], ...],
+    margin_m: float = 0.0,
 ) -> list[tuple[float, float, float, float, float]]:
     """Image boxes (x0, y0, x1, y1, distance m) of upright cylinders (x, y, radius, height,
     field frame) seen by `camera` on a robot at `pose`: the box of the cylinder's rim points
-    in front of the camera, clipped to the image; none for a cylinder behind the camera or
-    outside the image. Overlapping boxes are merged into one (distance: the nearer)."""
+    (radius + `margin_m`, height + `margin_m`) in front of the camera, clipped to the image;
+    none for a cylinder behind the camera or outside the image. Overlapping boxes are merged
+    into one (distance: the nearer)."""
     k = camera.intrinsics
     out: list[tuple[float, float, float, float, float]] = []
     a = np.linspace(0.0, 2.0 * math.pi, 8, endpoint=False)
-    for x, y, r, h in robots:
+    for x, y, r0, h0 in robots:
+        r, h = r0 + margin_m, h0 + (margin_m if margin_m > 0 else 0.0)
         rx, ry = _to_robot(pose, np.array([x]), np.array([y]))
         px = np.concatenate([rx[0] + r * np.cos(a)] * 2)
         py = np.concatenate([ry[0] + r * np.sin(a)] * 2)
