@@ -3,8 +3,14 @@
     python scripts/render_ball_cnn_frames.py --frames 2400            # once: the frame cache
     python scripts/train_ball_cnn.py data  [--frames runs/ball_cnn/frames] [--seed 0]
         [--real /work/shared/data/real-dev] [--cache runs/ball_cnn/patches.npz]
+        [--mine MODEL.onnx | none] [--hard-copies 3]
     python scripts/train_ball_cnn.py train [--epochs 20] [--seed 0] [--threads 1]
+        [--input-side 24|32] [--widths 8,16,32] [--hidden 96] [--max-samples N]
         [--cache runs/ball_cnn/patches.npz] [--out src/goalie/perception/models/ball_cnn.onnx]
+
+The shipped model: `data` with the defaults (mining with the model shipped before it), then
+`train --epochs 12 --max-samples 120000 --threads 1 --input-side 24 --widths 8,16,32
+--hidden 96` (docs/benchmark.md, "The learned ball detector").
 
 `data` (numpy/OpenCV only) builds the patch set; `train` needs PyTorch (`pip install
 .[train]`), one or two threads. Both are seeded; the same arguments give the same weights.
@@ -26,7 +32,11 @@ robot parts at ball-like scales):
 Labels per candidate (u, v, r) against each true ball (centre c, radius R): ball when
 |(u, v) - c| < 0.5 R and 0.55 < r / R < 1.8 (regression targets (c - (u, v)) / r, log(R / r));
 background when no ball box overlaps the candidate's box with IoU > 0.1 (robot when its centre
-lies in a robot box); else not used. A rendered ball hidden behind a robot is neither."""
+lies in a robot box); else not used. A rendered ball hidden behind a robot is neither.
+Besides the detector's own candidates: the keeper path's dark-blob spots (stored with each
+rendered frame) and spots on each robot's feet at the size a ball would have there. Hard
+negatives: each non-ball training sample the `--mine` model takes for a ball (p > HARD_P) is
+added `--hard-copies` more times, jittered; they are never thinned away by `--max-samples`."""
 
 from __future__ import annotations
 
