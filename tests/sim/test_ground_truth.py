@@ -60,3 +60,39 @@ def test_ball_on_a_corner_is_listed_not_counted(field: FieldGeometry) -> None:
     assert not counted((cx + 0.3, cy, r))  # in front of it
     assert counted((cx - 0.3, cy, r))  # behind it
     assert counted((cx, cy - 0.4, r))  # beside it
+
+
+def test_carpet_edge_behind_the_goal_net_is_not_truth(field: FieldGeometry) -> None:
+    """Looking at the own goal from 3 m: the carpet's edge behind the goal (its net in front)
+    has no truth row; beside the goal it keeps its row."""
+    from goalie.sim.ground_truth import boundary_rows, goal_boxes
+
+    pose = Pose2D(-field.half_length + 3.0, 0.0, math.pi)
+    cam = _camera_looking_at((3.5, 0.0))
+    free = boundary_rows(cam, pose, field.carpet_half_extents)
+    seen = boundary_rows(cam, pose, field.carpet_half_extents, goal_boxes(field))
+    assert np.isfinite(free).all()
+    assert np.isnan(seen[300:340]).all()  # straight ahead: through the goal's back net
+    # The goal spans about +-16 deg of the +-30 deg view: the outer columns are beside it.
+    ok = np.isfinite(seen)
+    assert ok[:100].all() and ok[-100:].all()
+    assert np.array_equal(seen[ok], free[ok])
+
+
+def test_skewed_rows_follow_the_rolling_shutter_shear() -> None:
+    """A camera panning left at 1 rad/s shears the image: a sloped edge's rows move by the
+    slope times the shift of their row, a flat one not at all; small rates leave them."""
+    from goalie.sim.ground_truth import skewed_rows
+
+    h, fx, readout = 480, 550.0, 0.037
+    cols = np.arange(640, dtype=float)
+    flat = np.full(640, 100.0)
+    assert np.allclose(skewed_rows(flat, h, (0.0, 1.0), fx, fx, readout), 100.0)
+    sloped = 100.0 + 0.5 * cols
+    out = skewed_rows(sloped, h, (0.0, 1.0), fx, fx, readout)
+    a = -fx * 1.0 * readout / h
+    # y = B(x - a (y - h/2)) = 100 + 0.5 (x - a (y - h/2)), solved for y.
+    want = (100.0 + 0.5 * cols + 0.5 * a * h / 2) / (1.0 + 0.5 * a)
+    inner = slice(20, 620)  # (at the sides the warp repeats the image's edge column)
+    assert np.allclose(out[inner], want[inner], atol=0.05)
+    assert np.array_equal(skewed_rows(sloped, h, (0.0, 0.001), fx, fx, readout), sloped)

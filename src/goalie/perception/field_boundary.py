@@ -1,6 +1,11 @@
-"""Field extraction (thesis §4.1.3): green segmentation in HSV on a reduced image, a bottom-up
-scan per column (the height histogram), the convex hull of those points and the two bottom
-image corners -> the field boundary (per-column row and polygon) and a field mask."""
+"""Field extraction (thesis §4.1.3, made robust): green segmentation in HSV on a reduced image,
+narrowed to this image's carpet (its hue and saturation learned from the green in the lower
+part of the image, so that a greenish wall, floor or person beyond the carpet is not taken for
+grass), a bottom-up scan per column (the height histogram), then the boundary as one line or
+the upper envelope of two (the carpet's edges are straight, a corner makes two) fitted robustly
+to the column tops: columns where a robot or the ball stands in front of the edge end lower
+and fall out as outliers, so the boundary goes over them. Result: the per-column row, its
+polygon and the field mask below it."""
 
 from __future__ import annotations
 
@@ -10,6 +15,7 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
+from goalie.geometry.camera import CameraModel
 from goalie.perception.cvtypes import U8, u8
 from goalie.perception.params import FieldParams
 
@@ -21,11 +27,12 @@ class FieldExtraction:
     rows: NDArray[np.float64]
     """Per full-resolution column, the boundary row (pixels); the image height where no field."""
     polygon: NDArray[np.float64]
-    """Convex hull (N, 2: col, row), full-resolution pixels."""
+    """The field region's outline (N, 2: col, row), full-resolution pixels: the boundary's
+    vertices and the two bottom image corners."""
     mask_small: U8
-    """Field region (inside the hull), reduced size, 0/255."""
+    """Field region (below the boundary), reduced size, 0/255."""
     green_small: U8
-    """Green pixels, reduced size, 0/255."""
+    """Carpet-green pixels, reduced size, 0/255."""
     hsv_small: U8
     scale: int
 
@@ -34,6 +41,28 @@ def green_mask(hsv: U8, p: FieldParams) -> U8:
     lo = np.array([p.hue_min, p.saturation_min, p.value_min], np.uint8)
     hi = np.array([p.hue_max, 255, 255], np.uint8)
     return u8(cv2.inRange(hsv, lo, hi))
+
+
+def carpet_mask(hsv: U8, green: U8, p: FieldParams) -> U8:
+    """The green pixels whose hue and saturation are this image's carpet's: learned from the
+    green in the lower `carpet_sample_fraction` of the image (at a keeper's eye height the
+    carpet fills it), median and spread of the hue, median of the saturation. Too few green
+    pixels there: `green` as it is."""
+    sh = hsv.shape[0]
+    r0 = int(sh * (1.0 - p.carpet_sample_fraction))
+    g = green[r0:] > 0
+    n = int(np.count_nonzero(g))
+    if n < max(16, 0.1 * g.size):
+        return green
+    hue = hsv[r0:, :, 0][g].astype(np.float64)
+    sat = hsv[r0:, :, 1][g].astype(np.float64)
+    hm = float(np.median(hue))
+    spread = 1.4826 * float(np.median(np.abs(hue - hm)))
+    tol = float(np.clip(p.carpet_hue_spreads * spread, p.carpet_hue_tolerance_min, 90.0))
+    s_min = max(float(p.saturation_min), p.carpet_saturation_fraction * float(np.median(sat)))
+    h_all = hsv[:, :, 0].astype(np.int16)
+    ok = (np.abs(h_all - hm) <= tol) & (hsv[:, :, 1] >= s_min) & (green > 0)
+    return u8(ok.astype(np.uint8) * 255)
 
 
 def column_tops(green: U8, gap: int) -> NDArray[np.int64]:
@@ -52,9 +81,139 @@ def column_tops(green: U8, gap: int) -> NDArray[np.int64]:
     return np.asarray(h - run.sum(axis=0), dtype=np.int64)
 
 
-def extract_field(image: U8, p: FieldParams, half: U8 | None = None) -> FieldExtraction | None:
+Line = tuple[float, float]
+"""row = slope * column + intercept."""
+
+
+ABOVE_WEIGHT = 2.0
+"""A column whose carpet reaches above a boundary counts against it this many times as much
+as a fitting column counts for it: something can stand in front of the carpet's edge (a robot,
+a goal and its net), but the carpet cannot go on beyond it."""
+
+
+def _inliers(
+    pred: NDArray[np.float64],
+    tops: NDArray[np.float64],
+    seen: NDArray[np.bool_],
+    censored: NDArray[np.bool_],
+    tol: float,
+) -> NDArray[np.bool_]:
+    """Columns a boundary `pred` (.., columns) explains: the top within `tol` of it, or a
+    column green up to the image's top (`censored`) under a boundary at or above it."""
+    return (seen & (np.abs(tops - pred) <= tol)) | (censored & (pred <= tol))
+
+
+def _score(
+    pred: NDArray[np.float64],
+    tops: NDArray[np.float64],
+    seen: NDArray[np.bool_],
+    censored: NDArray[np.bool_],
+    tol: float,
+) -> NDArray[np.float64]:
+    """Fitting columns minus `ABOVE_WEIGHT` times the columns whose carpet goes on above it."""
+    fit = _inliers(pred, tops, seen, censored, tol).sum(axis=-1)
+    above = ((seen | censored) & (tops < pred - tol)).sum(axis=-1)
+    return np.asarray(fit - ABOVE_WEIGHT * above, np.float64)
+
+
+def _best_line(
+    cols: NDArray[np.float64],
+    tops: NDArray[np.float64],
+    candidates: NDArray[np.bool_],
+    seen: NDArray[np.bool_],
+    censored: NDArray[np.bool_],
+    tol: float,
+    other: NDArray[np.float64] | None,
+    max_points: int = 40,
+) -> tuple[Line, float] | None:
+    """The line through two of the `candidates` columns' tops with the best `_score` (with
+    `other`, as the upper envelope max(line, other)); every pair of an even subsample is
+    tried, so the result is deterministic."""
+    idx = np.flatnonzero(candidates)
+    if len(idx) < 2:
+        return None
+    pick = idx[np.round(np.linspace(0, len(idx) - 1, min(max_points, len(idx)))).astype(int)]
+    i, j = np.triu_indices(len(pick), 1)
+    x0, x1 = cols[pick[i]], cols[pick[j]]
+    keep = x1 - x0 >= 3.0
+    if not keep.any():
+        return None
+    x0, x1 = x0[keep], x1[keep]
+    y0, y1 = tops[pick[i[keep]]], tops[pick[j[keep]]]
+    m = (y1 - y0) / (x1 - x0)
+    b = y0 - m * x0
+    pred = m[:, None] * cols[None, :] + b[:, None]
+    if other is not None:
+        pred = np.maximum(pred, other[None, :])
+    score = _score(pred, tops[None, :], seen[None, :], censored[None, :], tol)
+    k = int(np.argmax(score))
+    return (float(m[k]), float(b[k])), float(score[k])
+
+
+def _refit(
+    line: Line,
+    cols: NDArray[np.float64],
+    tops: NDArray[np.float64],
+    sel: NDArray[np.bool_],
+) -> Line:
+    """Least squares through the selected columns' tops (the line itself if too few)."""
+    if np.count_nonzero(sel) < 3 or np.ptp(cols[sel]) < 2.0:
+        return line
+    m, b = np.polyfit(cols[sel], tops[sel], 1)
+    return float(m), float(b)
+
+
+def fit_boundary(tops: NDArray[np.int64], height: int, tol: float, min_gain: int) -> list[Line]:
+    """One line, or two whose upper envelope (the larger row) is the boundary (a corner of the
+    carpet in view), fitted to the column tops of a `height`-row image by exhaustive pair
+    sampling; a top below the line (a robot in front of the edge) is an outlier, not evidence.
+    The second line is kept only when it explains `min_gain` more columns. Empty: no green
+    column; a column green to the top puts the boundary at or above the image's top."""
+    w = len(tops)
+    cols = np.arange(w, dtype=np.float64)
+    t = tops.astype(np.float64)
+    has = tops < height
+    censored = has & (tops <= 0)
+    seen = has & ~censored
+    if not seen.any():
+        return [(0.0, 0.0)] if censored.any() else []
+    if np.count_nonzero(seen) < 2:
+        return [(0.0, float(t[seen][0]))]
+    # Columns green to the top are candidates at row 0 (the boundary at the image's top).
+    found = _best_line(cols, t, seen | censored, seen, censored, tol, None)
+    if found is None:
+        return [(0.0, float(np.median(t[seen])))]
+    l1, _ = found
+    p1 = l1[0] * cols + l1[1]
+    in1 = _inliers(p1, t, seen, censored, tol)
+    l1 = _refit(l1, cols, t, in1 & seen)
+    p1 = l1[0] * cols + l1[1]
+    score1 = float(_score(p1, t, seen, censored, tol))
+    rest = (seen | censored) & ~_inliers(p1, t, seen, censored, tol)
+    second = _best_line(cols, t, rest, seen, censored, tol, p1)
+    if second is None or second[1] < score1 + min_gain:
+        return [l1]
+    l2 = second[0]
+    p2 = l2[0] * cols + l2[1]
+    env = np.maximum(p1, p2)
+    ok = _inliers(env, t, seen, censored, tol) & seen
+    # Each line refitted on the columns where it is the envelope.
+    l1 = _refit(l1, cols, t, ok & (p1 >= p2))
+    l2 = _refit(l2, cols, t, ok & (p2 > p1))
+    return [l1, l2]
+
+
+def boundary_rows(lines: list[Line], width: int) -> NDArray[np.float64]:
+    """Per column (of `width`), the upper envelope of `lines` (the largest row)."""
+    return _envelope_at(lines, np.arange(width, dtype=np.float64))
+
+
+def extract_field(
+    image: U8, p: FieldParams, half: U8 | None = None, camera: CameraModel | None = None
+) -> FieldExtraction | None:
     """Boundary and mask of the field in an RGB image; None when too little green is seen.
-    `half`, the image at half size, saves a resize when given."""
+    `half`, the image at half size, saves a resize when given. With `camera`, green above its
+    horizon is not carpet."""
     h, w = image.shape[:2]
     s = p.downsample
     if half is not None and s % 2 == 0:
@@ -66,51 +225,60 @@ def extract_field(image: U8, p: FieldParams, half: U8 | None = None) -> FieldExt
     sh, sw = green.shape
     if cv2.countNonZero(green) < p.min_green_fraction * sh * sw:
         return None
-    tops = column_tops(green, p.column_gap_px)
+    carpet = carpet_mask(hsv, green, p)
+    tops = column_tops(carpet, p.column_gap_px)
+    if camera is not None:
+        horizon = _horizon_small(camera, sw, s)
+        if horizon is not None:
+            tops = np.where(tops < sh, np.maximum(tops, horizon), tops)
     if p.median_columns > 1:
-        # Isolated columns whose green reaches far up (green things beyond the field) would
-        # pull the convex hull up: a running median removes them.
+        # Isolated columns whose green reaches far up (green things beyond the field) are
+        # removed before the fit.
         k = p.median_columns | 1
         padded = np.pad(tops, k // 2, mode="edge")
         tops = np.median(np.lib.stride_tricks.sliding_window_view(padded, k), axis=1).astype(
             np.int64
         )
-    cols = np.arange(sw)
-    has = tops < sh
-    if not has.any():
+    lines = fit_boundary(tops, sh, p.fit_tolerance_px / s, p.second_line_min_columns)
+    if not lines:
         return None
-    pts = np.column_stack([cols[has], tops[has]]).astype(np.float32)
-    pts = np.vstack([pts, [[0, sh], [sw - 1, sh]]]).astype(np.float32)
-    hull = np.asarray(cv2.convexHull(pts), np.float32).reshape(-1, 2)
-    mask = np.zeros((sh, sw), np.uint8)
-    cv2.fillPoly(mask, [np.round(hull).astype(np.int32)], 255)
-    # Per-column top of the hull at full resolution: the hull's upper chain, interpolated.
-    upper = _upper_chain(hull)
-    xs_full = (upper[:, 0] + 0.5) * s - 0.5
-    ys_full = upper[:, 1] * s
-    cols_full = np.arange(w, dtype=float)
-    rows = np.interp(cols_full, xs_full, ys_full)
-    poly = np.column_stack([(hull[:, 0] + 0.5) * s - 0.5, hull[:, 1] * s]).astype(np.float64)
-    return FieldExtraction(rows, poly, mask, green, hsv, s)
+    rows_small = np.clip(boundary_rows(lines, sw), 0.0, float(sh))
+    # Reduced column c covers full columns [c s, (c + 1) s); a top row r is the full row r s.
+    cols_full = np.arange(w, dtype=np.float64)
+    rows = np.clip(_envelope_at(lines, (cols_full + 0.5) / s - 0.5) * s, 0.0, float(h))
+    mask = (np.arange(sh)[:, None] >= np.ceil(rows_small)[None, :] - 0.5).astype(np.uint8) * 255
+    poly = _polygon(lines, w, h, s)
+    return FieldExtraction(rows, poly, u8(mask), carpet, hsv, s)
 
 
-def _upper_chain(hull: NDArray[np.float32]) -> NDArray[np.float64]:
-    """The hull vertices on its upper side (smallest row per column), sorted by column."""
-    pts = hull.astype(np.float64)
-    order = np.lexsort((pts[:, 1], pts[:, 0]))
-    pts = pts[order]
-    keep = np.ones(len(pts), bool)
-    keep[1:] = pts[1:, 0] != pts[:-1, 0]
-    pts = pts[keep]
-    # Monotone chain, keeping the upper envelope (minimum row in image coordinates).
-    chain: list[NDArray[np.float64]] = []
-    for p in pts:
-        while len(chain) >= 2:
-            a, b = chain[-2], chain[-1]
-            cross = (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])
-            if cross <= 0:
-                chain.pop()
-            else:
-                break
-        chain.append(p)
-    return np.array(chain)
+def _envelope_at(lines: list[Line], x: NDArray[np.float64]) -> NDArray[np.float64]:
+    return np.asarray(np.max(np.array([m * x + b for m, b in lines]), axis=0), np.float64)
+
+
+def _polygon(lines: list[Line], w: int, h: int, s: int) -> NDArray[np.float64]:
+    """Outline of the region below the boundary: its ends, the lines' crossing when inside the
+    image, the bottom corners; full-resolution pixels."""
+    xs = [0.0, float(w - 1)]
+    if len(lines) == 2:
+        (m1, b1), (m2, b2) = lines
+        if abs(m1 - m2) > 1e-9:
+            xc = ((b2 - b1) / (m1 - m2) + 0.5) * s - 0.5
+            if 0.0 < xc < w - 1:
+                xs.insert(1, float(xc))
+    x = np.array(xs)
+    y = np.clip(_envelope_at(lines, (x + 0.5) / s - 0.5) * s, 0.0, float(h))
+    pts = [(float(a), float(b)) for a, b in zip(x, y, strict=True)]
+    pts += [(float(w - 1), float(h)), (0.0, float(h))]
+    return np.array(pts, np.float64)
+
+
+def _horizon_small(camera: CameraModel, sw: int, s: int) -> NDArray[np.int64] | None:
+    """Per reduced column, the first reduced row below the camera's horizon (None when the
+    horizon is not defined)."""
+    us = np.array([0.0, (sw - 1) * s + s / 2.0])
+    hz = np.array([camera.horizon_row(float(u)) for u in us])
+    if not np.isfinite(hz).all():
+        return None
+    cols_full = (np.arange(sw) + 0.5) * s - 0.5
+    row_full = np.interp(cols_full, us, hz)
+    return np.asarray(np.clip(np.ceil(row_full / s), 0, None), np.int64)

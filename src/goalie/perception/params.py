@@ -6,6 +6,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
+from goalie.config.ranges import between, ge, gt, range_field
+
 
 @dataclass(frozen=True)
 class FieldParams:
@@ -23,6 +25,18 @@ class FieldParams:
     """Running median over this many (reduced-size) columns of the scan before the hull."""
     min_green_fraction: float
     """Below this fraction of green pixels the frame has no field."""
+    carpet_sample_fraction: float = range_field(between(0.05, 1.0))
+    """The carpet's colour is learned from the green in this lower fraction of the image."""
+    carpet_hue_spreads: float = range_field(ge(0.0))
+    """Carpet: hue within this many robust spreads (1.4826 MAD) of the carpet's median hue."""
+    carpet_hue_tolerance_min: float = range_field(ge(0.0))
+    """... and at least this far (OpenCV hue units) from it is still carpet."""
+    carpet_saturation_fraction: float = range_field(between(0.0, 1.0))
+    """Carpet: saturation at least this fraction of the carpet's median saturation."""
+    fit_tolerance_px: float = range_field(gt(0.0))
+    """A column top within this distance (full-resolution pixels) of a boundary line fits it."""
+    second_line_min_columns: int = range_field(ge(1))
+    """A second boundary line (a carpet corner) must explain this many more reduced columns."""
 
 
 @dataclass(frozen=True)

@@ -252,7 +252,7 @@ class VisionPerception:
         p = self.params
         h, w = image.shape[:2]
         half = u8(cv2.resize(image, (w // 2, h // 2), interpolation=cv2.INTER_AREA))
-        fe = extract_field(image, p.field, half)
+        fe = extract_field(image, p.field, half, cam)
         balls, _ = detect_balls_cnn(
             image,
             cam,
@@ -272,7 +272,7 @@ class VisionPerception:
         image = np.ascontiguousarray(image)
         h, w = image.shape[:2]
         half = u8(cv2.resize(image, (w // 2, h // 2), interpolation=cv2.INTER_AREA))
-        fe = extract_field(image, p.field, half)
+        fe = extract_field(image, p.field, half, cam)
         if fe is None:
             self.last_debug = VisionDebug(None, (), (), (), None)
             self.rejected["no_field"] += 1

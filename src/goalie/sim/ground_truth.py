@@ -85,9 +85,16 @@ def _to_robot(pose: Pose2D, x: Array, y: Array) -> tuple[Array, Array]:
     return c * dx + s * dy, -s * dx + c * dy
 
 
-def boundary_rows(camera: CameraModel, pose: Pose2D, half_extents: tuple[float, float]) -> Array:
+def boundary_rows(
+    camera: CameraModel,
+    pose: Pose2D,
+    half_extents: tuple[float, float],
+    hidden_by: list[tuple[float, float, float, float, float]] | None = None,
+) -> Array:
     """Per column, the row where the carpet rectangle (field frame, centred, half extents) ends
-    in the image: the farthest carpet point along the column's ground line. NaN if none."""
+    in the image: the farthest carpet point along the column's ground line. NaN if none, and
+    where that point is hidden behind one of the boxes `hidden_by` (x0, x1, y0, y1, height;
+    field frame, on the ground: the goals with their nets)."""
     k = camera.intrinsics
     w = k.width
     cols = np.arange(w, dtype=float)
@@ -122,8 +129,80 @@ def boundary_rows(camera: CameraModel, pose: Pose2D, half_extents: tuple[float, 
     rx, ry = _to_robot(pose, q[:, 0], q[:, 1])
     uv, front = camera.ground_to_pixel(np.column_stack([rx, ry]))
     good = valid & front
+    if hidden_by:
+        ex, ey = _to_field(pose, camera.position[None, :2])
+        eye = np.array([ex[0], ey[0], float(camera.position[2])])
+        good &= ~_behind_boxes(eye, q, hidden_by)
     out[good] = np.clip(uv[good, 1], -0.5, k.height - 0.5)
     return out
+
+
+def _behind_boxes(
+    eye: Array, ground: Array, boxes: list[tuple[float, float, float, float, float]]
+) -> NDArray[np.bool_]:
+    """Which ground points (N, 2) the segment from `eye` (3,) reaches only through one of the
+    axis-aligned `boxes` (x0, x1, y0, y1, height) standing on the ground (slab test)."""
+    p = np.column_stack([ground, np.zeros(len(ground))])
+    d = p - eye
+    out = np.zeros(len(p), bool)
+    for x0, x1, y0, y1, hz in boxes:
+        t0 = np.zeros(len(p))
+        t1 = np.full(len(p), 1.0 - 1e-6)
+        for a, lo, hi in ((0, x0, x1), (1, y0, y1), (2, 0.0, hz)):
+            with np.errstate(divide="ignore", invalid="ignore"):
+                ta = (lo - eye[a]) / d[:, a]
+                tb = (hi - eye[a]) / d[:, a]
+            par = np.abs(d[:, a]) < 1e-12
+            inside = (eye[a] >= lo) & (eye[a] <= hi)
+            ta = np.where(par, np.where(inside, -np.inf, np.inf), ta)
+            tb = np.where(par, np.where(inside, np.inf, -np.inf), tb)
+            t0 = np.maximum(t0, np.minimum(ta, tb))
+            t1 = np.minimum(t1, np.maximum(ta, tb))
+        out |= t0 <= t1
+    return out
+
+
+def goal_boxes(field: FieldGeometry) -> list[tuple[float, float, float, float, float]]:
+    """The two goals (posts, crossbar and nets) as boxes (x0, x1, y0, y1, height), field
+    frame: from the posts' front to the back net, between the side nets."""
+    r = field.post_radius
+    x_front = field.half_length - field.dims.post_x_offset_m - r
+    x_back = field.half_length + field.dims.goal_depth_m + 0.02
+    y = field.goal_post_y + r + 0.02
+    h = field.dims.goal_height_m + 0.02
+    return [(x_front, x_back, -y, y, h), (-x_back, -x_front, -y, y, h)]
+
+
+def skewed_rows(
+    rows: Array,
+    height: int,
+    omega_cam: tuple[float, float],
+    fx: float,
+    fy: float,
+    readout_s: float,
+) -> Array:
+    """Boundary rows (per column; NaN: none) of a `height`-row image as the rolling shutter
+    shows them: the shear of `goalie.sim.nao_camera.skew_and_blur`, where output pixel (x, y)
+    shows the scene at (x - a (y - h/2), (1 - b) y + b h/2) for a camera turning at
+    `omega_cam` (rad/s about its optical x and y)."""
+    h = float(height)
+    a = -fx * omega_cam[1] * readout_s / h
+    b = fy * omega_cam[0] * readout_s / h
+    if abs(a) * h / 2 <= 0.3 and abs(b) * h / 2 <= 0.3:
+        return rows  # skew_and_blur leaves such an image unwarped
+    cols = np.arange(len(rows), dtype=float)
+    ok = np.isfinite(rows)
+    if ok.sum() < 2:
+        return rows
+    y = np.where(ok, rows, h / 2)
+    xs = cols
+    for _ in range(8):  # fixed point of (1 - b) y + b h/2 = B(x - a (y - h/2))
+        xs = cols - a * (y - h / 2)
+        y = (np.interp(xs, cols[ok], rows[ok]) - b * h / 2) / (1.0 - b)
+    # Columns that show scene columns without a boundary have none (beyond the image's sides
+    # the warp repeats its edge column, as np.interp does).
+    src_ok = np.interp(xs, cols, ok.astype(float)) > 0.999
+    return np.where(src_ok, y, np.nan)
 
 
 def occluded(
@@ -255,7 +334,8 @@ def frame_truth(
                 bool(camera.in_image(uv, margin_px)[0])
                 and not (robots_r and occluded(camera.position, centre, [], robots_r)[0]),
             )
-    rows = boundary_rows(camera, pose, field.carpet_half_extents)
+    # The carpet's edge behind a goal's net is not seen (the realistic world's nets hide it).
+    rows = boundary_rows(camera, pose, field.carpet_half_extents, goal_boxes(field))
     return FrameTruth(corners, posts, ball, rows)
 
 
@@ -365,6 +445,13 @@ def render_random_view(
     obstacles = robot_obstacles(w, 0.0)
     truth = frame_truth(
         sim.field, cam, sim.base_pose, tuple(sim.ball_position()), obstacles=obstacles
+    )
+    # The carpet's edge where the delivered (rolling-shutter) image shows it.
+    k = cam.intrinsics
+    readout = sim.scene.params.readout_lower_s if lower else sim.scene.params.readout_upper_s
+    truth = dataclasses.replace(
+        truth,
+        boundary_rows=skewed_rows(truth.boundary_rows, k.height, omega, k.fx, k.fy, readout),
     )
     return RenderedView(yuyv_to_rgb(frame.image), cam, pose, truth, frame, tuple(obstacles))
 

@@ -1,0 +1,111 @@
+"""The field boundary on synthetic images: lines fitted over what stands in front of the
+carpet's edge, and only this image's carpet taken for grass."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import pytest
+
+from goalie.config import Settings
+from goalie.perception.field_boundary import boundary_rows, extract_field, fit_boundary
+from goalie.perception.params import VisionParams
+
+W, H = 640, 480
+
+
+@pytest.fixture(scope="module")
+def params(settings: Settings) -> VisionParams:
+    return settings.load(VisionParams, "vision")
+
+
+def _hsv_colour(h: int, s: int, v: int) -> tuple[int, int, int]:
+    px = cv2.cvtColor(np.array([[[h, s, v]]], np.uint8), cv2.COLOR_HSV2RGB)[0, 0]
+    return int(px[0]), int(px[1]), int(px[2])
+
+
+def _scene(edge: np.ndarray, background: tuple[int, int, int]) -> np.ndarray:
+    """Carpet below `edge` (row per column), `background` above, a little noise."""
+    rng = np.random.default_rng(0)
+    img = np.empty((H, W, 3), np.uint8)
+    img[:] = background
+    carpet = _hsv_colour(60, 170, 150)
+    rows = np.arange(H)[:, None]
+    img[rows >= edge[None, :]] = carpet
+    noise = rng.normal(0.0, 3.0, img.shape)
+    return np.clip(img + noise, 0, 255).astype(np.uint8)
+
+
+def test_fit_goes_over_occluders_and_ignores_green_beyond() -> None:
+    cols = np.arange(160)
+    true = np.maximum(40 - 0.3 * cols, 0.4 * cols - 30)  # a carpet corner: two edges
+    tops = np.round(true).astype(np.int64)
+    tops[50:70] = 90  # a robot in front of the edge
+    tops[:8] = 100  # another at the image's side
+    tops[120:125] = 3  # green beyond the carpet
+    lines = fit_boundary(tops, 120, 1.5, 6)
+    assert len(lines) == 2
+    assert np.abs(boundary_rows(lines, 160) - true).max() < 1.0
+    # A straight edge is one line; no green at all is no boundary; green to the top is row 0.
+    assert len(fit_boundary(np.full(160, 30), 120, 1.5, 6)) == 1
+    assert fit_boundary(np.full(160, 120), 120, 1.5, 6) == []
+    assert np.allclose(boundary_rows(fit_boundary(np.zeros(160, np.int64), 120, 1.5, 6), 160), 0)
+
+
+def test_green_to_the_top_with_a_ball_in_front_is_the_image_top() -> None:
+    tops = np.zeros(160, np.int64)
+    tops[70:80] = 60  # the ball: the scan stops at its bottom
+    rows = boundary_rows(fit_boundary(tops, 120, 1.5, 6), 160)
+    assert np.abs(rows).max() < 1.0
+
+
+def test_robot_in_front_of_the_edge(params: VisionParams) -> None:
+    cols = np.arange(W, dtype=float)
+    edge = np.round(150 + 0.1 * cols).astype(int)
+    img = _scene(edge, (150, 150, 148))
+    # A grey robot standing in front of the edge, its feet on the carpet at row 260, and one
+    # at the image's left side.
+    img[90:260, 300:360] = (128, 128, 132)
+    img[100:300, 0:40] = (110, 112, 118)
+    fe = extract_field(img, params.field)
+    assert fe is not None
+    assert np.median(np.abs(fe.rows - (150 + 0.1 * cols))) <= 3.0
+    assert np.abs(fe.rows - (150 + 0.1 * cols)).max() <= 6.0
+    # The field mask is the region below the boundary (the robot's body included).
+    s = fe.scale
+    assert fe.mask_small[250 // s, 330 // s] == 255
+    assert fe.mask_small[100 // s, 330 // s] == 0
+
+
+def test_greenish_background_is_not_grass(params: VisionParams) -> None:
+    """A dull greenish floor beyond the carpet (what real frames show: a hall floor under warm
+    light, a wall) passes the broad green thresholds but is not this image's carpet."""
+    edge = np.full(W, 200)
+    dull = _hsv_colour(45, 75, 140)
+    p = params.field
+    assert p.hue_min <= 45 <= p.hue_max and p.saturation_min <= 75  # "green" by the thresholds
+    img = _scene(edge, dull)
+    img[:60] = (200, 200, 205)  # a wall above the floor
+    fe = extract_field(img, p)
+    assert fe is not None
+    assert np.median(np.abs(fe.rows - 200.0)) <= 3.0
+    assert np.abs(fe.rows - 200.0).max() <= 6.0
+
+
+def test_green_above_the_horizon_is_not_carpet(params: VisionParams) -> None:
+    """With the camera pose, green above its horizon (a green wall) does not lift the
+    boundary."""
+    from goalie.geometry.camera import CameraIntrinsics, CameraModel
+    from goalie.geometry.transforms import Transform3
+
+    k = CameraIntrinsics(width=W, height=H, fx=550.0, fy=550.0, cx=319.5, cy=239.5)
+    # Looking level along x from 0.5 m: the horizon is the centre row.
+    rot = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
+    cam = CameraModel(k, Transform3(rot, np.array([0.0, 0.0, 0.5])))
+    assert cam.horizon_row(320.0) == pytest.approx(239.5)
+    img = _scene(np.full(W, 0), (0, 0, 0))  # carpet colour everywhere
+    fe = extract_field(img, params.field, camera=cam)
+    assert fe is not None
+    assert np.all(np.abs(fe.rows - 240.0) <= 4.0)
+    free = extract_field(img, params.field)
+    assert free is not None and np.all(free.rows <= 1.0)
