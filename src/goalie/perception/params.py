@@ -102,24 +102,31 @@ class CornerParams:
 
 @dataclass(frozen=True)
 class PostParams:
-    """Goal posts (thesis §4.1.2)."""
+    """Goal posts (thesis §4.1.2), checked against the camera pose's prediction."""
 
     colour: Literal["white", "yellow"]
-    downsample: int
-    white_value_min: int
-    white_saturation_max: int
+    """"yellow" also requires the post's hue (the thesis's goals); "white" (SPL since 2015)
+    takes any colour, since under a hall's light a white post is as often grey or tinted."""
     yellow_hue_min: int
     yellow_hue_max: int
     yellow_saturation_min: int
-    min_area_px: int
-    """Minimum area of a post blob at the reduced size."""
-    min_height_above_boundary_px: float
-    """The post must rise at least this far above the field boundary (full-res pixels)."""
-    base_below_boundary_fraction: float
-    """A base may lie at most this fraction of the image height below the boundary."""
     max_distance_m: float
     sigma_m: float
     sigma_per_m: float
+    column_gap_px: int = range_field(ge(0))
+    """Non-carpet rows (reduced size) bridged while scanning for what stands on the carpet."""
+    min_front_px: float = range_field(ge(0.0))
+    """A candidate base lies at least this far (full-resolution pixels) below the boundary."""
+    min_contrast: float = range_field(gt(0.0))
+    """RGB distance between the bar and the ground one post width beside it, both sides."""
+    min_contrast_fraction: float = range_field(between(0.0, 1.0))
+    """Fraction of the checked heights where the bar must stand out on both sides."""
+    max_colour_spread: float = range_field(gt(0.0))
+    """Largest RGB distance of the bar's colour at a checked height from its median."""
+    min_visible_height_m: float = range_field(ge(0.0))
+    """The checked heights seen in the image must span this much of the post."""
+    max_jersey_fraction: float = range_field(between(0.0, 1.0))
+    """Above this fraction of jersey-coloured pixels beside it, a bar is a robot's limb."""
 
 
 @dataclass(frozen=True)

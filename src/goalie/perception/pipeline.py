@@ -307,10 +307,9 @@ class VisionPerception:
                 self.classifier,
                 fe.rows,
             )
-        # Posts on the field-extraction image when it has their resolution, else half size.
-        post_hsv = fe.hsv_small if p.posts.downsample == fe.scale else half_hsv
+        f = self.field
         posts = detect_posts(
-            image, post_hsv, post_hsv, fe.rows, cam, self.field.post_radius, p.posts
+            image, fe, cam, f.post_radius, f.crossbar_axis_z, 2 * f.goal_post_y, p.posts
         )
         corners: list[Corner] = []
         view = ipm_view(cam, p.ipm)

@@ -1,13 +1,22 @@
-"""Goal posts (thesis §4.1.2): post-colour segmentation (white by default, yellow as an option)
-on a reduced image, an opening along the image's vertical that removes field lines, an area
-threshold, then per blob its legs: in coordinates aligned with the world's vertical as the
-camera model sees it (so tilted images work), the columns where the blob is tall. The base is
-the lowest point of a leg, refined at full resolution; it must lie near the field boundary.
-Side: from the other leg, or from the crossbar's direction at the top of a lone leg."""
+"""Goal posts (thesis §4.1.2, made robust with the camera pose): hypotheses where something
+stands on the carpet in front of the field boundary, checked against what the camera pose
+predicts for a post there.
+
+Per reduced column whose carpet (scanned bottom-up) ends below the field boundary, the end is
+a candidate base; its ground point gives the distance, so the camera model predicts the
+post's image: its axis up to the crossbar's height and its width at each height (a 100 mm
+cylinder). A post is there when, along that axis, the bar (a) differs in colour from the
+ground on both sides of it, one post width away (walls, windows, the carpet or the net behind
+it are wider or of another colour), (b) keeps one colour from its foot to as high as the image
+shows it (a robot's leg turns into its dark hips and jersey 0.25 m up; a robot's body is wider
+than a post), (c) is seen over at least `min_visible_height_m`, and for yellow posts has
+their hue. Adjacent accepted columns are one post; its base is refined along the axis. Side:
+from the other post (1.6 m away, the goal's width) or, for a lone post, from the crossbar's
+direction at its top."""
 
 from __future__ import annotations
 
-import math
+import warnings
 from dataclasses import dataclass
 
 import cv2
@@ -15,27 +24,25 @@ import numpy as np
 from numpy.typing import NDArray
 
 from goalie.geometry.camera import CameraModel
-from goalie.perception.cvtypes import U8, u8
+from goalie.perception.cvtypes import U8
+from goalie.perception.field_boundary import FieldExtraction, column_tops
 from goalie.perception.params import PostParams
+
+PROFILE_STEPS = 25
+"""Samples of the colour profile across a post hypothesis (from -3 to +3 half-widths)."""
+GOAL_WIDTH_TOLERANCE_M = 0.35
+"""Two posts are one goal's when their distance is the goal's width (centres) within this."""
 
 
 @dataclass(frozen=True)
 class Post:
     base_px: tuple[float, float]
-    """Lowest point of the leg (full-resolution pixels)."""
+    """Lowest point of the post (full-resolution pixels)."""
     position: tuple[float, float]
     """Centre of the post's base, robot frame, metres."""
     side: str
-
-
-def post_mask(small_rgb: U8, small_hsv: U8, p: PostParams) -> U8:
-    if p.colour == "yellow":
-        lo = np.array([p.yellow_hue_min, p.yellow_saturation_min, 80], np.uint8)
-        hi = np.array([p.yellow_hue_max, 255, 255], np.uint8)
-        return u8(cv2.inRange(small_hsv, lo, hi))
-    lo = np.array([0, 0, p.white_value_min], np.uint8)
-    hi = np.array([180, p.white_saturation_max, 255], np.uint8)
-    return u8(cv2.inRange(small_hsv, lo, hi))
+    score: float = 0.0
+    """Fraction of the checked heights where the bar stands out on both sides."""
 
 
 def image_up(camera: CameraModel, u: float, v: float) -> NDArray[np.float64] | None:
@@ -53,196 +60,280 @@ def image_up(camera: CameraModel, u: float, v: float) -> NDArray[np.float64] | N
     return np.asarray(e / n, np.float64)
 
 
-def detect_posts(
-    image: U8,
-    small_rgb: U8,
-    small_hsv: U8,
-    boundary_rows: NDArray[np.float64],
+def _box_means(
+    ii: NDArray[np.float64],
+    x0: NDArray[np.float64],
+    x1: NDArray[np.float64],
+    y0: NDArray[np.float64],
+    y1: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    """Mean colour (..., 3) over columns [x0, x1) and rows [y0, y1) (clipped to the image)
+    from the integral image `ii`, and where the box is not empty."""
+    h, w = ii.shape[0] - 1, ii.shape[1] - 1
+    a = np.clip(np.floor(x0), 0, w).astype(np.int64)
+    b = np.clip(np.ceil(x1), 0, w).astype(np.int64)
+    c = np.clip(np.floor(y0), 0, h).astype(np.int64)
+    d = np.clip(np.ceil(y1), 0, h).astype(np.int64)
+    area = (b - a) * (d - c)
+    s = ii[d, b] - ii[c, b] - ii[d, a] + ii[c, a]
+    return s / np.maximum(area, 1)[..., None], area > 0
+
+
+@dataclass(frozen=True)
+class _Checks:
+    """The bar checks of N post hypotheses."""
+
+    score: NDArray[np.float64]
+    """Fraction of the seen heights where the bar is a post's width and stands out on both
+    sides; 0 where too little of it is seen or its colour changes along it."""
+    colour: NDArray[np.float64]
+    """(N, 3) the bar's median colour (RGB)."""
+    top_z: NDArray[np.float64]
+    """The highest checked height seen in the image, metres."""
+    passed: NDArray[np.bool_]
+    """(N, heights) where the bar passed."""
+    seen: NDArray[np.bool_]
+    """(N, heights) where the image shows that height."""
+    offset_px: NDArray[np.float64]
+    """(N,) the bar's middle between its edges minus the axis, pixels across, at the lowest
+    height where it passed (0 where none)."""
+
+
+def _check_posts(
+    ii: NDArray[np.float64],
     camera: CameraModel,
+    centres: NDArray[np.float64],
+    post_radius_m: float,
+    crossbar_z_m: float,
+    p: PostParams,
+) -> _Checks:
+    """How well the image shows a post standing at each of the ground points `centres` (N, 2,
+    robot frame): the predicted axis sampled at heights up to below the crossbar; at each, the
+    colour profile across it must have an edge on each side (a colour step of
+    `min_contrast`), the two a post's width apart (blur and shading allowed for)."""
+    h, w = ii.shape[0] - 1, ii.shape[1] - 1
+    n = len(centres)
+    zs = np.linspace(0.08, crossbar_z_m - 2 * post_radius_m, 9)
+    kz = len(zs)
+    pts = np.column_stack(
+        [np.repeat(centres[:, 0], kz), np.repeat(centres[:, 1], kz), np.tile(zs, n)]
+    )
+    uv, front = camera.project(pts)
+    uv = np.nan_to_num(uv, nan=-1e6).reshape(n, kz, 2)
+    front = front.reshape(n, kz)
+    depth = np.linalg.norm(pts - camera.position, axis=1).reshape(n, kz)
+    hw = camera.intrinsics.fx * post_radius_m / np.maximum(depth, 1e-3)
+    u, v = uv[..., 0], uv[..., 1]
+    step = np.abs(np.diff(v, axis=1)).mean(axis=1, keepdims=True)
+    hb = np.maximum(1.0, 0.35 * step) * np.ones_like(v)
+    seen = front & (u >= 3.0 * hw) & (u < w - 3.0 * hw) & (v >= hb) & (v < h - hb)
+    # The colour profile across the axis, -3 to +3 half-widths, at each checked height.
+    steps = np.linspace(-3.0, 3.0, PROFILE_STEPS)
+    dx = (steps[1] - steps[0]) * hw
+    xa = u[..., None] + steps * hw[..., None]
+    y0, y1 = (v - hb)[..., None], (v + hb)[..., None]
+    prof, ok_p = _box_means(
+        ii, xa - 0.5 * dx[..., None], xa + 0.5 * dx[..., None], y0 + 0 * xa, y1 + 0 * xa
+    )
+    seen &= ok_p.all(axis=-1)
+    grad = np.linalg.norm(prof[..., 2:, :] - prof[..., :-2, :], axis=-1)  # at steps[1:-1]
+    mid = steps[1:-1]
+    gl = np.where((mid >= -1.8) & (mid <= -0.4), grad, -1.0)
+    gr = np.where((mid >= 0.4) & (mid <= 1.8), grad, -1.0)
+    jl, jr = np.argmax(gl, axis=-1), np.argmax(gr, axis=-1)
+    el = np.take_along_axis(gl, jl[..., None], -1)[..., 0]
+    er = np.take_along_axis(gr, jr[..., None], -1)[..., 0]
+    width = mid[jr] - mid[jl]  # in half-widths: a post is 2
+    centre = prof[..., PROFILE_STEPS // 2, :]
+    # Beyond each edge the ground differs from the bar (a net's thin stripe has the same mesh
+    # on both of its sides), and inside them the colour changes smoothly (a lit cylinder),
+    # not by steps (stripes, a robot's parts).
+    k = np.arange(PROFILE_STEPS - 2)
+    out_l = np.take_along_axis(prof, np.maximum(jl - 2, 0)[..., None, None], -2)[..., 0, :]
+    out_r = np.take_along_axis(prof, np.minimum(jr + 4, PROFILE_STEPS - 1)[..., None, None], -2)[
+        ..., 0, :
+    ]
+    far = np.minimum(
+        np.linalg.norm(out_l - centre, axis=-1), np.linalg.norm(out_r - centre, axis=-1)
+    )
+    between = (k[None, None, :] >= (jl + 3)[..., None]) & (k[None, None, :] <= (jr - 3)[..., None])
+    inner = np.max(np.where(between, grad, 0.0), axis=-1)
+    edge = np.minimum(el, er)
+    passed = seen & (edge >= p.min_contrast) & (width >= 1.2) & (width <= 2.9)
+    passed &= (far >= p.min_contrast) & (inner <= 0.6 * edge)
+    n_seen = seen.sum(axis=1)
+    col = np.where(seen[..., None], centre, np.nan)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # an all-NaN row: nothing seen
+        med = np.nanmedian(col, axis=1)
+    dev = np.linalg.norm(col - med[:, None, :], axis=-1)
+    spread = np.max(np.where(seen, dev, 0.0), axis=1)
+    top_z = np.max(np.where(seen, zs[None, :], 0.0), axis=1)
+    low_z = np.min(np.where(seen, zs[None, :], np.inf), axis=1)
+    ok = (n_seen >= 3) & (spread <= p.max_colour_spread)
+    ok &= top_z - low_z >= p.min_visible_height_m - 1e-9
+    score = np.where(ok, passed.sum(axis=1) / np.maximum(n_seen, 1), 0.0)
+    mids = 0.5 * (mid[jl] + mid[jr]) * hw
+    first = np.argmax(passed, axis=1)
+    offset = np.where(passed.any(axis=1), mids[np.arange(n), first], 0.0)
+    return _Checks(score, np.nan_to_num(med), top_z, passed, seen, offset)
+
+
+def _crossbar(
+    ii: NDArray[np.float64],
+    camera: CameraModel,
+    centre: NDArray[np.float64],
+    colour: NDArray[np.float64],
+    post_radius_m: float,
+    crossbar_z_m: float,
+    p: PostParams,
+) -> int:
+    """+1: at the crossbar's height the post's colour goes on towards the image's right only;
+    -1: towards the left only; 0: not seen or both."""
+    h, w = ii.shape[0] - 1, ii.shape[1] - 1
+    top = np.array([[centre[0], centre[1], crossbar_z_m]])
+    tuv, tf = camera.project(top)
+    if not tf[0]:
+        return 0
+    tu, tv = float(tuv[0, 0]), float(tuv[0, 1])
+    hw = (
+        camera.intrinsics.fx
+        * post_radius_m
+        / max(float(np.linalg.norm(top[0] - camera.position)), 1e-3)
+    )
+    if not (4 * hw <= tu < w - 4 * hw and hw <= tv < h - hw):
+        return 0
+    xs0 = np.array([tu - 4 * hw, tu + 2 * hw])
+    m, ok = _box_means(ii, xs0, xs0 + 2 * hw, np.full(2, tv - hw), np.full(2, tv + hw))
+    if not ok.all():
+        return 0
+    dl, dr = (float(np.linalg.norm(m[i] - colour)) for i in range(2))
+    if dr < 0.5 * p.min_contrast <= dl:
+        return 1
+    if dl < 0.5 * p.min_contrast <= dr:
+        return -1
+    return 0
+
+
+def _colour_ok(colour: NDArray[np.float64], p: PostParams) -> bool:
+    if p.colour != "yellow":
+        return True
+    px = np.clip(np.round(colour), 0, 255).astype(np.uint8).reshape(1, 1, 3)
+    hue, sat, _ = (int(x) for x in cv2.cvtColor(px, cv2.COLOR_RGB2HSV)[0, 0])
+    return p.yellow_hue_min <= hue <= p.yellow_hue_max and sat >= p.yellow_saturation_min
+
+
+def _jersey_fraction(
+    image: U8,
+    camera: CameraModel,
+    centre: NDArray[np.float64],
     post_radius_m: float,
     p: PostParams,
+) -> float:
+    """Fraction of strongly coloured pixels, neither green nor yellow posts' colour (a
+    robot's jersey: team colours are saturated) within three post widths of a post at
+    `centre`, 0.1 to 0.6 m up."""
+    h, w = image.shape[:2]
+    pts = np.array([[centre[0], centre[1], 0.1], [centre[0], centre[1], 0.6]])
+    uv, front = camera.project(pts)
+    if not front.all():
+        return 0.0
+    d = float(np.linalg.norm(pts[0] - camera.position))
+    hw = camera.intrinsics.fx * post_radius_m / max(d, 1e-3)
+    u0 = int(np.clip(min(uv[:, 0]) - 6 * hw, 0, w))
+    u1 = int(np.clip(max(uv[:, 0]) + 6 * hw, 0, w))
+    v0 = int(np.clip(min(uv[:, 1]), 0, h))
+    v1 = int(np.clip(max(uv[:, 1]), 0, h))
+    if u1 - u0 < 2 or v1 - v0 < 2:
+        return 0.0
+    hsv = cv2.cvtColor(np.ascontiguousarray(image[v0:v1, u0:u1]), cv2.COLOR_RGB2HSV)
+    hue, sat, val = hsv[..., 0], hsv[..., 1], hsv[..., 2]
+    jersey = (sat >= 130) & (val >= 50) & ((hue < 30) | (hue > 95))
+    if p.colour == "yellow":
+        jersey &= (hue < p.yellow_hue_min) | (hue > p.yellow_hue_max)
+    return float(np.count_nonzero(jersey)) / jersey.size
+
+
+def detect_posts(
+    image: U8,
+    fe: FieldExtraction,
+    camera: CameraModel,
+    post_radius_m: float,
+    crossbar_z_m: float,
+    goal_width_m: float,
+    p: PostParams,
 ) -> list[Post]:
-    s = p.downsample
+    """Goal posts in an RGB image whose field extraction is `fe`; `goal_width_m` is the
+    distance between the posts' centres."""
     h, w = image.shape[:2]
-    if small_hsv.shape[0] * s != h:
-        return []  # the reduced image must be `downsample` times smaller
-    mask = post_mask(small_rgb, small_hsv, p)
-    up = image_up(camera, w / 2.0, h / 2.0)
-    if up is None:
+    s = fe.scale
+    sh = fe.green_small.shape[0]
+    tops = column_tops(fe.green_small, p.column_gap_px)
+    boundary_small = fe.rows[np.clip(((np.arange(len(tops)) + 0.5) * s).astype(int), 0, w - 1)]
+    cand = np.flatnonzero((tops < sh - 1) & (tops * s > boundary_small + p.min_front_px))
+    if len(cand) == 0:
         return []
-    # Remove field lines: keep what is tall along the image's vertical.
-    tilt = math.degrees(math.atan2(-up[0], -up[1]))
-    klen = 7
-    kernel = np.zeros((klen, klen), np.uint8)
-    kernel[:, klen // 2] = 1
-    if abs(tilt) > 3:
-        rot = cv2.getRotationMatrix2D((klen // 2, klen // 2), -tilt, 1.0)
-        kernel = (cv2.warpAffine(kernel.astype(np.float32), rot, (klen, klen)) > 0.3).astype(
-            np.uint8
-        )
-    opened = cv2.morphologyEx(mask, cv2.MORPH_OPEN, kernel)
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(opened, connectivity=8)
-    across = np.array([-up[1], up[0]])  # image "right" perpendicular to up
-    out: list[Post] = []
-    for i in range(1, n):
-        if stats[i, cv2.CC_STAT_AREA] < p.min_area_px:
-            continue
-        x, y, bw, bh = stats[i, :4]
-        # Only blobs that rise above the field boundary can be posts (lines lie below it).
-        c0, c1 = max(0, int(x * s)), min(w, int((x + bw) * s))
-        if c1 <= c0 or (y + 0.5) * s - 0.5 > float(boundary_rows[c0:c1].max()) - (
-            p.min_height_above_boundary_px
-        ):
-            continue
-        ys, xs = np.nonzero(labels[y : y + bh, x : x + bw] == i)
-        xs_f = (xs + x + 0.5) * s - 0.5
-        ys_f = (ys + y + 0.5) * s - 0.5
-        a = xs_f * across[0] + ys_f * across[1]  # across coordinate
-        hgt = xs_f * up[0] + ys_f * up[1]  # height along the image's up
-        # Legs: across-bins where the blob spans a tall range.
-        binw = float(s)
-        bins = np.floor((a - a.min()) / binw).astype(int)
-        nb = int(bins.max()) + 1
-        top = np.full(nb, -np.inf)
-        bot = np.full(nb, np.inf)
-        by_bin = np.argsort(bins, kind="stable")
-        sb = bins[by_bin]
-        sh = hgt[by_bin]
-        starts = np.flatnonzero(np.r_[True, sb[1:] != sb[:-1]])
-        top[sb[starts]] = np.maximum.reduceat(sh, starts)
-        bot[sb[starts]] = np.minimum.reduceat(sh, starts)
-        span = np.where(np.isfinite(top), top - bot, 0.0)
-        total = float(span.max())
-        if total < p.min_height_above_boundary_px:
-            continue
-        tall = span >= 0.45 * total
-        legs: list[tuple[int, int]] = []
-        j = 0
-        while j < nb:
-            if tall[j]:
-                k = j
-                while k + 1 < nb and tall[k + 1]:
-                    k += 1
-                legs.append((j, k))
-                j = k + 1
-            else:
-                j += 1
-        if len(legs) > 2 or not legs:
-            continue
-        found: list[tuple[float, float, float]] = []  # (u, v, across)
-        for j0, k0 in legs:
-            sel = (bins >= j0) & (bins <= k0)
-            if sel.sum() < 3:
+    us = (cand + 0.5) * s - 0.5
+    vs = tops[cand].astype(np.float64) * s
+    g, ok = camera.pixel_to_ground(np.column_stack([us, vs]))
+    c = camera.position[:2]
+    d = g - c
+    dn = np.hypot(d[:, 0], d[:, 1])
+    keep = ok & (dn >= 0.2) & (dn <= p.max_distance_m)
+    if not keep.any():
+        return []
+    cand, g, d, dn = cand[keep], g[keep], d[keep], dn[keep]
+    us, vs = us[keep], vs[keep]
+    # The base's lowest point is the post's front; its centre lies one radius farther.
+    centres = g + d / dn[:, None] * post_radius_m
+    ii = np.asarray(cv2.integral(image), np.float64)
+    chk = _check_posts(ii, camera, centres, post_radius_m, crossbar_z_m, p)
+    good = chk.score >= p.min_contrast_fraction
+    if p.colour == "yellow":
+        good &= np.array([_colour_ok(col, p) for col in chk.colour], bool)
+    idx = np.flatnonzero(good)
+    # Adjacent accepted columns (within the post's width) are one post: the best of them.
+    groups: list[list[int]] = []
+    for i in idx:
+        if groups:
+            j = groups[-1][-1]
+            width_cols = 2 * camera.intrinsics.fx * post_radius_m / max(float(dn[j]), 0.2) / s
+            if cand[i] - cand[j] <= max(1.0, width_cols):
+                groups[-1].append(int(i))
                 continue
-            lowest = float(np.min(np.where(sel, hgt, np.inf)))
-            highest = float(np.max(np.where(sel, hgt, -np.inf)))
-            # The leg's axis from its upper part (clear of the lines at its foot), followed
-            # down to where the post colour ends: the base.
-            upper = sel & (hgt >= lowest + 0.4 * (highest - lowest))
-            if upper.sum() < 3:
-                continue
-            au, av = float(xs_f[upper].mean()), float(ys_f[upper].mean())
-            scanned = _scan_down(image, au, av, up, p)
-            if scanned is None:
-                continue
-            bu, bv = scanned
-            col = int(np.clip(round(bu), 0, w - 1))
-            brow = boundary_rows[col]
-            # The leg must rise above the field boundary, and its base lie near it.
-            top_v = float(np.min(ys_f[sel]))
-            if top_v > brow - p.min_height_above_boundary_px:
-                continue
-            if bv < brow - 2 * s or bv > brow + p.base_below_boundary_fraction * h:
-                continue
-            if bv >= h - 2 * s:
-                continue  # the leg leaves the image at the bottom: its base is not seen
-            found.append((bu, bv, float(a[sel].mean())))
-        if not found:
-            continue
-        sides: list[str] = ["unknown"] * len(found)
-        if len(found) == 2:
-            order = sorted(range(2), key=lambda q: found[q][2])
-            sides[order[0]], sides[order[1]] = "left", "right"
-        elif len(legs) == 1:
-            # A lone leg: the crossbar leaves its top towards the other post.
-            leg_a = found[0][2]
-            j0, k0 = legs[0][0], legs[0][1]
-            reach = (k0 - j0 + 1) * binw + 4 * s
-            top_h = float(hgt.max())
-            near_top = hgt >= top_h - 3 * s
-            right = int(np.count_nonzero(near_top & (a > leg_a + reach)))
-            left = int(np.count_nonzero(near_top & (a < leg_a - reach)))
-            if right > 3 * max(left, 1):
-                sides[0] = "left"
-            elif left > 3 * max(right, 1):
-                sides[0] = "right"
-        for (bu, bv, _), side in zip(found, sides, strict=True):
-            g, ok = camera.pixel_to_ground(np.array([[bu, bv]]))
-            if not ok[0]:
-                continue
-            # The lowest point is the post's front; its centre lies one radius farther away.
-            c = camera.position[:2]
-            d = g[0] - c
-            dn = float(np.hypot(d[0], d[1]))
-            if dn < 1e-6 or dn > p.max_distance_m:
-                continue
-            centre = g[0] + d / dn * post_radius_m
-            out.append(Post((bu, bv), (float(centre[0]), float(centre[1])), side))
-    return out
-
-
-def _scan_down(
-    image: U8, u: float, v: float, up: NDArray[np.float64], p: PostParams, max_gap: int = 2
-) -> tuple[float, float] | None:
-    """From (u, v) on a leg, step down along the image's vertical (full resolution) while the
-    pixels are post-coloured (gaps up to `max_gap`); the last one is the base."""
-    h, w = image.shape[:2]
-    n = int(h - v) + 2
-    t = np.arange(n, dtype=np.float64)
-    xs = np.round(u - up[0] * t).astype(int)
-    ys = np.round(v - up[1] * t).astype(int)
-    inside = (xs >= 0) & (xs < w) & (ys >= 0) & (ys < h)
-    xs, ys = xs[inside], ys[inside]
-    if len(xs) < 2:
-        return None
-    px = np.ascontiguousarray(image[ys, xs].reshape(1, -1, 3))
-    hsv = u8(cv2.cvtColor(px, cv2.COLOR_RGB2HSV))
-    on = post_mask(px, hsv, p).reshape(-1) > 0
-    if not on[0]:
-        return None
-    last = 0
-    gap = 0
-    for i in range(1, len(on)):
-        if on[i]:
-            last = i
-            gap = 0
-        else:
-            gap += 1
-            if gap > max_gap:
-                break
-    if last >= len(on) - 1 and ys[-1] >= h - 1:
-        return None  # reaches the image's bottom: the base is not seen
-    bu, bv = float(xs[last]), float(ys[last]) + 0.5
-    # The leg's centre: the middle of the post-coloured runs some rows above the base (clear
-    # of the goal line), median over a few rows.
-    centres = []
-    x0, x1 = max(0, int(bu) - 60), min(w, int(bu) + 61)
-    c0 = int(bu) - x0
-    for r in range(int(ys[last]) - 14, int(ys[last]) - 5, 2):
-        if r < 0:
-            continue
-        row = np.ascontiguousarray(image[r : r + 1, x0:x1])
-        m = post_mask(row, u8(cv2.cvtColor(row, cv2.COLOR_RGB2HSV)), p).reshape(-1) > 0
-        if not (0 <= c0 < len(m) and m[c0]):
-            continue
-        lo = c0
-        while lo > 0 and m[lo - 1]:
-            lo -= 1
-        hi = c0
-        while hi < len(m) - 1 and m[hi + 1]:
-            hi += 1
-        if lo > 0 and hi < len(m) - 1:
-            centres.append(0.5 * (lo + hi) - c0)
-    if centres:
-        bu += float(np.median(centres))
-    return bu, bv
+        groups.append([int(i)])
+    found: list[tuple[tuple[float, float], NDArray[np.float64], float, NDArray[np.float64]]] = []
+    for grp in groups:
+        # The post's own columns end on the carpet at its base, the nearest of the group
+        # (beside it the carpet goes on to the net or the boundary behind).
+        low = max(vs[q] for q in grp)
+        feet = [q for q in grp if vs[q] >= low - s]
+        best = feet[len(feet) // 2]  # the middle of the post's foot
+        centre, colour = centres[best], chk.colour[best]
+        if _jersey_fraction(image, camera, centre, post_radius_m, p) > p.max_jersey_fraction:
+            continue  # a robot's arm or leg: its jersey is beside it
+        base = (float(us[best] + chk.offset_px[best]), float(vs[best]))
+        gb, okb = camera.pixel_to_ground(np.array([base]))
+        if okb[0]:
+            db = gb[0] - c
+            dbn = float(np.hypot(db[0], db[1]))
+            if dbn > 1e-6:
+                centre = gb[0] + db / dbn * post_radius_m
+        if base[1] >= h - 2:
+            continue  # the post leaves the image at the bottom: its base is not seen
+        found.append((base, centre, float(chk.score[best]), colour))
+    sides = ["unknown"] * len(found)
+    if (
+        len(found) == 2
+        and abs(float(np.linalg.norm(found[0][1] - found[1][1])) - goal_width_m)
+        <= GOAL_WIDTH_TOLERANCE_M
+    ):
+        order = sorted(range(2), key=lambda q: found[q][0][0])
+        sides[order[0]], sides[order[1]] = "left", "right"
+    elif len(found) == 1:
+        cb = _crossbar(ii, camera, found[0][1], found[0][3], post_radius_m, crossbar_z_m, p)
+        sides[0] = "left" if cb > 0 else "right" if cb < 0 else "unknown"
+    return [
+        Post(base, (float(ce[0]), float(ce[1])), side, sc)
+        for (base, ce, sc, _), side in zip(found, sides, strict=True)
+    ]
