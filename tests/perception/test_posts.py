@@ -1,0 +1,138 @@
+"""Goal posts on synthetic images drawn through a camera model: a post is found where it
+stands, a robot's leg, a wall's edge and a window are not posts."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import cv2
+import numpy as np
+import pytest
+
+from goalie.config import Settings
+from goalie.geometry.camera import CameraIntrinsics, CameraModel
+from goalie.geometry.transforms import Transform3
+from goalie.perception.field_boundary import extract_field
+from goalie.perception.params import VisionParams
+from goalie.perception.posts import detect_posts
+
+W, H = 640, 480
+R = 0.05  # post radius, m
+CROSSBAR_Z = 0.75
+GOAL_WIDTH = 1.6
+
+
+@pytest.fixture(scope="module")
+def params(settings: Settings) -> VisionParams:
+    return settings.load(VisionParams, "vision")
+
+
+def _camera(target: tuple[float, float]) -> CameraModel:
+    k = CameraIntrinsics(width=W, height=H, fx=550.0, fy=550.0, cx=319.5, cy=239.5)
+    p = np.array([0.0, 0.0, 0.5])
+    z = np.array([target[0], target[1], 0.0]) - p
+    z /= np.linalg.norm(z)
+    x = np.cross(z, [0.0, 0.0, 1.0])
+    x /= np.linalg.norm(x)
+    y = np.cross(z, x)
+    return CameraModel(k, Transform3(np.column_stack([x, y, z]), p))
+
+
+def _hsv(h: int, s: int, v: int) -> tuple[int, int, int]:
+    px = cv2.cvtColor(np.array([[[h, s, v]]], np.uint8), cv2.COLOR_HSV2RGB)[0, 0]
+    return int(px[0]), int(px[1]), int(px[2])
+
+
+def _bar(
+    img: np.ndarray,
+    cam: CameraModel,
+    xy: tuple[float, float],
+    radius: float,
+    z0: float,
+    z1: float,
+    colour: tuple[int, int, int],
+) -> None:
+    """Draw an upright cylinder's silhouette (shaded across: a lit side and a dark side)."""
+    c = np.array(xy)
+    d = c - cam.position[:2]
+    side = np.array([-d[1], d[0]]) / np.linalg.norm(d) * radius
+    zs = np.linspace(z0, z1, 60)
+    for za, zb in itertools.pairwise(zs):
+        pts = np.array([[*(c - side), za], [*(c + side), za], [*(c + side), zb], [*(c - side), zb]])
+        uv, ok = cam.project(pts)
+        if not ok.all():
+            continue
+        poly = np.round(uv).astype(np.int32)
+        cv2.fillConvexPoly(img, poly, colour)
+    # Shading: the left third of the bar darker.
+    uv, _ = cam.project(np.array([[*(c - side), z0], [*c, z1]]))
+    x0, x1 = int(uv[:, 0].min()), int(uv[:, 0].max())
+    y0, y1 = int(uv[:, 1].min()), int(uv[:, 1].max())
+    xm = x0 + max(1, (x1 - x0) // 3)
+    img[max(y0, 0) : y1, max(x0, 0) : xm] = (img[max(y0, 0) : y1, max(x0, 0) : xm] * 0.85).astype(
+        np.uint8
+    )
+
+
+def _scene(cam: CameraModel) -> np.ndarray:
+    """Carpet up to 5.5 m ahead, a grey wall beyond, a little noise."""
+    img = np.empty((H, W, 3), np.uint8)
+    img[:] = (110, 104, 98)
+    vv, uu = np.mgrid[0:H, 0:W]
+    g, ok = cam.pixel_to_ground(np.column_stack([uu.ravel(), vv.ravel()]).astype(float))
+    carpet = ok & (g[:, 0] < 5.5) & (np.abs(g[:, 1]) < 4.0)
+    img.reshape(-1, 3)[carpet] = _hsv(60, 170, 150)
+    return img
+
+
+def _noisy(img: np.ndarray) -> np.ndarray:
+    rng = np.random.default_rng(1)
+    return np.clip(img + rng.normal(0.0, 2.5, img.shape), 0, 255).astype(np.uint8)
+
+
+def _posts(img: np.ndarray, cam: CameraModel, p: VisionParams) -> list[tuple[float, float]]:
+    fe = extract_field(img, p.field, camera=cam)
+    assert fe is not None
+    return [q.position for q in detect_posts(img, fe, cam, R, CROSSBAR_Z, GOAL_WIDTH, p.posts)]
+
+
+def test_a_post_is_found_where_it_stands(params: VisionParams) -> None:
+    cam = _camera((3.0, 0.0))
+    img = _scene(cam)
+    _bar(img, cam, (4.0, 0.4), R, 0.0, 0.8, (205, 205, 200))
+    found = _posts(_noisy(img), cam, params)
+    assert len(found) == 1
+    assert math.dist(found[0], (4.0, 0.4)) < 0.15
+
+
+def test_a_robot_leg_and_a_wall_edge_are_not_posts(params: VisionParams) -> None:
+    cam = _camera((3.0, 0.0))
+    img = _scene(cam)
+    # A robot 2.5 m ahead: grey legs 0.07 m wide up to 0.3 m, its red jersey and grey torso
+    # above them.
+    for y in (-0.55, -0.65):
+        _bar(img, cam, (2.5, y), 0.035, 0.0, 0.3, (128, 128, 132))
+    _bar(img, cam, (2.5, -0.6), 0.1, 0.3, 0.45, (190, 30, 30))
+    _bar(img, cam, (2.5, -0.6), 0.1, 0.45, 0.57, (128, 128, 132))
+    # A bright window standing out of the wall beyond the carpet.
+    img[40:120, 420:470] = (230, 235, 250)
+    assert _posts(_noisy(img), cam, params) == []
+    # The post among them is still found.
+    _bar(img, cam, (4.0, 0.4), R, 0.0, 0.8, (205, 205, 200))
+    found = _posts(_noisy(img), cam, params)
+    assert len(found) == 1 and math.dist(found[0], (4.0, 0.4)) < 0.15
+
+
+def test_two_posts_a_goal_apart_get_their_sides(params: VisionParams) -> None:
+    cam = _camera((3.5, 0.0))
+    img = _scene(cam)
+    for y in (GOAL_WIDTH / 2, -GOAL_WIDTH / 2):
+        _bar(img, cam, (4.5, y), R, 0.0, 0.8, (205, 205, 200))
+    fe = extract_field(_noisy(img), params.field, camera=cam)
+    assert fe is not None
+    posts = detect_posts(_noisy(img), fe, cam, R, CROSSBAR_Z, GOAL_WIDTH, params.posts)
+    assert len(posts) == 2
+    by_side = {q.side: q.position for q in posts}
+    # Seen from the field, the post on the image's left is at +y (the robot's left).
+    assert by_side["left"][1] > 0 > by_side["right"][1]
