@@ -136,3 +136,19 @@ def test_two_posts_a_goal_apart_get_their_sides(params: VisionParams) -> None:
     by_side = {q.side: q.position for q in posts}
     # Seen from the field, the post on the image's left is at +y (the robot's left).
     assert by_side["left"][1] > 0 > by_side["right"][1]
+
+
+def test_no_carpet_noise_and_a_nan_pose_give_no_posts(params: VisionParams) -> None:
+    cam = _camera((3.0, 0.0))
+    rng = np.random.default_rng(3)
+    noise = rng.integers(0, 256, (H, W, 3), dtype=np.uint8)
+    fe = extract_field(noise, params.field, camera=cam)
+    if fe is not None:
+        assert detect_posts(noise, fe, cam, R, CROSSBAR_Z, GOAL_WIDTH, params.posts) == []
+    img = _scene(cam)
+    _bar(img, cam, (4.0, 0.4), R, 0.0, 0.8, (205, 205, 200))
+    fe = extract_field(img, params.field, camera=cam)
+    assert fe is not None
+    bad = CameraModel(cam.intrinsics, Transform3(np.full((3, 3), np.nan), np.zeros(3)))
+    assert detect_posts(img, fe, bad, R, CROSSBAR_Z, GOAL_WIDTH, params.posts) == []
+    assert extract_field(img, params.field, camera=bad) is not None  # no horizon: no limit
