@@ -4,15 +4,17 @@ predicts for a post there.
 
 Per reduced column whose carpet (scanned bottom-up) ends below the field boundary, the end is
 a candidate base; its ground point gives the distance, so the camera model predicts the
-post's image: its axis up to the crossbar's height and its width at each height (a 100 mm
-cylinder). A post is there when, along that axis, the bar (a) differs in colour from the
-ground on both sides of it, one post width away (walls, windows, the carpet or the net behind
-it are wider or of another colour), (b) keeps one colour from its foot to as high as the image
-shows it (a robot's leg turns into its dark hips and jersey 0.25 m up; a robot's body is wider
-than a post), (c) is seen over at least `min_visible_height_m`, and for yellow posts has
-their hue. Adjacent accepted columns are one post; its base is refined along the axis. Side:
-from the other post (1.6 m away, the goal's width) or, for a lone post, from the crossbar's
-direction at its top."""
+post's image: its axis up to below the crossbar and its width at each height (a 100 mm
+cylinder). At each of 9 heights the colour profile across the axis must show (a) an edge on
+each side, the two a post's width apart (0.6-1.45 widths: blur and shading), (b) beyond both
+edges ground that differs from the bar (a net's thin stripe has the same mesh on both sides;
+walls and windows have no such edges), (c) smooth colour between the edges (a lit cylinder,
+not a robot's parts). The bar must keep one colour up to as high as the image shows it, be
+seen over `min_visible_height_m`, have no robot jersey (saturated, not green) beside it, and
+for yellow posts have their hue; the colour of white posts is not used (under a hall's light
+they are often darker than the wall behind them, and tinted). Adjacent accepted columns are
+one post, based at the middle of its foot, centred between its edges. Side: from the other
+post (the goal's width away) or, for a lone post, from the crossbar's direction at its top."""
 
 from __future__ import annotations
 
@@ -43,21 +45,6 @@ class Post:
     side: str
     score: float = 0.0
     """Fraction of the checked heights where the bar stands out on both sides."""
-
-
-def image_up(camera: CameraModel, u: float, v: float) -> NDArray[np.float64] | None:
-    """Unit image direction (du, dv) of the world's up at pixel (u, v)."""
-    d = camera.unproject(np.array([[u, v]]))[0]
-    c = camera.position
-    p0 = c + 3.0 * d
-    uv, front = camera.project(np.array([p0, p0 + np.array([0.0, 0.0, 0.2])]))
-    if not front.all():
-        return None
-    e = uv[1] - uv[0]
-    n = float(np.hypot(e[0], e[1]))
-    if n < 1e-6:
-        return None
-    return np.asarray(e / n, np.float64)
 
 
 def _box_means(
