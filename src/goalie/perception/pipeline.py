@@ -253,7 +253,7 @@ class VisionPerception:
         p = self.params
         h, w = image.shape[:2]
         half = u8(cv2.resize(image, (w // 2, h // 2), interpolation=cv2.INTER_AREA))
-        fe = extract_field(image, p.field, half)
+        fe = extract_field(image, p.field, half, cam)
         balls, _ = detect_balls_cnn(
             image,
             cam,
@@ -275,7 +275,7 @@ class VisionPerception:
         image = np.ascontiguousarray(image)
         h, w = image.shape[:2]
         half = u8(cv2.resize(image, (w // 2, h // 2), interpolation=cv2.INTER_AREA))
-        fe = extract_field(image, p.field, half)
+        fe = extract_field(image, p.field, half, cam)
         if fe is None:
             self.last_debug = VisionDebug(None, (), (), (), None)
             self.rejected["no_field"] += 1
@@ -310,10 +310,9 @@ class VisionPerception:
                 self.classifier,
                 fe.rows,
             )
-        # Posts on the field-extraction image when it has their resolution, else half size.
-        post_hsv = fe.hsv_small if p.posts.downsample == fe.scale else half_hsv
+        f = self.field
         posts = detect_posts(
-            image, post_hsv, post_hsv, fe.rows, cam, self.field.post_radius, p.posts
+            image, fe, cam, f.post_radius, f.crossbar_axis_z, 2 * f.goal_post_y, p.posts
         )
         corners: list[Corner] = []
         view = ipm_view(cam, p.ipm)
