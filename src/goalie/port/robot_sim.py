@@ -661,16 +661,14 @@ class RobotSim:
         stream = LolaStream()
         conn.setblocking(False)
         self.stats.realtime = set_realtime(self.rt_priority)
-        t0 = time.perf_counter()
         sim_target = self.sim.time
-        k = 0
         next_frame = self.sim.time
-        while not self.stop:
-            if t_stop is not None and time.monotonic() >= t_stop:
-                return
-            if max_shots is not None and self.stats.shots >= max_shots:
-                return
-            k += 1
+
+        def next_cycle() -> bytes:
+            """The physics to the next cycle's time, a camera frame when one is due, and the
+            sensor message of that instant (sent at the cycle's start, as LoLA does: the
+            physics' varying cost comes after the answer, not before the message)."""
+            nonlocal sim_target, next_frame
             sim_target += CYCLE_S
             episode = self.episode
             self._advance(sim_target)
@@ -686,7 +684,17 @@ class RobotSim:
                     self.shot,
                     self.sim.time,
                 )
-            msg = encode_sensors(self.sensors())
+            return encode_sensors(self.sensors())
+
+        msg = next_cycle()
+        t0 = time.perf_counter()
+        k = 0
+        while not self.stop:
+            if t_stop is not None and time.monotonic() >= t_stop:
+                return
+            if max_shots is not None and self.stats.shots >= max_shots:
+                return
+            k += 1
             deadline = t0 + k * CYCLE_S
             try:
                 conn.sendall(msg)
@@ -706,6 +714,7 @@ class RobotSim:
                 self.stats.answered += 1
             else:
                 self.stats.late += 1
+            msg = next_cycle()
             wait = deadline - time.perf_counter()
             if wait > 0:
                 time.sleep(wait)
