@@ -11,11 +11,12 @@ import numpy as np
 import pytest
 
 from goalie.config import Settings
-from goalie.geometry.camera import CameraIntrinsics, CameraModel
+from goalie.geometry.camera import CameraModel
 from goalie.geometry.transforms import Transform3
 from goalie.perception.field_boundary import extract_field
 from goalie.perception.params import VisionParams
 from goalie.perception.posts import detect_posts
+from tests.cameras import camera_looking_at
 
 W, H = 640, 480
 R = 0.05  # post radius, m
@@ -26,17 +27,6 @@ GOAL_WIDTH = 1.6
 @pytest.fixture(scope="module")
 def params(settings: Settings) -> VisionParams:
     return settings.load(VisionParams, "vision")
-
-
-def _camera(target: tuple[float, float]) -> CameraModel:
-    k = CameraIntrinsics(width=W, height=H, fx=550.0, fy=550.0, cx=319.5, cy=239.5)
-    p = np.array([0.0, 0.0, 0.5])
-    z = np.array([target[0], target[1], 0.0]) - p
-    z /= np.linalg.norm(z)
-    x = np.cross(z, [0.0, 0.0, 1.0])
-    x /= np.linalg.norm(x)
-    y = np.cross(z, x)
-    return CameraModel(k, Transform3(np.column_stack([x, y, z]), p))
 
 
 def _hsv(h: int, s: int, v: int) -> tuple[int, int, int]:
@@ -98,7 +88,7 @@ def _posts(img: np.ndarray, cam: CameraModel, p: VisionParams) -> list[tuple[flo
 
 
 def test_a_post_is_found_where_it_stands(params: VisionParams) -> None:
-    cam = _camera((3.0, 0.0))
+    cam = camera_looking_at((3.0, 0.0))
     img = _scene(cam)
     _bar(img, cam, (4.0, 0.4), R, 0.0, 0.8, (205, 205, 200))
     found = _posts(_noisy(img), cam, params)
@@ -107,7 +97,7 @@ def test_a_post_is_found_where_it_stands(params: VisionParams) -> None:
 
 
 def test_a_robot_leg_and_a_wall_edge_are_not_posts(params: VisionParams) -> None:
-    cam = _camera((3.0, 0.0))
+    cam = camera_looking_at((3.0, 0.0))
     img = _scene(cam)
     # A robot 2.5 m ahead: grey legs 0.07 m wide up to 0.3 m, its red jersey and grey torso
     # above them.
@@ -125,7 +115,7 @@ def test_a_robot_leg_and_a_wall_edge_are_not_posts(params: VisionParams) -> None
 
 
 def test_two_posts_a_goal_apart_get_their_sides(params: VisionParams) -> None:
-    cam = _camera((3.5, 0.0))
+    cam = camera_looking_at((3.5, 0.0))
     img = _scene(cam)
     for y in (GOAL_WIDTH / 2, -GOAL_WIDTH / 2):
         _bar(img, cam, (4.5, y), R, 0.0, 0.8, (205, 205, 200))
@@ -139,7 +129,7 @@ def test_two_posts_a_goal_apart_get_their_sides(params: VisionParams) -> None:
 
 
 def test_no_carpet_noise_and_a_nan_pose_give_no_posts(params: VisionParams) -> None:
-    cam = _camera((3.0, 0.0))
+    cam = camera_looking_at((3.0, 0.0))
     rng = np.random.default_rng(3)
     noise = rng.integers(0, 256, (H, W, 3), dtype=np.uint8)
     fe = extract_field(noise, params.field, camera=cam)

@@ -6,11 +6,10 @@ import math
 
 import numpy as np
 
-from goalie.geometry.camera import CameraIntrinsics, CameraModel
 from goalie.geometry.field import FieldGeometry
 from goalie.geometry.frames import Pose2D
-from goalie.geometry.transforms import Transform3
 from goalie.sim.ground_truth import frame_truth, occluded
+from tests.cameras import camera_looking_at
 
 
 def test_occluded_sphere_and_cylinder() -> None:
@@ -31,24 +30,12 @@ def test_occluded_sphere_and_cylinder() -> None:
     assert occluded(eye, far_side, ball, [])[0]
 
 
-def _camera_looking_at(target_xy: tuple[float, float]) -> CameraModel:
-    """A camera 0.5 m above the robot origin looking at a ground point (robot frame)."""
-    k = CameraIntrinsics(width=640, height=480, fx=550.0, fy=550.0, cx=319.5, cy=239.5)
-    p = np.array([0.0, 0.0, 0.5])
-    z = np.array([target_xy[0], target_xy[1], 0.0]) - p
-    z /= np.linalg.norm(z)
-    x = np.cross(z, [0.0, 0.0, 1.0])
-    x /= np.linalg.norm(x)
-    y = np.cross(z, x)
-    return CameraModel(k, Transform3(np.column_stack([x, y, z]), p))
-
-
 def test_ball_on_a_corner_is_listed_not_counted(field: FieldGeometry) -> None:
     corner = next(i for i in field.intersections if i.name == "own_corner_left")
     cx, cy = corner.position.x, corner.position.y
     # 2 m in front of the robot, straight ahead.
     pose = Pose2D(cx + 2.0, cy, math.pi)
-    cam = _camera_looking_at((2.0, 0.0))
+    cam = camera_looking_at((2.0, 0.0))
     r = field.ball_radius
 
     def counted(ball: tuple[float, float, float] | None) -> bool:
@@ -68,7 +55,7 @@ def test_carpet_edge_behind_the_goal_net_is_not_truth(field: FieldGeometry) -> N
     from goalie.sim.ground_truth import boundary_rows, goal_boxes
 
     pose = Pose2D(-field.half_length + 3.0, 0.0, math.pi)
-    cam = _camera_looking_at((3.5, 0.0))
+    cam = camera_looking_at((3.5, 0.0))
     free = boundary_rows(cam, pose, field.carpet_half_extents)
     seen = boundary_rows(cam, pose, field.carpet_half_extents, goal_boxes(field))
     assert np.isfinite(free).all()
