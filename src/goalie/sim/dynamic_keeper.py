@@ -105,7 +105,9 @@ class DynamicSimulator(Simulator):
             self._update_base()
         mujoco.mj_forward(self.model, self.data)
 
-    def _read(self) -> tuple[NDArray[np.float64], ImuReading, FootPressure]:
+    def read_sensors(self) -> tuple[NDArray[np.float64], ImuReading, FootPressure]:
+        """The body's encoders (LoLA order), IMU and FSRs now, with their noise (also kept for
+        `body_sensors`)."""
         s = self.body.read(self._normals, self.noise)
         self._sensors = s
         return s
@@ -113,7 +115,7 @@ class DynamicSimulator(Simulator):
     def apply(self, cmd: BodyCommand, noise: SlipNoise | None = None) -> None:
         """The command through the joint-space motion layer to the servos (no slip is added:
         the feet slip or not under physics)."""
-        joints, imu, fsr = self._read()
+        joints, imu, fsr = self.read_sensors()
         q, s = self.controller.tick(cmd, self._motion_dt, joints, imu, fsr)
         self.body.command(q, s, self._motion_dt)
         self.last_command = cmd
@@ -129,7 +131,7 @@ class DynamicSimulator(Simulator):
     def body_sensors(
         self,
     ) -> tuple[tuple[float, ...] | None, ImuReading | None, FootPressure | None]:
-        joints, imu, fsr = self._sensors if self._sensors is not None else self._read()
+        joints, imu, fsr = self._sensors if self._sensors is not None else self.read_sensors()
         return tuple(joints.tolist()), imu, fsr
 
     def imu_fallen(self) -> bool | None:
