@@ -566,10 +566,7 @@ class RobotSim:
     def _dynamic_sensors(self) -> LolaSensors:
         """The dynamic NAO's own sensors, with their noise: encoders, IMU, foot sensors."""
         sim: Any = self.sim
-        body, rng, noise = sim.body, sim.sensor_rng, sim.noise
-        enc = body.joint_positions(rng, noise)
-        imu = body.imu(rng, noise)
-        fsr = body.fsr(rng, noise)
+        enc, imu, fsr = sim.read_sensors()
         a = imu.accel_mps2  # LoLA's raw sign is the negative (FACTS-NAO §2.2)
         base = default_sensors(self.robot_config)
         return LolaSensors(
@@ -664,10 +661,11 @@ class RobotSim:
         sim_target = self.sim.time
         next_frame = self.sim.time
 
-        def next_cycle() -> bytes:
+        def next_cycle(sent_at: float) -> bytes:
             """The physics to the next cycle's time, a camera frame when one is due, and the
-            sensor message of that instant (sent at the cycle's start, as LoLA does: the
-            physics' varying cost comes after the answer, not before the message)."""
+            sensor message of that instant, to be sent at `sent_at` (perf_counter; the cycle's
+            start, as LoLA does: the physics' varying cost comes after the answer, not before
+            the message). The frame is stamped with that instant too: it shows that state."""
             nonlocal sim_target, next_frame
             sim_target += CYCLE_S
             episode = self.episode
@@ -678,7 +676,7 @@ class RobotSim:
                 next_frame += self.camera_period
                 self.renderer.submit(
                     self.sim.data.qpos,
-                    time.monotonic(),
+                    time.monotonic() + (sent_at - time.perf_counter()),
                     self.episode,
                     self.shot.keeper_start,
                     self.shot,
@@ -686,8 +684,8 @@ class RobotSim:
                 )
             return encode_sensors(self.sensors())
 
-        msg = next_cycle()
         t0 = time.perf_counter()
+        msg = next_cycle(t0)
         k = 0
         while not self.stop:
             if t_stop is not None and time.monotonic() >= t_stop:
@@ -714,7 +712,7 @@ class RobotSim:
                 self.stats.answered += 1
             else:
                 self.stats.late += 1
-            msg = next_cycle()
+            msg = next_cycle(deadline)
             wait = deadline - time.perf_counter()
             if wait > 0:
                 time.sleep(wait)
