@@ -162,6 +162,9 @@ class Agent:
         self._truth = truth_channel(self.policy)
         self.motion = MotionEngine(settings.load(MotionParams, MotionEngine.NAME), robot)
         self.reaches = load_motion_reaches(settings)
+        self.port_applies_requests = False
+        """The robot port hands each cycle's motion request to the motion engine itself, when
+        it arrives (a simulated robot's decision latency); else the cycle does at once."""
         team = getattr(self.policy, "own_body_team", None)
         if isinstance(team, str):  # a peer's `@own-body` profile: its team's motion timings
             self._own_body(team)
@@ -252,13 +255,16 @@ class Agent:
                 game=r["game_state"],
                 fallen=f.fallen,
                 motions=r["motion_reaches"],
+                decision_latency_s=f.decision_latency_s,
+                frame_period_s=f.frame_period_s,
             )
         )
         return (out,)
 
     def _motion_stage(self, r: Mapping[str, Any]) -> tuple[Any, ...]:
         out: BehaviorOutput = r["behavior_output"]
-        self.motion.set_request(out.motion, out.head)
+        if not self.port_applies_requests:
+            self.motion.set_request(out.motion, out.head)
         return ()
 
     def _own_body(self, team: str) -> None:

@@ -569,3 +569,17 @@ def test_time_to_reach_follows_the_reach_curve(settings, field):
         assert dive.reach_at(t) + r == pytest.approx(y, abs=1e-6)
     full = time_to_reach(dive, 5.0, r)  # never reached: its time to full reach
     assert dive.reach_at(full) == pytest.approx(max(dive.lateral_reach_m))
+
+
+@pytest.mark.parametrize(
+    ("latency_s", "period_s"), [(0.2, 0.0), (0.0, 0.2)], ids=["latency", "period"]
+)
+def test_ours_commits_earlier_on_a_slow_robot(settings, field, latency_s, period_s):
+    # The case above waits on a robot that acts at once and decides every 33 ms; a robot whose
+    # requests act 0.2 s late, or whose next decision is 0.2 s away, has no time to wait.
+    pol = _ours(settings, field)
+    base = make_inputs(settings, field, 1.1, 0.45, -1.9, 0.0, sigma_m=0.05)
+    assert pol.decide(base).action == "none"
+    slow = dataclasses.replace(base, decision_latency_s=latency_s, frame_period_s=period_s)
+    d = pol.decide(slow)
+    assert d.action == "dive_left", d.reason

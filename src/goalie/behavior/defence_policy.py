@@ -55,6 +55,12 @@ class DefenceInputs:
     last_save_s: float = -math.inf
     """When the keeper last started a defence motion on a policy's decision (seconds on the
     same clock as `time_s`; -inf if never): a policy's lockouts between motions."""
+    decision_latency_s: float = 0.0
+    """How long after `time_s` a motion chosen now starts to move, beyond the motion's own
+    start latency: the robot's delivery, computation and pick-up (0 in the simulator's own
+    loop), s."""
+    frame_period_s: float = 0.0
+    """How long until the next decision, s (0: unknown; a policy assumes its own cycle)."""
 
 
 @runtime_checkable

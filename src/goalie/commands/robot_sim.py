@@ -41,6 +41,9 @@ def cmd_robot_sim(args: argparse.Namespace) -> int:
     except OSError as e:
         raise CliError(f"cannot listen on {args.socket}: {e.strerror or e}") from None
 
+    if args.trace:
+        rs.trace = []
+
     def on_signal(signum: int, _frame: FrameType | None) -> None:
         rs.stop = True
 
@@ -71,6 +74,10 @@ def cmd_robot_sim(args: argparse.Namespace) -> int:
     )
     if args.json:
         write_json(Path(args.json), summary)
+    if args.trace and rs.trace is not None:
+        cols = ["episode", "sim_s", "sent_monotonic_s", "ball_x_m", "ball_y_m"]
+        cols += ["keeper_x_m", "keeper_y_m", "keeper_theta_rad", "kicked"]
+        write_json(Path(args.trace), {"columns": cols, "rows": rs.trace})
     return 0
 
 
@@ -89,6 +96,9 @@ def register(sub: Any, common: argparse.ArgumentParser) -> None:
     p.add_argument("--camera-hz", type=float, default=30.0, help="upper camera rate (30)")
     p.add_argument("--lower-camera-hz", type=float, default=30.0, help="lower camera rate (30)")
     p.add_argument("--json", help="write the summary JSON here")
+    p.add_argument(
+        "--trace", help="write the truth per cycle here (ball, keeper base; for comparing runs)"
+    )
     p.add_argument(
         "--rt-priority",
         type=int,

@@ -135,6 +135,7 @@ RANGES: dict[str, dict[str, Range]] = {
         "rest_time_s": NON_NEG,
         "walk_slip": NON_NEG,
         "odometry_drift_rad_per_m": NON_NEG,
+        "decision_latency_s": between(0.0, 1.0),
     },
     "goalie.sim.oracle.OracleParams": {
         "ball_sigma_m": NON_NEG,

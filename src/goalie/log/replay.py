@@ -55,6 +55,10 @@ class FrameRecord:
     fsr: FootPressure | None
     motion: MotionStatus
     """The motion thread's status the agent was given."""
+    decision_latency_s: float = 0.0
+    """The port's estimate of how late this cycle's requests act, s (0 in logs before it)."""
+    frame_period_s: float = 0.0
+    """The port's estimate of the time to the next decision, s (0: unknown)."""
 
 
 def _pose12(c: CameraModel) -> tuple[float, ...]:
@@ -77,6 +81,8 @@ def frame_record(frame: SensorFrame, motion: MotionStatus, episode: int) -> Fram
         frame.imu,
         frame.fsr,
         motion,
+        frame.decision_latency_s,
+        frame.frame_period_s,
     )
 
 
@@ -258,6 +264,8 @@ def replay(
             joint_positions_rad=fr.joint_positions_rad,
             imu=fr.imu,
             fsr=fr.fsr,
+            decision_latency_s=fr.decision_latency_s,
+            frame_period_s=fr.frame_period_s,
         )
         perception.logged = logged_percepts
         rec = agent.cycle(frame, motion=fr.motion)

@@ -48,6 +48,7 @@ from goalie.motion.joint_engine import JointController
 from goalie.perception.image_format import yuyv_to_rgb
 from goalie.port import puppet
 from goalie.port.camera import CapturedFrame
+from goalie.port.decision_timing import DecisionTiming
 from goalie.port.lola import (
     CYCLE_S,
     LolaActuators,
@@ -531,6 +532,7 @@ class CognitionSide:
         self.upper, self.lower, self.cams = open_cameras(cfg.socket_path, cfg.camera, reads_lower)
         self.tally_first: tuple[int, int, int] | None = None
         self.tally: tuple[int, int, int] | None = None
+        self.timing = DecisionTiming(CYCLE_S)
 
     def _placement(self, f: CapturedFrame) -> None:
         """A new simulator placement: reset the agent as the in-process simulator does at a
@@ -540,6 +542,7 @@ class CognitionSide:
         rng_seed = [self.p.seed, f.episode]
         self.agent.localization.rng = np.random.default_rng(rng_seed)
         self.agent.reset(start)
+        self.timing.reset_period()
         self.pipe.send(("reset", f.episode))
         if self.mcap is not None:
             from goalie.log.keeper_log import log_reset
@@ -585,9 +588,12 @@ class CognitionSide:
                 st["pose_outside_history"] += 1
             # The status of the newest cycle (what the motion engine is doing now).
             self.status = hist[-1][1]
-            frame = self._sensor_frame(f, ms)
+            started = time.monotonic()
+            frame = self._sensor_frame(f, ms, started)
             rec = self.agent.cycle(frame, motion=self.status)
-            self.pipe.send(("request", time.monotonic(), rec.behavior.motion, rec.behavior.head))
+            done = time.monotonic()
+            self.pipe.send(("request", done, rec.behavior.motion, rec.behavior.head))
+            self.timing.cycle_done(f.exposure_s, started, done)
             st["cognition_cycles"] += 1
             if t_first is None:
                 t_first = time.monotonic()
@@ -614,7 +620,7 @@ class CognitionSide:
             }
         return out
 
-    def _sensor_frame(self, f: CapturedFrame, ms: MotionSample) -> SensorFrame:
+    def _sensor_frame(self, f: CapturedFrame, ms: MotionSample, now: float) -> SensorFrame:
         t = f.exposure_s - self.t0
         cam = camera_at(self.robot, ms, True, self.k_upper, self.body_model)
         low = camera_at(self.robot, ms, False, self.k_lower, self.body_model)
@@ -636,6 +642,8 @@ class CognitionSide:
             joint_positions_rad=s.position,
             imu=s.imu,
             fsr=FootPressure(tuple(fsr[:4]), tuple(fsr[4:8])),
+            decision_latency_s=self.timing.latency_s(f.exposure_s, now),
+            frame_period_s=self.timing.period_s(),
         )
 
     def _log_cycle(self, f: CapturedFrame, frame: SensorFrame, rec: Any, image: bool) -> None:

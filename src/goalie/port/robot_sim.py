@@ -436,6 +436,9 @@ class RobotSim:
         self.stiffness = [1.0] * NUM_LOLA_JOINTS
         self._prev_vel = np.zeros(3)
         self._shots = self._shot_source()
+        self.trace: list[tuple[float | int, ...]] | None = None
+        """When a list (`--trace`), the truth per cycle: (episode, sim time s, monotonic send
+        instant s, ball x y m, keeper base x y m theta rad, kicked), for comparing runs."""
 
     def _shot_source(self) -> Any:
         batch = 0
@@ -681,6 +684,22 @@ class RobotSim:
                     self.shot.keeper_start,
                     self.shot,
                     self.sim.time,
+                )
+            if self.trace is not None:
+                bx, by, _ = self.sim.ball_position().tolist()
+                kb = self.sim.base_pose
+                self.trace.append(
+                    (
+                        self.episode,
+                        round(self.sim.time, 4),
+                        round(time.monotonic() + (sent_at - time.perf_counter()), 4),
+                        round(bx, 4),
+                        round(by, 4),
+                        round(kb.x, 4),
+                        round(kb.y, 4),
+                        round(kb.theta, 4),
+                        int(self.kicked),
+                    )
                 )
             return encode_sensors(self.sensors())
 

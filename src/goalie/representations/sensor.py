@@ -117,3 +117,9 @@ class SensorFrame:
     """The torso IMU, None where the body has none."""
     fsr: FootPressure | None = None
     """The foot sensors, None where the body has none."""
+    decision_latency_s: float = 0.0
+    """The port's estimate of the time from `time_s` until the motion acts on a request made
+    from this frame (delivery, this cycle's computation, the motion thread's pick-up), s. 0:
+    at once (the simulator's own loop, whose cycle takes no simulated time)."""
+    frame_period_s: float = 0.0
+    """The port's estimate of the time until the next frame's decision, s (0: unknown)."""

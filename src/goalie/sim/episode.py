@@ -4,6 +4,7 @@ motion at its own rate, physics underneath, and the referee."""
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Protocol
@@ -13,6 +14,7 @@ from numpy.typing import NDArray
 
 from goalie.agent import Agent, CycleRecord
 from goalie.geometry.frames import Pose2D
+from goalie.representations.behavior import HeadRequest, MotionRequest
 from goalie.representations.game import DEFAULT_PLAYING, GameState
 from goalie.representations.motion import BodyCommand
 from goalie.representations.sensor import CameraFrame, JointAngles, SensorFrame
@@ -197,6 +199,8 @@ class SimPort:
             joint_positions_rad=encoders,
             imu=imu,
             fsr=fsr,
+            decision_latency_s=sim.params.decision_latency_s,
+            frame_period_s=sim.params.cycle_steps * sim.params.physics_dt_s,
         )
 
 
@@ -254,6 +258,10 @@ def run_episode(
             )
         capture_tick = ticks_per_cycle - lat - 1
     res = EpisodeResult(shot, "timeout", False, kick_step * dt, math.nan)
+    # A robot's decision latency: each cycle's request reaches the motion this much later.
+    pending: deque[tuple[float, MotionRequest, HeadRequest]] = deque()
+    if agent is not None:
+        agent.port_applies_requests = p.decision_latency_s > 0.0
     step = 0
     last_motion = ""
     last_game = ""
@@ -275,6 +283,9 @@ def run_episode(
             frame = port.sensor_frame(render, game_state=game, teammates=mates)
             res.frames_rendered += int(render)
             rec = agent.cycle(frame)
+            if agent.port_applies_requests:
+                b = rec.behavior
+                pending.append((frame.time_s + p.decision_latency_s, b.motion, b.head))
             if link is not None:
                 link.end_cycle(frame, rec)
             g = "penalized" if rec.game.penalized else rec.game.state
@@ -301,6 +312,9 @@ def run_episode(
                     sim.kick(*shot.velocity)
                 ref.kicked = True
             if agent is not None:
+                while pending and pending[0][0] <= sim.time + 0.5 * dt:
+                    _, mreq, hreq = pending.popleft()
+                    agent.motion.set_request(mreq, hreq)
                 port.apply(agent.motion_tick(motion_dt))
                 name = agent.motion.active
                 if name != last_motion:

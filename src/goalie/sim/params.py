@@ -54,3 +54,8 @@ class SimParams:
     """Other robots on the field in the realistic world, 0..4; -1: `world.field_robots`."""
     odometry_drift_m_per_m: float = 0.0
     """Standard deviation of odometry's scale error (metres per metre walked)."""
+    decision_latency_s: float = 0.0
+    """The simulated robot's delay from a cycle's frame to the motion acting on its request
+    (a real robot's frame delivery, computation and motion pick-up; the cycle itself takes no
+    simulated time), s. The port tells the keeper (`SensorFrame.decision_latency_s`) as a
+    robot's port estimates it. 0..1."""

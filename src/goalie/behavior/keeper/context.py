@@ -153,6 +153,8 @@ class KeeperContext:
                     penalty_shootout=i.game.game_phase == "penalty_shootout",
                     motion=i.motion,
                     last_save_s=self.last_save_s,
+                    decision_latency_s=i.decision_latency_s,
+                    frame_period_s=i.frame_period_s,
                 )
             )
             self.last_decision = self._decision

@@ -112,3 +112,7 @@ class KeeperInputs:
     fallen: bool = False
     """From the robot port (sensor frame)."""
     motions: tuple[MotionReach, ...] = ()
+    decision_latency_s: float = 0.0
+    """From the sensor frame: how long until a request made now acts, s."""
+    frame_period_s: float = 0.0
+    """From the sensor frame: how long until the next decision, s (0: unknown)."""

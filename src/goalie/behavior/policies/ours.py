@@ -2,13 +2,15 @@
 longer helps (issue 5, item 4; issue 20).
 
 The shot prediction gives where the ball passes the keeper's y axis, y ~ N(mu, sigma^2), and
-when, T ~ N(t_k, t_std^2). A motion started `d` seconds from now (plus `start_latency_s`) covers
-the ball with probability P(y within its reach at T - d), averaged over T (Gauss-Hermite nodes)
-with the motions' real reach over time; its value is that probability times the probability of a
-goal, minus `ground_cost_per_s` for every second it leaves the keeper on the ground (thesis §5.2).
+when, T ~ N(t_k, t_std^2). A motion started `d` seconds from now (plus `start_latency_s` and the
+robot's own decision latency, `DefenceInputs.decision_latency_s`) covers the ball with
+probability P(y within its reach at T - d), averaged over T (Gauss-Hermite nodes) with the
+motions' real reach over time; its value is that probability times the probability of a goal,
+minus `ground_cost_per_s` for every second it leaves the keeper on the ground (thesis §5.2).
 
-Waiting: one look-ahead of `wait_s` (a cycle). Waiting shrinks the crossing's uncertainty (the
-part above `min_std_m` falls to `info_shrink` of its variance), and the mean moves by what the
+Waiting: one look-ahead of `wait_s` (a cycle; the robot's frame period where that is longer).
+Waiting shrinks the crossing's uncertainty (the part above `min_std_m` falls to `info_shrink`
+of its variance), and the mean moves by what the
 new data will say, mu' ~ N(mu, sigma^2 - sigma'^2); but every motion then has `wait_s` less
 time. The policy waits while the expected value of the best motion chosen *after* waiting,
 E[max_m V(m | mu', sigma', T - wait_s)], is at least the best value now minus `defer_margin`,
@@ -248,7 +250,9 @@ class OursPolicy:
             lim = self.field.dims.goal_inner_width_m / 2.0 + p.penalty_prior_margin_m
             mu = min(max(mu, -lim), lim)
         t_std = max(t_std * infl, t_floor)
-        r, lat = p.ball_radius_m, p.start_latency_s
+        # The robot's own delay (frame delivery, computation, pick-up) comes before the motion's.
+        r, lat = p.ball_radius_m, p.start_latency_s + inputs.decision_latency_s
+        wait = max(p.wait_s, inputs.frame_period_s)
         allowed = [
             m
             for m in inputs.motions
@@ -275,7 +279,7 @@ class OursPolicy:
         # Out of time: a later start would leave the best motion too little time to get there
         # (the arrival's lower bound), so what waiting would tell comes too late to use.
         if math.isfinite(deadline_z) and now[best.name] >= p.deadline_min_value:
-            left = t_k - deadline_z * min(t_std, p.deadline_max_time_std_s) - lat - p.wait_s
+            left = t_k - deadline_z * min(t_std, p.deadline_max_time_std_s) - lat - wait
             if left < time_to_reach(best, abs(mu), r):
                 return DefenceDecision(action, target_y_m=mu, reason=f"{why}, deadline")
         # The value of deciding one look-ahead later, on better data.
@@ -285,7 +289,7 @@ class OursPolicy:
         later = 0.0
         for z, w in zip(_MU_NODES, _MU_WEIGHTS, strict=True):
             mu_z = mu + spread * z
-            later += w * max(value(m, mu_z, s_next, p.wait_s) for m in blocks)
+            later += w * max(value(m, mu_z, s_next, wait) for m in blocks)
         if later >= now[best.name] - margin:
             return DefenceDecision(
                 "none", reason=f"ours: wait ({best.name} {now[best.name]:.2f}, later {later:.2f})"
