@@ -39,6 +39,7 @@ from goalie.representations.sensor import SensorFrame
 from goalie.sim.episode import SimPort
 from goalie.sim.oracle import OracleParams, OraclePerception
 from goalie.sim.session import World
+from goalie.sim.shots import ShotSpec
 from goalie.sim.simulator import Simulator
 
 GOOD_POS_M = 0.2
@@ -212,6 +213,12 @@ def run_trajectory(
     port = SimPort(sim, np.random.default_rng([seed, 8]))
     start = Pose2D(-2.8, field_.half_width, -math.pi / 2)
     sim.reset(FieldXY(0.0, 0.0), start, engine.standing_posture())
+    # The realistic world (robots, light, hall, the NAO's cameras) drawn from the run's seed; the
+    # ball rests at the centre (the scene's shooter stands by it and never kicks).
+    port.begin_episode(
+        ShotSpec(FieldXY(0.0, 0.0), FieldXY(field_.own_goal_line_x, 0.0), 0.0, 1e3, seed, start),
+        True,
+    )
     mcl.reset_region("touchline")
     trace = RunTrace()
     cycle_dt = p.cycle_steps * p.physics_dt_s

@@ -62,6 +62,7 @@ def test_bench_localization_cli(tmp_path: Path) -> None:
     assert rc == 0
     data = json.loads(out.read_text())
     assert data["pixels"] is None  # --oracle-only (or no vision pipeline on this branch)
+    assert data["world"] == "clean"
     for k in ("mean_pos_err_m", "p95_pos_err_m", "mean_heading_err_deg", "frac_good", "recovery_s"):
         assert isinstance(data["oracle"][k], float)
     assert png.stat().st_size > 10_000
@@ -108,3 +109,34 @@ def test_bench_localization_pixels_tier_uses_rendered_frames(
     assert data["pixels"]["cycles"] == 12
     assert _FakeVision.frames == 12
     assert data["oracle"]["cycles"] == 12
+
+
+def test_the_realistic_world_is_what_the_pixels_tier_sees(tmp_path: Path) -> None:
+    """`bench localization --world realistic` renders the NAO's camera in the realistic world
+    (robots, light, YUYV frames with the estimated pose), not the clean field."""
+    from goalie.sim.bodies import make_simulator
+
+    s = Settings()
+    s.add_override('sim.world="realistic"')
+    world = load_world(s)
+    sim = make_simulator(world.field, world.robot, world.sim_params, realism=world.world_params)
+    seen: list[object] = []
+
+    class Spy:
+        def step(self, frame):  # type: ignore[no-untyped-def]
+            seen.append(frame.camera)
+            from goalie.representations.perception import Percepts
+
+            return Percepts(frame.time_s)
+
+    try:
+        run_trajectory(world, sim, Spy(), make_mcl(world, 3), 3, True, max_cycles=3)
+    finally:
+        sim.close()
+    assert sim.scene is not None and len(seen) == 3
+    frame = seen[0]
+    assert frame is not None and frame.encoding == "yuyv"  # type: ignore[attr-defined]
+    out = tmp_path / "loc.json"
+    args = ["bench", "localization", "--world", "realistic", "--seeds", "1", "--cycles", "2"]
+    assert main([*args, "--oracle-only", "--json", str(out)]) == 0
+    assert json.loads(out.read_text())["world"] == "realistic"

@@ -53,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
     per_run = args.cycles if args.cycles is not None else 2100
     results: dict[str, Any] = {"oracle": None, "pixels": None}
     traces_by_tier: dict[str, list[Any]] = {}
-    sim = make_simulator(world.field, world.robot, world.sim_params)
+    sim = make_simulator(world.field, world.robot, world.sim_params, realism=world.world_params)
     try:
         with progress_bar("{task.fields[tier]}", console) as prog:
             for tier in tiers:
@@ -120,7 +120,7 @@ def run(args: argparse.Namespace) -> int:
     Out().print(table)
     if args.json:
         path = Path(args.json)
-        write_json(path, results)
+        write_json(path, {"world": world.sim_params.world, **results})
         console.print(f"wrote {path}")
     if args.png:
         from goalie.bench.localization_plots import plot_localization
