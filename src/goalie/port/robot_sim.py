@@ -13,8 +13,8 @@
   acts on in `GoalieSimEpisode`, and until it has seen a new placement the body is held in
   the stand (a referee's placement). The kinematic puppet (goalie.port.puppet): its 14 joints
   follow the LoLA positions, its torso the simulator-only `GoalieSimBody` key.
-- Shots come as in `goalie run --backend sim`: `random_shots(field, 100, seed * 1000 + batch)`,
-  one after another, each decided by the referee."""
+- Shots come as in `goalie sim --shots N --seed S` (`iter_random_shots(field, seed)`: any
+  number of them, the first N the same), one after another, each decided by the referee."""
 
 from __future__ import annotations
 
@@ -66,7 +66,7 @@ from goalie.sim.bodies import make_simulator
 from goalie.sim.episode import begin_scene_episode, camera_rng
 from goalie.sim.referee import Referee
 from goalie.sim.session import World, baseline_outcomes
-from goalie.sim.shots import ShotSpec, random_shots
+from goalie.sim.shots import ShotSpec, iter_random_shots
 from goalie.sim.simulator import SlipNoise
 
 log = logging.getLogger("goalie.robot_sim")
@@ -441,10 +441,7 @@ class RobotSim:
         instant s, ball x y m, keeper base x y m theta rad, kicked), for comparing runs."""
 
     def _shot_source(self) -> Any:
-        batch = 0
-        while True:
-            yield from random_shots(self.world.field, 100, seed=self.seed * 1000 + batch)
-            batch += 1
+        return iter_random_shots(self.world.field, self.seed)
 
     # --- the body -----------------------------------------------------------------------------
     def _start_shot(self, shot: ShotSpec) -> None:

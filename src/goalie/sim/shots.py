@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import itertools
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -56,9 +59,8 @@ class ShotSpec:
         return ux * self.speed_m_s, uy * self.speed_m_s
 
 
-def random_shots(
+def iter_random_shots(
     field: FieldGeometry,
-    n: int,
     seed: int,
     dist_range_m: tuple[float, float] = (1.5, 4.0),
     max_abs_y_m: float = 2.0,
@@ -66,21 +68,25 @@ def random_shots(
     speed_range_m_s: tuple[float, float] = (0.8, 2.5),
     rest_s: float = 1.0,
     decel_m_s2: float | None = None,
-) -> list[ShotSpec]:
-    """`n` seeded shots from the own half towards (and beside) the own goal, each fast enough
-    to reach the goal line (rolling deceleration `decel_m_s2`, default the field's)."""
+) -> Iterator[ShotSpec]:
+    """Seeded shots without end from the own half towards (and beside) the own goal, each fast
+    enough to reach the goal line (rolling deceleration `decel_m_s2`, default the field's)."""
     if decel_m_s2 is None:
         decel_m_s2 = field.dims.ball_rolling_decel_m_s2
     rng = np.random.default_rng(seed)
     gx = field.own_goal_line_x
-    out = []
-    for i in range(n):
+    i = 0
+    while True:
         d = rng.uniform(*dist_range_m)
         oy = rng.uniform(-max_abs_y_m, max_abs_y_m)
         ty = rng.uniform(-target_abs_y_m, target_abs_y_m)
         reach = math.sqrt(2.0 * decel_m_s2 * math.hypot(d, ty - oy)) + 0.2
         v = rng.uniform(max(speed_range_m_s[0], min(reach, speed_range_m_s[1])), speed_range_m_s[1])
-        out.append(
-            ShotSpec(FieldXY(gx + d, oy), FieldXY(gx, ty), v, rest_s, int(seed * 100003 + i))
-        )
-    return out
+        yield ShotSpec(FieldXY(gx + d, oy), FieldXY(gx, ty), v, rest_s, int(seed * 100003 + i))
+        i += 1
+
+
+def random_shots(field: FieldGeometry, n: int, seed: int, **ranges: Any) -> list[ShotSpec]:
+    """The first `n` of `iter_random_shots(field, seed, **ranges)`: a longer run begins with
+    the same shots."""
+    return list(itertools.islice(iter_random_shots(field, seed, **ranges), n))
