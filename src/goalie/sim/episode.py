@@ -13,7 +13,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from goalie.agent import Agent, CycleRecord
+from goalie.geometry.camera import CameraModel
 from goalie.geometry.frames import Pose2D
+from goalie.geometry.nao_joints import LOLA_JOINT_INDEX
+from goalie.geometry.nao_model import NaoModel, load_nao_model
+from goalie.modeling.body_state import camera_pose
 from goalie.representations.behavior import HeadRequest, MotionRequest
 from goalie.representations.game import DEFAULT_PLAYING, GameState
 from goalie.representations.motion import BodyCommand
@@ -105,6 +109,7 @@ class SimPort:
         self.scale_error = 0.0
         self.cameras: NaoCameras | None = None
         self.pending: tuple[CameraFrame, CameraFrame | None] | None = None
+        self._body_model: NaoModel | None = None
         self.render_lower = True
         """Whether the lower camera is rendered (`run_episode` turns it off for a perception
         that does not read it: the image would cost as much as the upper one, for nothing)."""
@@ -131,7 +136,27 @@ class SimPort:
     def capture(self) -> None:
         """Take both camera images now, for the next cycle (realistic world)."""
         if self.cameras is not None:
-            self.pending = self.cameras.capture_both(self.render_lower)
+            up, low = self.cameras.capture_both(self.render_lower)
+            fk = self._measured_cameras()
+            if fk is not None:  # a NAO computes the pose at exposure from its own sensors
+                up = replace(up, camera=fk[0])
+                low = None if low is None else replace(low, camera=fk[1])
+            self.pending = (up, low)
+
+    def _measured_cameras(self) -> tuple[CameraModel, CameraModel] | None:
+        """A body with encoders and an IMU (the dynamic NAO): both cameras' models as the robot
+        computes them, forward kinematics of the measured joints on the IMU's torso tilt (as
+        the LoLA port does); None for the kinematic body (its pose errors are drawn instead)."""
+        enc, imu, _ = self.sim.body_sensors()
+        if enc is None or imu is None:
+            return None
+        if self._body_model is None:
+            self._body_model = load_nao_model()
+        sim, robot = self.sim, self.sim.robot
+        roll, pitch = imu.angles_rad
+        up = camera_pose(self._body_model, enc, roll, pitch, robot.upper_camera)
+        low = camera_pose(self._body_model, enc, roll, pitch, robot.lower_camera)
+        return CameraModel(sim.intrinsics, up), CameraModel(sim.lower_intrinsics, low)
 
     def apply(self, cmd: BodyCommand) -> None:
         d = cmd.base_delta
@@ -172,12 +197,21 @@ class SimPort:
             else:
                 image = None
             err = cams.last_errors
-            cam = cams.camera_model(False, err)
-            lower_cam = cams.camera_model(True, err)
-            joints = JointAngles(
-                sim.joint_angle("head_yaw") + err.head_yaw_rad,
-                sim.joint_angle("head_pitch") + err.head_pitch_rad,
-            )
+            fk = self._measured_cameras()
+            if fk is not None:
+                cam, lower_cam = fk
+                enc = sim.body_sensors()[0]
+                assert enc is not None
+                joints = JointAngles(
+                    enc[LOLA_JOINT_INDEX["HeadYaw"]], enc[LOLA_JOINT_INDEX["HeadPitch"]]
+                )
+            else:
+                cam = cams.camera_model(False, err)
+                lower_cam = cams.camera_model(True, err)
+                joints = JointAngles(
+                    sim.joint_angle("head_yaw") + err.head_yaw_rad,
+                    sim.joint_angle("head_pitch") + err.head_pitch_rad,
+                )
         else:
             cam = sim.camera_model()
             image = CameraFrame(sim.render(), cam, sim.time) if render else None
