@@ -4,6 +4,7 @@ cognition running, placements followed, and the log replayed without a differing
 
 from __future__ import annotations
 
+import itertools
 import os
 import tempfile
 import threading
@@ -27,6 +28,7 @@ def test_pair_runs_and_replays() -> None:
         realistic = Settings()
         realistic.add_override('sim.world="realistic"')  # robot-sim's default world
         rs = RobotSim(load_world(realistic), sock, seed=0, lower_camera_hz=5.0)
+        rs.trace = []
         server = threading.Thread(target=rs.serve, kwargs={"duration_s": 60.0}, daemon=True)
         server.start()
         log_dir = Path(d) / "log"
@@ -52,6 +54,26 @@ def test_pair_runs_and_replays() -> None:
         res = replay(log_dir)
         assert res.cycles == rt.cognition_stats["cognition_cycles"]
         assert res.differences == [] and not res.log_problems
+        # the truth trace: one row a cycle, the simulator's clock running within a shot
+        assert len(rs.trace) >= rs.stats.cycles - 1
+        first = [r for r in rs.trace if r[0] == rs.trace[0][0]]
+        assert all(b[1] > a[1] and b[2] > a[2] for a, b in itertools.pairwise(first))
+        # every frame told the keeper how late its decision would act: delivery and thinking
+        lat = [f["decision_latency_s"] for f in _logged_frames(log_dir)]
+        assert lat and min(lat) > 0.0 and max(lat) < 2.0
+
+
+def _logged_frames(log_dir: Path) -> list[dict[str, object]]:
+    import json
+
+    from mcap.reader import make_reader
+
+    out = []
+    for f in sorted(log_dir.glob("cognition-*.mcap")):
+        with f.open("rb") as fh:
+            for _s, _c, m in make_reader(fh).iter_messages(topics=["/keeper/frame"]):
+                out.append(json.loads(m.data))
+    return out
 
 
 @pytest.mark.slow
