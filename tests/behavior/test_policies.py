@@ -506,8 +506,51 @@ def test_ours_penalty_parameters_leave_other_shots_alone(settings, field):
         penalty_min_time_std_s=0.5,
         penalty_defer_margin=-0.3,
         penalty_ground_cost_per_s=0.9,
+        penalty_lookahead_steps=6.0,
+        penalty_info_shrink=0.1,
+        penalty_early_inflation=5.0,
     )
     assert [a.decide(c) for c in cases] == [b.decide(c) for c in cases]
+
+
+def test_ours_penalty_early_inflation_applies_to_a_penalty_kick(settings, field):
+    # The same first rolling cycle after a rest on the penalty mark: the inflation widens the
+    # time's std, so the decision changes with it (and only on a penalty kick).
+    mark = field.penalty_mark(own=True)
+    x0, y0 = mark.x - KEEPER.x, mark.y - KEEPER.y
+    reasons = []
+    for infl in (0.0, 3.0):
+        pol = _ours(settings, field, penalty_early_inflation=infl, penalty_defer_margin=0.0)
+        rest = make_inputs(settings, field, x0, y0, 0.0, 0.0, time_s=10.0)
+        pol.decide(dataclasses.replace(rest, ball=dataclasses.replace(rest.ball, resting=True)))
+        roll = make_inputs(
+            settings, field, x0 - 0.07, y0 + 0.01, -2.0, 0.4, time_s=10.0 + 1 / 30, sigma_m=0.1
+        )
+        d = pol.decide(roll)
+        assert pol.penalty_kick
+        reasons.append(d.reason)
+    assert reasons[0] != reasons[1], reasons
+
+
+def test_ours_looks_further_ahead_before_committing(settings, field):
+    # 0.61 s to the keeper, crossing 0.4 +- 0.2 m: one look-ahead says the dive is worth more
+    # now than after one cycle of data; judged over four cycles (the std halves), it waits.
+    i = make_inputs(settings, field, 1.1, 0.4, -1.9, 0.0, sigma_m=0.2)
+    over = {"ground_cost_per_s": 0.0, "defer_margin": 0.0, "info_shrink": 0.45}
+    over["early_inflation"] = 0.0
+    d1 = _ours(settings, field, lookahead_steps=1.0, **over).decide(i)
+    assert d1.action == "dive_left", d1.reason
+    d4 = _ours(settings, field, lookahead_steps=4.0, **over).decide(i)
+    assert d4.action == "none" and "wait" in d4.reason, d4.reason
+
+
+def test_ours_rejects_a_fractional_lookahead():
+    from goalie.config import ConfigError, Settings
+
+    s = Settings()
+    s.add_override("policy_ours.lookahead_steps=2.5")
+    with pytest.raises(ConfigError, match="whole number"):
+        make_policy("ours", s, None)  # type: ignore[arg-type]
 
 
 def _uncertain_time(inputs, t_std_s):

@@ -73,6 +73,10 @@ PARAM_BOUNDS: Mapping[str, tuple[float, float]] = MappingProxyType(
         "penalty_deadline_z": (-3.0, 3.0),
         "deadline_max_time_std_s": (0.0, 10.0),
         "deadline_min_value": (0.0, 1.0),
+        "lookahead_steps": (1.0, 10.0),
+        "penalty_lookahead_steps": (1.0, 10.0),
+        "penalty_info_shrink": (0.0, 1.0),
+        "penalty_early_inflation": (0.0, 10.0),
     }
 )
 """Valid range of every parameter (inclusive); config/policy_ours.toml and `goalie tune`'s
@@ -143,6 +147,17 @@ class OursParams:
     deadline_min_value: float
     """The deadline commits only to a motion worth at least this now (goal probability times
     coverage, minus the ground cost)."""
+    lookahead_steps: float = 1.0
+    """Waiting is judged `wait_s`, 2 x `wait_s`, ... up to this many look-aheads ahead (a whole
+    number): the policy waits while deciding after any of them is worth at least the best now
+    minus the margin. One look-ahead alone misses that the crossing's std halves over three
+    cycles after a kick, so a plant bought on the first estimate looks as good as waiting."""
+    penalty_lookahead_steps: float = 1.0
+    """`lookahead_steps` for a penalty kick."""
+    penalty_info_shrink: float = 0.6
+    """`info_shrink` for a penalty kick."""
+    penalty_early_inflation: float = 1.0
+    """`early_inflation` for a penalty kick."""
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -152,6 +167,8 @@ class OursParams:
                 continue  # inf: the rule is off
             if not lo <= v <= hi:  # NaN fails too
                 raise ConfigError(f"policy_ours: key '{f.name}' = {v} outside [{lo}, {hi}]")
+            if f.name.endswith("lookahead_steps") and v != round(v):
+                raise ConfigError(f"policy_ours: key '{f.name}' = {v} is not a whole number")
 
 
 def _covered(
@@ -234,16 +251,20 @@ class OursPolicy:
             return DefenceDecision("none", reason=f"ours: no threat (p_goal {g:.2f})")
         if t_k > p.max_time_s:
             return DefenceDecision("none", reason=f"ours: ball {t_k:.2f} s away")
+        penalty = self._penalty and self.field is not None
         infl = 1.0
         if p.early_s > 0.0:
-            infl += p.early_inflation * max(0.0, 1.0 - age / p.early_s)
+            early = p.penalty_early_inflation if penalty else p.early_inflation
+            infl += early * max(0.0, 1.0 - age / p.early_s)
         sigma = max(shot.keeper_crossing_std_m * infl, p.min_std_m)
         t_std = shot.time_to_keeper_std_s if math.isfinite(shot.time_to_keeper_std_s) else 0.0
         margin, ground_cost, t_floor = p.defer_margin, p.ground_cost_per_s, p.min_time_std_s
         deadline_z = p.deadline_z
-        if self._penalty and self.field is not None:
+        steps, shrink = round(p.lookahead_steps), p.info_shrink
+        if penalty and self.field is not None:
             margin, ground_cost = p.penalty_defer_margin, p.penalty_ground_cost_per_s
             deadline_z = p.penalty_deadline_z
+            steps, shrink = round(p.penalty_lookahead_steps), p.penalty_info_shrink
             t_floor = p.penalty_min_time_std_s
             lim = self.field.dims.goal_inner_width_m / 2.0 + p.penalty_prior_margin_m
             mu = min(max(mu, -lim), lim)
@@ -278,16 +299,21 @@ class OursPolicy:
             left = t_k - deadline_z * min(t_std, p.deadline_max_time_std_s) - lat - p.wait_s
             if left < time_to_reach(best, abs(mu), r):
                 return DefenceDecision(action, target_y_m=mu, reason=f"{why}, deadline")
-        # The value of deciding one look-ahead later, on better data.
+        # The value of deciding k look-aheads later, on better data (k = 1 .. steps): wait
+        # while any of them is worth about as much as the best motion now.
         floor2 = p.min_std_m**2
-        s_next = math.sqrt(floor2 + max(sigma**2 - floor2, 0.0) * p.info_shrink)
-        spread = math.sqrt(max(sigma**2 - s_next**2, 0.0))
-        later = 0.0
-        for z, w in zip(_MU_NODES, _MU_WEIGHTS, strict=True):
-            mu_z = mu + spread * z
-            later += w * max(value(m, mu_z, s_next, p.wait_s) for m in blocks)
-        if later >= now[best.name] - margin:
-            return DefenceDecision(
-                "none", reason=f"ours: wait ({best.name} {now[best.name]:.2f}, later {later:.2f})"
-            )
+        best_now = now[best.name]
+        later = -math.inf
+        for k in range(1, steps + 1):
+            s_next = math.sqrt(floor2 + max(sigma**2 - floor2, 0.0) * shrink**k)
+            spread = math.sqrt(max(sigma**2 - s_next**2, 0.0))
+            later_k = 0.0
+            for z, w in zip(_MU_NODES, _MU_WEIGHTS, strict=True):
+                mu_z = mu + spread * z
+                later_k += w * max(value(m, mu_z, s_next, k * p.wait_s) for m in blocks)
+            later = max(later, later_k)
+            if later >= best_now - margin:
+                return DefenceDecision(
+                    "none", reason=f"ours: wait ({best.name} {best_now:.2f}, later {later:.2f})"
+                )
         return DefenceDecision(action, target_y_m=mu, reason=why)
