@@ -56,6 +56,9 @@ PENALTY_SPACE: dict[str, tuple[float, float]] = {
     "penalty_prior_margin_m": (0.0, 0.3),
     "penalty_min_time_std_s": (0.0, 0.15),
     "penalty_deadline_z": (0.0, 2.0),
+    "penalty_lookahead_steps": (1.0, 5.0),
+    "penalty_info_shrink": (0.2, 0.9),
+    "penalty_early_inflation": (0.0, 2.0),
 }
 """Only the parameters a penalty kick uses (`--space penalty`): tuning them cannot change the
 keeper on any other shot."""
@@ -331,7 +334,10 @@ def tune(
     )
     study.enqueue_trial({k: min(max(base[k], lo), hi) for k, (lo, hi) in space.items()})
     dists: dict[str, optuna.distributions.BaseDistribution] = {
-        k: optuna.distributions.FloatDistribution(lo, hi) for k, (lo, hi) in space.items()
+        k: optuna.distributions.FloatDistribution(
+            lo, hi, step=1.0 if k.endswith("lookahead_steps") else None
+        )
+        for k, (lo, hi) in space.items()
     }
     trials: list[dict[str, Any]] = []
     batch = max(1, workers)
