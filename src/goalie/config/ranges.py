@@ -394,7 +394,6 @@ RANGES: dict[str, dict[str, Range]] = {
         "scan_pitch_rad": NON_NEG,
         "landmark_scan_pitch_rad": NON_NEG,
         "ball_lead_s": NON_NEG,
-        "seek_memory_s": NON_NEG,
         "set_play_distance_m": NON_NEG,
     },
     "goalie.behavior.penalty_keeper.PenaltyKeeperParams": {

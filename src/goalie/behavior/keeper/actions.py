@@ -42,13 +42,6 @@ def act_positioning(c: KeeperContext, a: Act) -> None:
 
 def act_seeking_ball(c: KeeperContext, a: Act) -> None:
     c.walk_to(c.target_position())
-    m = c.ball_memory
-    if c.localized and m is not None and c.t - c.ball_memory_s <= c.params.seek_memory_s:
-        r = c.me.to_robot(m)
-        c.head = headctl.look_at_ground(c.robot, r.x, r.y, c.params.camera_height_m)
-        c.head_skill = "look_at_ball_memory"
-        a.skill("look_at_ball_memory")
-        return
     if c.localized:
         c.scan_for_ball()
     else:

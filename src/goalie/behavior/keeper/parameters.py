@@ -92,10 +92,6 @@ class KeeperParams:
     landmark_scan_pitch_rad: float
     ball_lead_s: float
     """Track the ball where it will be this much later."""
-    seek_memory_s: float = 0.0
-    """A ball lost within this long: look where it was last seen before the scan (a head
-    still slewing towards a ball it glimpsed would otherwise turn back to the scan's phase),
-    seconds; 0: scan at once."""
     # game rules
     set_play_distance_m: float = 0.75
     """During the other team's set play stay at least this far from the ball (SPL rules)."""
