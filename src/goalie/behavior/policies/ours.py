@@ -13,7 +13,9 @@ new data will say, mu' ~ N(mu, sigma^2 - sigma'^2); but every motion then has `w
 time. The policy waits while the expected value of the best motion chosen *after* waiting,
 E[max_m V(m | mu', sigma', T - wait_s)], is at least the best value now minus `defer_margin`,
 and commits otherwise (the preposterior rule: commit when the information to come is worth less
-than the time it costs).
+than the time it costs). With `lookahead_steps` k > 1 the same is judged for waiting 1 .. k
+look-aheads (variance above the floor x `info_shrink`^j after j): the policy waits while any of
+them is worth as much, since one cycle of data after a kick says little and three say a lot.
 
 Just after a kick the ball model switches from resting to rolling and its first velocities are
 poor (issue 20's analysis: the first rolling cycle overshoots the speed by up to 60 %, and its
@@ -25,7 +27,8 @@ Penalty kicks (the ball starts from rest on the penalty mark, the keeper on its 
 rule, with the crossing's mean clamped to the goal mouth widened by `penalty_prior_margin_m`
 (a penalty is aimed at the goal, so an estimate beyond the posts is noise), its own
 `penalty_defer_margin`, and its own ground cost (after a penalty kick nothing follows that a
-keeper on the ground would miss, so a plant or dive is not worse than a squat that reaches less).
+keeper on the ground would miss, so a plant or dive is not worse than a squat that reaches less),
+and its own look-ahead depth, variance shrink and early inflation (`penalty_*`).
 
 Falling motions need a threatening shot (goal probability at least `min_goal_probability_fall`)
 and the keeper inside its penalty area (only there may it dive). Walking motions start at once
