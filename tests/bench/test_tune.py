@@ -146,3 +146,18 @@ def test_the_penalty_space_holds_only_penalty_parameters(capsys, tmp_path):
     assert all(k.startswith("penalty_") for k in T.parse_ranges([], T.PENALTY_SPACE))
     assert main(["tune", "--space", "nope", "--out", str(tmp_path / "t.toml")]) == 2
     assert "unknown --space 'nope'" in capsys.readouterr().err
+
+
+def test_lookahead_steps_are_searched_as_whole_numbers(tmp_path):
+    # A fractional look-ahead would fail every trial (OursParams refuses it); the search
+    # proposes whole numbers only, and the written file loads as the policy's parameters.
+    from goalie.behavior.policies.ours import OursParams
+    from goalie.config.loader import parse_dataclass
+
+    space = {"penalty_lookahead_steps": (1.0, 5.0), "early_s": (0.0, 0.1), "min_gain": (0.0, 0.2)}
+    res = T.tune(SettingsSpec(), "penalty", 6, 3, space=space, evaluate=_fake)
+    steps = [t["params"]["penalty_lookahead_steps"] for t in res.report["trials"]]
+    assert len(steps) == 6 and all(s == round(s) and 1 <= s <= 5 for s in steps), steps
+    files = T.write_toml(res, tmp_path / "tuned.toml")
+    p = parse_dataclass(OursParams, tomllib.loads(files[0].read_text()), "tuned.toml")
+    assert p.penalty_lookahead_steps == round(p.penalty_lookahead_steps)
