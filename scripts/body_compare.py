@@ -21,6 +21,8 @@ from pathlib import Path
 
 from goalie.bench.runner import SettingsSpec
 from goalie.bench.shots import run_benchmark
+from goalie.motion.params import MotionParams
+from goalie.motion.reach import resolve_reach_table
 
 POLICIES = "ours,thesis,bhuman,hulks,naodevils,runswift,stand,oracle"
 DEFENCE = ("dive_left", "dive_right", "plant", "squat", "kick")
@@ -41,6 +43,10 @@ def run(a: argparse.Namespace) -> None:
     r = run_benchmark(spec, a.suite, a.n, a.seed, "features", pols, a.workers)
     out = dict(r.result)
     out["body"] = a.body
+    # the reach table the policies decided with ('': forward kinematics of the keyframes)
+    out["reach_table"] = resolve_reach_table(
+        spec.build().load(MotionParams, "motion").reach_table, spec.build()
+    )
     out["wall_s"] = round(r.wall_s, 1)
     out["on_target"] = [x.summary.outcome == "goal" for x in r.baseline]
     out["episodes"] = {

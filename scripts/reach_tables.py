@@ -4,11 +4,15 @@
     python scripts/reach_tables.py out/motions.json [more.json ...] [--name dynamic]
 
 writes src/goalie/motion/data/reach/NAME.json, which `--set motion.reach_table="NAME"` makes the
-keeper and every peer policy use (goalie.motion.reach.load_reach_table): per defence motion
-the reach at ball height over time (the 10th percentile over the runs, so a defence can count
-on it), its side, duration and the time it keeps the keeper on the ground; and the walk's
-measured sideways speed. Several bench files (e.g. the dives at 100 runs, the rest at fewer) are
-merged, later files' motions over earlier ones'."""
+keeper and every peer policy use (goalie.motion.reach.load_reach_table; the default "auto"
+uses "dynamic" whenever the keeper drives the dynamic body): per defence motion what it blocks
+over time (the probe balls of goalie.bench.blocking: the outer edge of the ball-centre offsets
+blocked in 90 % of the runs at every probe speed, less the ball radius, and the inner edge;
+older bench files without them: the 10th percentile of the farthest low body point), its side,
+duration and the time it keeps the keeper on the ground; and the walk's measured sideways
+speed. The table describes the dynamic body only (the kinematic body's reach is the forward
+kinematics of its keyframes, goalie.motion.reach.motion_reach). Several bench files (e.g. the
+dives at 100 runs, the rest at fewer) are merged, later files' motions over earlier ones'."""
 
 from __future__ import annotations
 
@@ -50,8 +54,11 @@ def table(bench: dict[str, object]) -> dict[str, object]:
         if name not in motions:
             continue
         m = motions[name]
-        times = [float(t) for t, _ in m["reach_m"]]
-        reach = [float(r) for _, r in m["reach_m"]]
+        # what the probe balls say the body blocks (goalie.bench.blocking), where measured;
+        # else the farthest low body point (older bench files)
+        measured = m.get("block_reach_m", m["reach_m"])
+        times = [float(t) for t, _ in measured]
+        reach = [float(r) for _, r in measured]
         falls = name.startswith("dive") or name == "plant"
         ground = m["time_to_ground_s"]
         duration = float(m["duration_s"])
@@ -68,7 +75,7 @@ def table(bench: dict[str, object]) -> dict[str, object]:
             "side": SIDES.get(name, "both"),
             "times_s": times,
             "lateral_reach_m": reach,
-            "min_lateral_m": 0.0,
+            "min_lateral_m": float(m.get("block_min_lateral_m", 0.0)),
             "duration_s": duration,
             "ground_time_s": ground_time,
             "falls": falls,
@@ -78,8 +85,11 @@ def table(bench: dict[str, object]) -> dict[str, object]:
     vy = walk["sideways_mps"] if isinstance(walk, dict) else 0.0
     if not isinstance(vy, float | int) or not math.isfinite(vy):
         vy = 0.0
+    blocked = all("block_reach_m" in motions[n] for n in out)
     return {
         "source": f"goalie bench motions --runs {bench.get('runs')} --seed {bench.get('seed')}",
+        "body": "dynamic",
+        "measure": "blocked probe balls" if blocked else "farthest low body point",
         "motions": out,
         "walk": {"sideways_mps": vy},
     }
@@ -89,6 +99,12 @@ def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("bench_json", type=Path, nargs="+")
     ap.add_argument("--name", default="dynamic")
+    ap.add_argument(
+        "--times-from",
+        type=Path,
+        help="a reach table whose motions' durations and ground times, and walk speed, are kept "
+        "(the get-ups and the walk measured before, when the bench files do not have them)",
+    )
     args = ap.parse_args(argv)
     bench: dict[str, object] = {"motions": {}}
     runs: list[str] = []
@@ -111,9 +127,26 @@ def main(argv: list[str]) -> int:
         seeds.append(f"{b.get('seed')}")
     bench["runs"] = "/".join(runs)
     bench["seed"] = "/".join(seeds)
+    out = table(bench)
+    if args.times_from is not None:
+        try:
+            old = json.loads(args.times_from.read_text())
+            old_m, old_walk = old["motions"], old["walk"]
+        except (OSError, ValueError, KeyError, TypeError) as e:
+            print(f"error: {args.times_from}: not a reach table ({e})", file=sys.stderr)
+            return 2
+        motions = out["motions"]
+        assert isinstance(motions, dict)
+        for n, m in motions.items():
+            if n in old_m:
+                m["duration_s"] = old_m[n]["duration_s"]
+                m["ground_time_s"] = old_m[n]["ground_time_s"]
+        if "walk" not in bench:
+            out["walk"] = old_walk
+        out["source"] = f"{out['source']}; times and walk from {old.get('source')}"
     OUT_DIR.mkdir(parents=True, exist_ok=True)
     path = OUT_DIR / f"{args.name}.json"
-    path.write_text(json.dumps(table(bench), indent=1) + "\n")
+    path.write_text(json.dumps(out, indent=1) + "\n")
     print(f"wrote {path}")
     return 0
 

@@ -90,3 +90,33 @@ def test_a_measured_get_up_after_the_dive_sets_its_ground_time() -> None:
     assert plant["ground_time_s"] == pytest.approx(1.5 + 0.98 * 2.2 + 0.02 * 10.0)
     bench["get_up"] = {"dive_left": {"success_rate": 0.9, "time_to_get_up_s": 4.0}}
     assert _script().table(bench)["motions"]["dive_left"]["ground_time_s"] > 5.0  # unreliable
+
+
+def test_script_prefers_what_the_probe_balls_blocked() -> None:
+    bench = json.loads(json.dumps(BENCH))
+    dive = bench["motions"]["dive_left"]
+    dive["block_reach_m"] = [[0.0, 0.07], [0.5, 0.32], [1.0, 0.63]]
+    dive["block_min_lateral_m"] = 0.175
+    bench["motions"]["stand"]["block_reach_m"] = [[0.0, 0.075]]
+    t = _script().table(bench)
+    d = t["motions"]["dive_left"]
+    assert d["lateral_reach_m"] == [0.07, 0.32, 0.63] and d["min_lateral_m"] == 0.175
+    assert t["measure"] == "blocked probe balls" and t["body"] == "dynamic"
+
+
+def test_auto_table_follows_the_body() -> None:
+    from goalie.config import Settings
+    from goalie.motion.reach import load_motion_reaches, resolve_reach_table
+
+    dyn = Settings()
+    dyn.add_override('sim.body="dynamic"')
+    assert resolve_reach_table("auto", dyn) == "dynamic"
+    assert resolve_reach_table("auto", Settings()) == ""
+    assert resolve_reach_table("", dyn) == ""  # an explicit choice stays
+    measured, _ = load_reach_table("dynamic")
+    by_name = {r.name: r for r in load_motion_reaches(dyn)}
+    assert by_name["dive_left"].reach_at(0.5) == pytest.approx(measured["dive_left"].reach_at(0.5))
+    kin = {r.name: r for r in load_motion_reaches(Settings())}
+    # the kinematic body keeps the forward kinematics of its keyframes (which it blocks)
+    assert kin["dive_left"].reach_at(0.5) > 0.5
+    assert kin["dive_left"].times_s != measured["dive_left"].times_s

@@ -17,6 +17,14 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from goalie.bench.blocking import (
+    BLOCK_MOTIONS,
+    PROBE_HORIZON_S,
+    PROBE_TC_S,
+    BlockProbes,
+    block_reach,
+    run_block_extent,
+)
 from goalie.config import Settings
 from goalie.geometry.field import FieldDimensions
 from goalie.geometry.frames import Pose2D
@@ -59,6 +67,8 @@ class RunResult:
     """Kick: the ball's top speed, forward component, m/s."""
     time_up_s: float = math.nan
     """Get-up: when the body was upright (and stayed so), s from the start; inf: never."""
+    blocks: NDArray[np.bool_] | None = None
+    """Defence motion: which probe balls it blocked (`goalie.bench.blocking`)."""
 
 
 @dataclass
@@ -258,8 +268,11 @@ class MotionWorld:
         tipped = [False]
         upright_since = [math.inf]
         next_sample = [0.0]
+        probes = BlockProbes(motion.side, frame, self.ball_d / 2) if name in BLOCK_MOTIONS else None
 
         def tick(t: float) -> None:
+            if probes is not None:
+                probes.update(t, self.m, self.d, self._geoms)
             if t + 1e-9 >= next_sample[0]:
                 reach.append((round(next_sample[0], 4), self.reach(frame, motion.side)))
                 next_sample[0] += REACH_SAMPLE_S
@@ -278,10 +291,15 @@ class MotionWorld:
         horizon = motion.duration_s + 0.5
         if lying:
             horizon = GET_UP_LIMIT_S
+        if probes is not None:
+            horizon = max(horizon, PROBE_HORIZON_S)
         clamped = self.play(motion, horizon, tick)
-        r05 = _reach_at(reach, 0.5)
+        blocks = probes.grid() if probes is not None else None
         if name.startswith("dive"):
-            success = r05 >= DIVE_REACH_TARGET_M and fell[0]
+            # it blocks a ball passing 0.6 m out (reach, ball radius excluded) at 0.5 s
+            assert blocks is not None
+            b05 = run_block_extent(blocks, 0.5, self.ball_d / 2)
+            success = b05 >= DIVE_REACH_TARGET_M - 1e-9 and fell[0]
         elif lying:
             success = upright_since[0] <= GET_UP_LIMIT_S - 0.5  # up, and stays up 0.5 s
         elif kick:
@@ -298,6 +316,7 @@ class MotionWorld:
             clamped,
             ball_v[0] if kick else math.nan,
             time_up,
+            blocks,
         )
 
 
@@ -316,6 +335,15 @@ def _reach_at(reach: list[tuple[float, float]], t: float) -> float:
     return best
 
 
+def _value_at(pairs: list[tuple[float, float]], t: float) -> float:
+    """The value of the sample at or last before `t`."""
+    v = pairs[0][1]
+    for ts, r in pairs:
+        if ts <= t + 1e-9:
+            v = r
+    return v
+
+
 @dataclass
 class MotionFigures:
     runs: int = 0
@@ -326,6 +354,7 @@ class MotionFigures:
     duration_s: float = 0.0
     ball_speed: list[float] = field(default_factory=list)
     time_up: list[float] = field(default_factory=list)
+    blocks: list[NDArray[np.bool_]] = field(default_factory=list)
 
 
 def motion_rng(seed: int, name: str) -> np.random.Generator:
@@ -360,6 +389,8 @@ def run_motion_bench(
             fig.clamped += r.clamped
             fig.ball_speed.append(r.ball_speed_mps)
             fig.time_up.append(r.time_up_s)
+            if r.blocks is not None:
+                fig.blocks.append(r.blocks)
             if progress is not None:
                 progress(name)
         times = [round(i * REACH_SAMPLE_S, 4) for i in range(min(len(x) for x in fig.reach))]
@@ -376,6 +407,14 @@ def run_motion_bench(
             "runs": fig.runs,
             "clamped_targets": fig.clamped,
         }
+        if fig.blocks:  # what the probe balls say it blocks (goalie.bench.blocking)
+            br, inner = block_reach(fig.blocks, world.ball_d / 2)
+            pairs = list(zip(PROBE_TC_S.tolist(), br, strict=True))
+            entry["block_reach_m"] = [[t, round(v, 4)] for t, v in pairs]
+            entry["block_min_lateral_m"] = round(inner, 4)
+            entry["block_reach_m_at_0_5s"] = round(_value_at(pairs, 0.5), 4)
+            ext = [run_block_extent(b, 0.5, world.ball_d / 2) for b in fig.blocks]
+            entry["block_reach_m_at_0_5s_p10"] = round(float(np.percentile(ext, 10)), 4)
         speeds = [v for v in fig.ball_speed if math.isfinite(v)]
         if speeds:  # the kick
             entry["ball_speed_mps"] = round(float(np.median(speeds)), 3)

@@ -17,6 +17,8 @@ class MotionParams:
     """Knee bend of the standing / walking posture."""
     arm_pitch_rad: float
     """Shoulder pitch of the standing posture (0 = arms hanging down, negative = forward)."""
-    reach_table: str = ""
-    """'' : the defence motions' reach from forward kinematics of their keyframes; a name: the
-    reach measured under physics (motion/data/reach/NAME.json, scripts/reach_tables.py)."""
+    reach_table: str = "auto"
+    """'' : the defence motions' reach from forward kinematics of their keyframes (what the
+    kinematic body blocks); a name: what the dynamic body blocks, measured under physics
+    (motion/data/reach/NAME.json, scripts/reach_tables.py); 'auto': 'dynamic' when the keeper
+    drives the dynamic body (`sim.body`), else ''."""

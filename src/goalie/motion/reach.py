@@ -117,8 +117,9 @@ def load_motion_reaches(settings: Any = None) -> tuple[MotionReach, ...]:
         if m.defence
     ]
     vy = mp.max_vy_m_s
-    if mp.reach_table:
-        measured, vy_measured = load_reach_table(mp.reach_table)
+    table = resolve_reach_table(mp.reach_table, s)
+    if table:
+        measured, vy_measured = load_reach_table(table)
         out = [measured.get(r.name, r) for r in out]
         vy = min(vy, vy_measured)
     stand_reach = next((r.lateral_reach_m[0] for r in out if r.name == "stand"), 0.0)
@@ -127,6 +128,22 @@ def load_motion_reaches(settings: Any = None) -> tuple[MotionReach, ...]:
 
 
 REACH_DIR = DATA_DIR / "reach"
+
+
+def resolve_reach_table(name: str, settings: Any) -> str:
+    """The reach table `motion.reach_table` names: 'auto' is the table of the body the keeper
+    drives, 'dynamic' (measured under physics) on the dynamic body (`sim.body`, read as a
+    setting: the keeper does not import the simulator), '' (forward kinematics of the
+    keyframes) on the kinematic one."""
+    if name != "auto":
+        return name
+    from goalie.config import ConfigError
+
+    try:
+        body = settings.raw("sim", "body")
+    except ConfigError:
+        body = "kinematic"
+    return "dynamic" if body == "dynamic" else ""
 
 
 def load_reach_table(name: str) -> tuple[dict[str, MotionReach], float]:
