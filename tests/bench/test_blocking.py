@@ -87,6 +87,8 @@ def test_block_reach_needs_most_runs_and_every_side() -> None:
     # a dive lying beside its feet: the inner edge is kept (ball radius added back)
     late = _grid(0.1)
     late[PROBE_TC_S >= 0.6] = _grid(0.7, inner_m=0.125)[PROBE_TC_S >= 0.6]
+    # and a row on the way down that blocks only far out does not set it
+    late[PROBE_TC_S == 0.55] = _grid(0.7, inner_m=0.45)[PROBE_TC_S == 0.55]
     reach, inner = block_reach([late], r)
     assert reach[-1] == pytest.approx(0.65) and inner == pytest.approx(0.125 + r)
     assert run_block_extent(late, 0.8, r) == pytest.approx(0.65)
@@ -95,21 +97,19 @@ def test_block_reach_needs_most_runs_and_every_side() -> None:
 
 def test_a_seeded_dive_blocks_what_the_committed_table_says(settings: Settings) -> None:
     """One seeded dive under physics against the table scripts/reach_tables.py wrote from 100
-    runs (the 10th-percentile-like 90 % rule): the table's reach is no more than this run
-    blocks, to a probe step and a little run-to-run spread; and the probes block less at 0.5 s
-    than the farthest low body point claims (the hand is down ahead of the line)."""
+    runs (the 90 % rule): the table's reach is no more than this run blocks, to a probe step
+    and a little run-to-run spread; and the dive meets issue 15's target, a ball 0.6 m out
+    (ball radius excluded) blocked at 0.5 s, as a probe ball rolled at the body says."""
     w = MotionWorld(settings)
     run = w.run("dive_left", np.random.default_rng(11))
-    assert run.blocks is not None
+    assert run.blocks is not None and run.success
     table, _ = load_reach_table("dynamic")
     dive = table["dive_left"]
     r = w.ball_d / 2
-    for tc in (0.3, 0.5, 0.8, 1.2):
+    for tc in (0.3, 0.4, 0.5, 0.8, 1.2):
         got = run_block_extent(run.blocks, tc, r)
         assert dive.reach_at(tc) <= got + 0.08, tc
         assert got <= dive.reach_at(tc) + 0.15, tc
-    geometric = max(v for t, v in run.reach if t <= 0.5 + 1e-9)
-    assert run_block_extent(run.blocks, 0.5, r) < geometric - 0.1
-    # lying, it blocks far out (the table's measure and the body agree there)
-    assert run_block_extent(run.blocks, 1.2, r) > 0.5
-    assert math.isfinite(run.time_to_ground_s)
+    assert run_block_extent(run.blocks, 0.5, r) >= 0.6
+    assert run_block_extent(run.blocks, 0.2, r) < 0.2  # still standing then
+    assert math.isfinite(run.time_to_ground_s) and run.time_to_ground_s < 0.45

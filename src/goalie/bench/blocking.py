@@ -9,7 +9,8 @@ straight at the robot frame of the motion's start (along its -x axis), at centre
 at each of `PROBE_SPEEDS_MPS`. A probe is blocked when at some motion tick its sphere (the
 ball's radius, resting on the carpet) touches a body geom. The probes have no mass and no
 contacts: the body falls as it would with one real ball. A probe's block is the ball's
-first touch (it may still deflect in; the shots benchmark scores that)."""
+first touch, in front of the goal line (`PROBE_BEHIND_M`; it may still deflect in: the shots
+benchmark scores that)."""
 
 from __future__ import annotations
 
@@ -30,6 +31,10 @@ counts only if blocked at each."""
 PROBE_WINDOW_M = 0.6
 """Probes farther than this from the frame's y axis (along x) are not tested (no body part
 gets there)."""
+PROBE_BEHIND_M = 0.25
+"""A touch counts only while the probe's centre is at most this far behind the frame's y axis:
+the keeper stands 0.25 m in front of its goal line (`KeeperSession`'s start), and a ball
+touched farther back has (all but) crossed it."""
 PROBE_HORIZON_S = float(PROBE_TC_S[-1]) + PROBE_WINDOW_M / min(PROBE_SPEEDS_MPS)
 """A run with probes lasts at least this long, seconds (the last probes have passed)."""
 BLOCK_MOTIONS = ("stand", "squat", "plant", "dive_left", "dive_right")
@@ -91,7 +96,7 @@ class BlockProbes:
     def update(self, t: float, m: object, d: object, geoms: list[int]) -> None:
         """Test the probes near the frame's y axis at time `t` after the motion's start."""
         x = self._v * (self._tc - t)
-        act = np.flatnonzero((np.abs(x) <= PROBE_WINDOW_M) & ~self.blocked)
+        act = np.flatnonzero((x <= PROBE_WINDOW_M) & (x >= -PROBE_BEHIND_M) & ~self.blocked)
         if act.size == 0:
             return
         fx, fy, yaw = self.frame
@@ -127,17 +132,17 @@ def block_reach(grids: list[NDArray[np.bool_]], radius_m: float) -> tuple[list[f
     per crossing time (`PROBE_TC_S`) the outer edge of the longest stretch of ball-centre
     offsets each blocked in `BLOCK_RATE` of the runs at every speed (and on both sides for a
     symmetric motion), less the ball radius (0 where none is); and the motion's inner edge
-    (`MotionReach.min_lateral_m`: the largest inner edge of those stretches once the reach is
-    past the stand's, plus the ball radius; 0 when they start at the centre)."""
+    (`MotionReach.min_lateral_m`: the median inner edge of those stretches where the reach is
+    within 90 % of its largest, plus the ball radius; 0 when they start at the centre)."""
     rate = np.mean(np.stack(grids), axis=0)  # (tc, y, side, speed)
     ok = (rate >= BLOCK_RATE).all(axis=(2, 3))
     runs = [longest_run(ok[i]) for i in range(len(PROBE_TC_S))]
     reach = [max(0.0, float(PROBE_Y_M[hi - 1]) - radius_m) if hi > lo else 0.0 for lo, hi in runs]
-    first = reach[0]
-    inner = max(
-        (float(PROBE_Y_M[lo]) for (lo, hi), r in zip(runs, reach, strict=True) if r > first),
-        default=0.0,
-    )
+    # the inner edge of the motion's full block (a dive's while it lies), not of a stretch
+    # the falling body passes through on its way
+    full = 0.9 * max(reach)
+    edges = [float(PROBE_Y_M[lo]) for (lo, _), r in zip(runs, reach, strict=True) if r >= full]
+    inner = float(np.median(edges)) if edges else 0.0
     return reach, inner + radius_m if inner > 0.0 else 0.0
 
 
