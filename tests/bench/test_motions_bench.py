@@ -50,7 +50,9 @@ def test_get_up_runs_after_a_plant_and_a_dive(settings: Settings) -> None:
     assert r.tries >= 1  # get_up_plant played (then, where it falls, the front or back one)
     assert math.isfinite(r.time_up_s) == w.upright()  # a time up only when it stood up
     d = get_up_once(w, "dive_left", rng)
-    assert d.lay_on == "fallen_back"  # a dive ends on the back (the IMU says so)
+    # a dive ends on the side, leaning back (the stance hip extends as it tips; the IMU says
+    # so), and the get-up from the back rolls it over
+    assert d.lay_on in ("fallen_back", "fallen_side")
     # get_up_back (the roll onto the front, then the front get-up) at the first try
     assert d.tries == 1 and d.time_up_s < 5.0 and w.upright()
 
