@@ -38,7 +38,7 @@ def mcnemar_exact(b: int, c: int) -> float:
 
 
 def run(a: argparse.Namespace) -> None:
-    spec = SettingsSpec(None, None, (f'sim.body="{a.body}"',))
+    spec = SettingsSpec(None, None, (f'sim.body="{a.body}"', *a.set))
     pols = a.policy.split(",")
     r = run_benchmark(spec, a.suite, a.n, a.seed, "features", pols, a.workers)
     out = dict(r.result)
@@ -48,6 +48,7 @@ def run(a: argparse.Namespace) -> None:
         spec.build().load(MotionParams, "motion").reach_table, spec.build()
     )
     out["wall_s"] = round(r.wall_s, 1)
+    out["overrides"] = list(spec.overrides)
     out["on_target"] = [x.summary.outcome == "goal" for x in r.baseline]
     out["episodes"] = {
         p: [[x.summary.outcome, [m for _, m in x.summary.motions if m in DEFENCE]] for x in rs]
@@ -100,6 +101,7 @@ def main() -> None:
     r.add_argument("--policy", default=POLICIES)
     r.add_argument("--workers", type=int, default=1)
     r.add_argument("--json", required=True)
+    r.add_argument("--set", action="append", default=[], help="a setting, as goalie --set")
     r.set_defaults(func=run)
     c = sub.add_parser("compare")
     c.add_argument("first")
