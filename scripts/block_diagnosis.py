@@ -25,6 +25,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from goalie.bench.motions import low_reach
 from goalie.bench.suites import make_suite
 from goalie.config import Settings
 from goalie.sim.session import KeeperSession, load_world
@@ -32,40 +33,6 @@ from goalie.sim.session import KeeperSession, load_world
 DEFENCE = ("dive_left", "dive_right", "plant", "squat", "kick")
 BALL_HEIGHT_M = 0.10
 """Body parts lower than this (the ball's diameter) can stop a rolling ball."""
-
-
-def low_reach(
-    m: Any, d: Any, geoms: list[int], frame: tuple[float, float, float], side: str
-) -> float:
-    """How far out from the frame's x axis on `side` the keeper geoms whose lowest point is
-    below the ball's diameter extend (bounding spheres of boxes' corners and capsules' ends)."""
-    fx, fy, yaw = frame
-    c, s = math.cos(yaw), math.sin(yaw)
-    best = 0.0
-    for g in geoms:
-        size = m.geom_size[g]
-        pos = d.geom_xpos[g]
-        rot = d.geom_xmat[g].reshape(3, 3)
-        typ = int(m.geom_type[g])
-        if typ == mujoco.mjtGeom.mjGEOM_BOX:
-            signs = np.array([[a, b, e] for a in (-1, 1) for b in (-1, 1) for e in (-1, 1)])
-            pts = pos + (signs * size) @ rot.T
-            rad = np.zeros(len(pts))
-        elif typ in (mujoco.mjtGeom.mjGEOM_CAPSULE, mujoco.mjtGeom.mjGEOM_CYLINDER):
-            ax = rot[:, 2] * size[1]
-            pts = np.array([pos - ax, pos, pos + ax])
-            rad = np.full(3, size[0])
-        else:
-            pts = np.array([pos])
-            rad = np.array([size[0]])
-        low = pts[:, 2] - rad < BALL_HEIGHT_M
-        if not low.any():
-            continue
-        p, r = pts[low], rad[low]
-        y = -s * (p[:, 0] - fx) + c * (p[:, 1] - fy)
-        v = {"left": y + r, "right": -y + r}.get(side, np.abs(y) + r)
-        best = max(best, float(np.max(v)))
-    return best
 
 
 def diagnose(session: KeeperSession, shot: Any) -> dict[str, Any]:
@@ -109,7 +76,7 @@ def diagnose(session: KeeperSession, shot: Any) -> dict[str, Any]:
                 yr = -s * (bx - fx) + c * (by - fy)
                 side = {"dive_left": "left", "dive_right": "right"}.get(state["motion"], "both")
                 rec["ball_lat_m"] = round({"left": yr, "right": -yr}.get(side, abs(yr)), 3)
-                rec["reach_m"] = round(low_reach(m, d, geoms, frame, side), 3)
+                rec["reach_m"] = round(low_reach(m, d, geoms, frame, side, BALL_HEIGHT_M), 3)
                 rec["motion_age_s"] = round(float(d.time) - state["t0"], 3)
                 rec["cross_after_kick_s"] = round(float(d.time) - kick_t, 3)
                 rec["torso_z_m"] = round(float(tb[2]), 3)

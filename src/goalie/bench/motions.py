@@ -167,39 +167,7 @@ class MotionWorld:
     def reach(self, frame: tuple[float, float, float], side: str) -> float:
         """How far out from the robot frame's x axis, on `side`, the body parts low enough to
         stop a rolling ball (lowest point below the ball's diameter) extend, metres."""
-        m, d = self.m, self.d
-        fx, fy, yaw = frame
-        c, s = math.cos(yaw), math.sin(yaw)
-        best = 0.0
-        for g in self._geoms:
-            size = m.geom_size[g]
-            pos = d.geom_xpos[g]
-            rot = d.geom_xmat[g].reshape(3, 3)
-            typ = int(m.geom_type[g])
-            if typ == mujoco.mjtGeom.mjGEOM_BOX:
-                signs = np.array([[a, b, e] for a in (-1, 1) for b in (-1, 1) for e in (-1, 1)])
-                pts = pos + (signs * size) @ rot.T
-                rad = np.zeros(len(pts))
-            elif typ == mujoco.mjtGeom.mjGEOM_CAPSULE:
-                ax = rot[:, 2] * size[1]
-                pts = np.array([pos - ax, pos, pos + ax])
-                rad = np.full(3, size[0])
-            else:
-                pts = np.array([pos])
-                rad = np.array([size[0]])
-            low = pts[:, 2] - rad < self.ball_d
-            if not low.any():
-                continue
-            p, r = pts[low], rad[low]
-            y = -s * (p[:, 0] - fx) + c * (p[:, 1] - fy)
-            if side == "left":
-                v = float(np.max(y + r))
-            elif side == "right":
-                v = float(np.max(-y + r))
-            else:
-                v = float(np.max(np.abs(y) + r))
-            best = max(best, v)
-        return best
+        return low_reach(self.m, self.d, self._geoms, frame, side, self.ball_d)
 
     # --- runs ----------------------------------------------------------------------------
     def play(
@@ -321,6 +289,51 @@ class MotionWorld:
 
 
 _NO_NOISE = SensorNoise()
+
+
+def low_reach(
+    m: mujoco.MjModel,
+    d: mujoco.MjData,
+    geoms: list[int],
+    frame: tuple[float, float, float],
+    side: str,
+    ball_diameter_m: float,
+) -> float:
+    """How far out from the frame's (x m, y m, yaw rad) x axis on `side` ("left", "right",
+    else either) the `geoms` whose lowest point is below the ball's diameter extend, metres
+    (bounding spheres of boxes' corners and of capsules' and cylinders' ends and middle)."""
+    fx, fy, yaw = frame
+    c, s = math.cos(yaw), math.sin(yaw)
+    best = 0.0
+    for g in geoms:
+        size = m.geom_size[g]
+        pos = d.geom_xpos[g]
+        rot = d.geom_xmat[g].reshape(3, 3)
+        typ = int(m.geom_type[g])
+        if typ == mujoco.mjtGeom.mjGEOM_BOX:
+            signs = np.array([[a, b, e] for a in (-1, 1) for b in (-1, 1) for e in (-1, 1)])
+            pts = pos + (signs * size) @ rot.T
+            rad = np.zeros(len(pts))
+        elif typ in (mujoco.mjtGeom.mjGEOM_CAPSULE, mujoco.mjtGeom.mjGEOM_CYLINDER):
+            ax = rot[:, 2] * size[1]
+            pts = np.array([pos - ax, pos, pos + ax])
+            rad = np.full(3, size[0])
+        else:
+            pts = np.array([pos])
+            rad = np.array([size[0]])
+        low = pts[:, 2] - rad < ball_diameter_m
+        if not low.any():
+            continue
+        p, r = pts[low], rad[low]
+        y = -s * (p[:, 0] - fx) + c * (p[:, 1] - fy)
+        if side == "left":
+            v = float(np.max(y + r))
+        elif side == "right":
+            v = float(np.max(-y + r))
+        else:
+            v = float(np.max(np.abs(y) + r))
+        best = max(best, v)
+    return best
 
 
 def _finite(v: float) -> float | None:
