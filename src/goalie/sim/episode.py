@@ -21,7 +21,7 @@ from goalie.modeling.body_state import camera_pose
 from goalie.representations.behavior import HeadRequest, MotionRequest
 from goalie.representations.game import DEFAULT_PLAYING, GameState
 from goalie.representations.motion import BodyCommand
-from goalie.representations.sensor import CameraFrame, JointAngles, SensorFrame
+from goalie.representations.sensor import CameraFrame, ImuReading, JointAngles, SensorFrame
 from goalie.representations.team import Teammate
 from goalie.sim.obstacle import place_obstacle
 from goalie.sim.referee import Outcome, Referee
@@ -137,17 +137,19 @@ class SimPort:
         """Take both camera images now, for the next cycle (realistic world)."""
         if self.cameras is not None:
             up, low = self.cameras.capture_both(self.render_lower)
-            fk = self._measured_cameras()
+            enc, imu, _ = self.sim.body_sensors()
+            fk = self._measured_cameras(enc, imu)
             if fk is not None:  # a NAO computes the pose at exposure from its own sensors
                 up = replace(up, camera=fk[0])
                 low = None if low is None else replace(low, camera=fk[1])
             self.pending = (up, low)
 
-    def _measured_cameras(self) -> tuple[CameraModel, CameraModel] | None:
-        """A body with encoders and an IMU (the dynamic NAO): both cameras' models as the robot
-        computes them, forward kinematics of the measured joints on the IMU's torso tilt (as
-        the LoLA port does); None for the kinematic body (its pose errors are drawn instead)."""
-        enc, imu, _ = self.sim.body_sensors()
+    def _measured_cameras(
+        self, enc: tuple[float, ...] | None, imu: ImuReading | None
+    ) -> tuple[CameraModel, CameraModel] | None:
+        """A body with encoders `enc` and an IMU (the dynamic NAO): both cameras' models as the
+        robot computes them, forward kinematics of the measured joints on the IMU's torso tilt
+        (as the LoLA port does); None for the kinematic body (its pose errors are drawn)."""
         if enc is None or imu is None:
             return None
         if self._body_model is None:
@@ -187,6 +189,7 @@ class SimPort:
         sim = self.sim
         cams = self.cameras
         lower_image = None
+        encoders, imu, fsr = sim.body_sensors()
         if cams is not None:
             if render:
                 if self.pending is None:
@@ -197,13 +200,11 @@ class SimPort:
             else:
                 image = None
             err = cams.last_errors
-            fk = self._measured_cameras()
-            if fk is not None:
+            fk = self._measured_cameras(encoders, imu)
+            if fk is not None and encoders is not None:
                 cam, lower_cam = fk
-                enc = sim.body_sensors()[0]
-                assert enc is not None
                 joints = JointAngles(
-                    enc[LOLA_JOINT_INDEX["HeadYaw"]], enc[LOLA_JOINT_INDEX["HeadPitch"]]
+                    encoders[LOLA_JOINT_INDEX["HeadYaw"]], encoders[LOLA_JOINT_INDEX["HeadPitch"]]
                 )
             else:
                 cam = cams.camera_model(False, err)
@@ -217,7 +218,6 @@ class SimPort:
             image = CameraFrame(sim.render(), cam, sim.time) if render else None
             lower_cam = sim.camera_model(lower=True)
             joints = JointAngles(sim.joint_angle("head_yaw"), sim.joint_angle("head_pitch"))
-        encoders, imu, fsr = sim.body_sensors()
         return SensorFrame(
             time_s=sim.time,
             joints=joints,
