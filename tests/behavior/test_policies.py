@@ -246,6 +246,22 @@ def test_oracle_table(settings, field, truth, extra, expected):
     assert d.action == expected, d.reason
 
 
+def test_oracle_commits_earlier_on_a_slow_robot(settings, field):
+    """0.92 s from the line the oracle waits; told that its requests act 0.47 s late, the
+    dive must start now (0.45 s left, the last moment of the table above)."""
+    oracle = make_policy("oracle", settings, field)
+    chan = truth_channel(oracle)
+    assert chan is not None
+    chan.put(truth_for(-3.0, 0.5, -1.5, 0.0))
+    inputs = make_inputs(settings, field, 1.0, 0.0, 0.0, 0.0)
+    assert oracle.decide(inputs).action == "none"
+    late = dataclasses.replace(inputs, decision_latency_s=0.47)
+    assert oracle.decide(late).action == "dive_left"
+    # too late for anything: the ball crosses before a motion could start
+    chan.put(truth_for(-3.6, 0.5, -1.5, 0.0))
+    assert oracle.decide(dataclasses.replace(inputs, decision_latency_s=0.45)).action == "none"
+
+
 def test_oracle_without_truth_does_nothing(settings, field):
     d = make_policy("oracle", settings, field).decide(
         make_inputs(settings, field, 0.7, 0.45, -1.8, 0.0)

@@ -142,7 +142,9 @@ def test_our_striker_walks_to_the_ball_and_scores_in_the_simulator(monkeypatch):
     finally:
         s.close()
     kinds = [m for _, m in r.motions]
-    assert kinds[:3] == ["walk", "kick", "stand"]
+    # the keeper stands until its first request acts (the decision latency), then:
+    assert kinds[kinds.index("walk") :][:3] == ["walk", "kick", "stand"]
+    assert set(kinds[: kinds.index("walk")]) <= {"stand"}
     _, bx, by = r.ball_track[-1]
     f = s.world.field
     assert bx > f.half_length and abs(by) < f.goal_post_y  # in the opponent's goal

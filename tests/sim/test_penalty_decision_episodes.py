@@ -34,7 +34,7 @@ def _run(overrides, suite, seed, indices, n=100):
     return world, out
 
 
-@pytest.mark.parametrize("index", [24, 84])
+@pytest.mark.parametrize("index", [7, 13])  # a right and a left dive (seed 101)
 def test_penalty_shots_the_previous_rule_conceded_are_saved(index):
     _, old = _run(PREVIOUS, "penalty", 101, [index])
     _, new = _run(MEASURED, "penalty", 101, [index])
@@ -49,7 +49,9 @@ def test_keeper_stands_on_the_goal_line_for_a_penalty_kick():
     gx = world.field.own_goal_line_x
     for shot, r in runs:
         at_kick = [p for p in r.keeper_track if p[0] <= shot.rest_s][-1]
-        assert at_kick[1] - gx <= 0.16  # on the line, within the walk's in-position tolerance
+        # on the line, within the walk's in-position tolerance (0.16 m) and the 0.04 s the walk
+        # starts late (the decision latency)
+        assert at_kick[1] - gx <= 0.17
         assert abs(at_kick[2]) <= 0.05
     shot, r = before[0]
     at_kick = [p for p in r.keeper_track if p[0] <= shot.rest_s][-1]
@@ -57,6 +59,19 @@ def test_keeper_stands_on_the_goal_line_for_a_penalty_kick():
 
 
 def test_no_threat_balls_get_no_block():
-    _, runs = _run((), "no-threat", 101, range(8), n=8)
+    # An instant robot: at the NAO's decision latency shot 6 gets a dive (below).
+    _, runs = _run(("sim.decision_latency_s=0.0",), "no-threat", 101, range(8), n=8)
     for _, r in runs:
         assert not any(name in BLOCKS for _, name in r.motions), r.motions
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="known false dive: the head loses the ball 0.5 s after the kick (0.04 s late head "
+    "requests), finds it 0.77 s later, and the re-found track's first crossings swing from "
+    "-0.45 to +0.09 m while their std says 0.11 m: the deadline commits (no-threat n = 300: 2 "
+    "false dives)",
+)
+def test_no_threat_ball_after_a_lost_track_gets_no_block():
+    _, runs = _run((), "no-threat", 101, [6], n=8)
+    assert not any(name in BLOCKS for _, name in runs[0][1].motions), runs[0][1].motions

@@ -54,8 +54,11 @@ class SimParams:
     """Other robots on the field in the realistic world, 0..4; -1: `world.field_robots`."""
     odometry_drift_m_per_m: float = 0.0
     """Standard deviation of odometry's scale error (metres per metre walked)."""
-    decision_latency_s: float = 0.0
+    decision_latency_s: float = 0.04
     """The simulated robot's delay from a cycle's frame to the motion acting on its request
-    (a real robot's frame delivery, computation and motion pick-up; the cycle itself takes no
-    simulated time), s. The port tells the keeper (`SensorFrame.decision_latency_s`) as a
-    robot's port estimates it. 0..1."""
+    (a real robot's computation and motion pick-up; the cycle itself takes no simulated time),
+    s. The port tells the keeper (`SensorFrame.decision_latency_s`) as a robot's port
+    estimates it. 0..1; sim.toml's default 0.04 is a NAO's: a keeper that keeps the 30 Hz
+    camera rate computes within a frame (0.033 s), and the motion thread picks the request up
+    within its 12 ms LoLA cycle (0.006 s on average). The percepts' own age is modelled apart
+    (the features tier's one frame, the pixels tier's `world.image_latency_ticks`)."""

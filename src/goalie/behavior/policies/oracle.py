@@ -4,7 +4,9 @@ would score it picks the cheapest motion that surely blocks the ball where it pa
 y axis (reach over time from `DefenceInputs.motions`, with `min_margin_m` to spare; else the
 block with the most margin; walking only when no block reaches). A blocking motion starts at
 the last moment that still covers the ball with `lead_s` to spare: a dive started seconds early
-lies on the ground or gets up again when the ball arrives.
+lies on the ground or gets up again when the ball arrives. It is told the robot's decision
+latency (`DefenceInputs.decision_latency_s`) as `ours` is, and judges each motion from when it
+will start.
 
 Truth reaches it by construction through its own `TruthChannel` (`self.truth`), which the
 agent fills each cycle only for this exact class (`policies.truth_channel`); `DefenceInputs`,
@@ -80,6 +82,9 @@ class OraclePolicy:
         yk, tk = line_crossing(rel.x, rel.y, rvx, rvy, 0.0, p.decel_m_s2)
         if not math.isfinite(tk):
             return DefenceDecision("none", reason="oracle: ball passes behind")
+        # A motion chosen now starts after the robot's decision latency: it has that much less
+        # time to reach the ball (until it starts, the body stands where it is: reach at 0 s).
+        tk = max(tk - inputs.decision_latency_s, 0.0)
 
         def margin(m: MotionReach, t: float) -> float:
             """How far inside the motion's covered interval the ball passes (m); < 0 outside."""
