@@ -3,6 +3,7 @@ resting/rolling, gating, reacquisition, bad input, determinism."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -192,3 +193,42 @@ def test_deterministic(params):
     a = run(BallFilter(params), frames)
     b = run(BallFilter(params), frames)
     assert a == b
+
+
+def test_a_single_false_ball_does_not_hand_its_position_to_the_real_one(params):
+    """One false percept starts a track that nothing confirms. The real ball, seen a second
+    later elsewhere (inside the gate, which has grown meanwhile), starts its own track: no
+    velocity from the jump between them."""
+    filt = BallFilter(params)
+    odo = Pose2D(0.0, 0.0, 0.0)
+    cov = diag_cov(0.05, 0.05)
+    false_ball = BallPercept(RobotXY(3.0, -1.0), cov, 0.9)
+    filt.step(BallFilterInputs(Percepts(0.0, (false_ball,)), odo, POSE, 0.0))
+    real = BallPercept(RobotXY(0.75, -0.6), cov, 0.9)
+    m = filt.step(BallFilterInputs(Percepts(1.0, (real,)), odo, POSE, 1.0))
+    assert m.valid and m.position.x == pytest.approx(0.75, abs=0.01)
+    assert math.hypot(*m.velocity) < 0.05  # a new track: not 2.2 m/s from the jump
+    # with the confirmation off, the same percepts update the false ball's track
+    old = BallFilter(dataclasses.replace(params, confirm_percepts=1))
+    old.step(BallFilterInputs(Percepts(0.0, (false_ball,)), odo, POSE, 0.0))
+    m = old.step(BallFilterInputs(Percepts(1.0, (real,)), odo, POSE, 1.0))
+    assert math.hypot(*m.velocity) > 1.0
+
+
+def test_a_confirmed_track_survives_a_short_loss(params):
+    filt = BallFilter(params)
+    odo = Pose2D(0.0, 0.0, 0.0)
+    cov = diag_cov(0.02, 0.02)
+    for k in range(3):
+        m = filt.step(
+            BallFilterInputs(
+                Percepts(k * DT, (BallPercept(RobotXY(2.0, 0.0), cov, 0.9),)), odo, POSE, k * DT
+            )
+        )
+    assert m.valid
+    t = 2 * DT + params.restart_age_s + 0.1  # unseen longer than restart_age_s
+    m = filt.step(
+        BallFilterInputs(Percepts(t, (BallPercept(RobotXY(2.02, 0.0), cov, 0.9),)), odo, POSE, t)
+    )
+    assert m.valid and m.position.x == pytest.approx(2.02, abs=0.02)
+    assert filt.percepts_in_track == 4  # the same track, updated (not restarted)

@@ -59,19 +59,14 @@ def test_keeper_stands_on_the_goal_line_for_a_penalty_kick():
 
 
 def test_no_threat_balls_get_no_block():
-    # An instant robot: at the NAO's decision latency shot 6 gets a dive (below).
-    _, runs = _run(("sim.decision_latency_s=0.0",), "no-threat", 101, range(8), n=8)
+    _, runs = _run((), "no-threat", 101, range(8), n=8)
     for _, r in runs:
         assert not any(name in BLOCKS for _, name in r.motions), r.motions
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known false dive: the head loses the ball 0.5 s after the kick (0.04 s late head "
-    "requests), finds it 0.77 s later, and the re-found track's first crossings swing from "
-    "-0.45 to +0.09 m while their std says 0.11 m: the deadline commits (no-threat n = 300: 2 "
-    "false dives)",
-)
 def test_no_threat_ball_after_a_lost_track_gets_no_block():
+    """Shot 6 at the NAO's decision latency: the head lost the ball after the kick and a single
+    false ball drew it; that false ball's track took the real ball, found 1 s later, as a jump
+    (a velocity) and the keeper dived. An unconfirmed track is now not valid and is dropped."""
     _, runs = _run((), "no-threat", 101, [6], n=8)
     assert not any(name in BLOCKS for _, name in runs[0][1].motions), runs[0][1].motions

@@ -263,6 +263,7 @@ RANGES: dict[str, dict[str, Range]] = {
         "valid_age_s": NON_NEG,
         "restart_age_s": NON_NEG,
         "forget_age_s": NON_NEG,
+        "confirm_percepts": between(1, 10),
         "max_position_std_m": NON_NEG,
         "init_speed_sigma_m_s": NON_NEG,
         "min_measurement_sigma_m": NON_NEG,

@@ -82,6 +82,11 @@ class BallFilterParams:
     """After this long unseen, a percept outside the gate restarts the track at once."""
     forget_age_s: float
     """After this long unseen, the track is forgotten: the next percept starts a new one."""
+    confirm_percepts: int
+    """A track with fewer percepts than this is unconfirmed: unseen for `restart_age_s`, it is
+    dropped and the next percept starts a new one, however wide the gate has grown (a single
+    false ball would otherwise hand its position to the real ball found later as a jump: a
+    velocity)."""
     max_position_std_m: float
     """The model is invalid when its position standard deviation exceeds this."""
     init_speed_sigma_m_s: float
@@ -141,6 +146,8 @@ class BallFilter:
         self.mu = np.array([0.5, 0.5])
         self.t_state = -math.inf
         self.last_seen = -math.inf
+        self.percepts_in_track = 0
+        """Percepts that started or updated the current track."""
         self._odo_state = Pose2D(0.0, 0.0, 0.0)
         self._odometry: deque[tuple[float, Pose2D]] = deque()
         self._outliers: list[tuple[float, Array, Array]] = []
@@ -269,6 +276,7 @@ class BallFilter:
         self.mu = np.array([0.5, 0.5])
         self.t_state = t
         self.last_seen = t
+        self.percepts_in_track = 1
         self._odo_state = self._odometry_at(t)
         self._outliers = []
 
@@ -284,7 +292,12 @@ class BallFilter:
 
     def _measure(self, t: float, candidates: list[tuple[Array, Array]]) -> None:
         p = self.params
-        if self.x is None or t - self.last_seen > p.forget_age_s:
+        unseen = t - self.last_seen
+        if (
+            self.x is None
+            or unseen > p.forget_age_s
+            or (self.percepts_in_track < p.confirm_percepts and unseen > p.restart_age_s)
+        ):
             z, r = candidates[0] if len(candidates) == 1 else self._best_confidence(candidates)
             self._start(t, z, r)
             return
@@ -323,6 +336,7 @@ class BallFilter:
             self.x, self.p = xs, ps
             self.t_state = t
             self.last_seen = t
+            self.percepts_in_track += 1
             self._odo_state = o
             self._outliers = []
         if n_out:
