@@ -44,8 +44,22 @@ def test_same_seed_same_results_on_every_backend(small_run):
 
 def test_result_document(small_run):
     r = small_run.result
-    assert set(r) == {"suite", "tier", "world", "n", "seed", "bound", "significance", "policies"}
-    assert r["world"] == "clean"
+    assert set(r) == {
+        "suite",
+        "tier",
+        "world",
+        "body",
+        "decision_latency_s",
+        "overrides",
+        "profiles",
+        "n",
+        "seed",
+        "bound",
+        "significance",
+        "policies",
+    }
+    assert r["world"] == "clean" and r["body"] == "kinematic"
+    assert r["decision_latency_s"] == 0.04 and r["overrides"] == []
     assert r["bound"] is None and r["significance"] == 0.01
     assert set(r["policies"]["ours"]["mcnemar_p"]) == {"stand"}
     pol = r["policies"]

@@ -66,6 +66,10 @@ def run_benchmark(
     by_policy = {p: recs[n * (k + 1) : n * (k + 2)] for k, p in enumerate(policies)}
     result = score_run(suite, tier, n, seed, baseline, by_policy)
     result["world"] = world.sim_params.world
+    result["body"] = world.sim_params.body
+    result["decision_latency_s"] = world.sim_params.decision_latency_s
+    result["overrides"] = list(spec.overrides)
+    result["profiles"] = {"robot": spec.robot, "scenario": spec.scenario}
     sim_s = sum(r.sim_time_s for rs in by_policy.values() for r in rs)
     return BenchmarkRun(result, shots, baseline, by_policy, wall, sim_s)
 
