@@ -82,6 +82,7 @@ def test_the_agents_cycle_names_every_representation(settings, field, nao):
     assert names == [
         "game_state",
         "perception",
+        "odometry",
         "localization",
         "ball_filter",
         "team_ball",
@@ -95,6 +96,7 @@ def test_the_agents_cycle_names_every_representation(settings, field, nao):
         *CYCLE_INPUTS,
         "game_state",
         "percepts",
+        "odometry",
         "robot_pose",
         "own_ball_model",
         "ball_model",

@@ -33,6 +33,7 @@ from goalie.modeling.localization import (
     LocalizationParams,
     MonteCarloLocalization,
 )
+from goalie.modeling.odometry import ImuOdometry, OdometryParams
 from goalie.modeling.shot_prediction import ShotPredictionParams, ShotPredictor
 from goalie.modeling.team_ball import CONTRACT as TEAM_BALL
 from goalie.modeling.team_ball import TeamBallParams, team_ball
@@ -143,6 +144,7 @@ class Agent:
             start_pose,
         )
         self.ball_filter = BallFilter(settings.load(BallFilterParams, BallFilter.NAME))
+        self.odometry = ImuOdometry(settings.load(OdometryParams, ImuOdometry.NAME))
         self.shot_predictor = ShotPredictor(
             settings.load(ShotPredictionParams, ShotPredictor.NAME), field
         )
@@ -191,6 +193,7 @@ class Agent:
         stages = [
             Stage("game_state", GAME_STATE, Agent._game_state_stage),
             Stage("perception", PERCEPTION, Agent._perception_stage),
+            Stage("odometry", ImuOdometry.CONTRACT, Agent._odometry_stage),
             Stage("localization", MonteCarloLocalization.CONTRACT, Agent._localization_stage),
             Stage("ball_filter", BallFilter.CONTRACT, Agent._ball_filter_stage),
         ]
@@ -215,15 +218,22 @@ class Agent:
             self.rejected[k] += v
         return (percepts,)
 
+    def _odometry_stage(self, r: Mapping[str, Any]) -> tuple[Any, ...]:
+        odo = self.odometry.step(r["sensor_frame"])
+        for k, v in self.odometry.rejected.items():
+            self.rejected[f"odometry.{k}"] += v
+        self.odometry.rejected.clear()
+        return (odo,)
+
     def _localization_stage(self, r: Mapping[str, Any]) -> tuple[Any, ...]:
         f: SensorFrame = r["sensor_frame"]
-        inp = LocalizationInputs(f.time_s, f.odometry, r["percepts"], f.fallen, r["game_state"])
+        inp = LocalizationInputs(f.time_s, r["odometry"], r["percepts"], f.fallen, r["game_state"])
         return (self.localization.step(inp),)
 
     def _ball_filter_stage(self, r: Mapping[str, Any]) -> tuple[Any, ...]:
         f: SensorFrame = r["sensor_frame"]
         ball = self.ball_filter.step(
-            BallFilterInputs(r["percepts"], f.odometry, r["robot_pose"], f.time_s)
+            BallFilterInputs(r["percepts"], r["odometry"], r["robot_pose"], f.time_s)
         )
         for k, v in self.ball_filter.cycle_rejected.items():
             self.rejected[f"ball_filter.{k}"] += v
@@ -281,6 +291,7 @@ class Agent:
         self.perception.reset()
         self.localization.reset(start_pose)
         self.ball_filter.reset()
+        self.odometry.reset()
         self.behavior.reset()
         self.motion.reset()
         self.last = None

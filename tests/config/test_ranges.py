@@ -23,6 +23,7 @@ MODULES = {
     "localization": "goalie.modeling.localization.params:LocalizationParams",
     "shot_prediction": "goalie.modeling.shot_prediction:ShotPredictionParams",
     "team_ball": "goalie.modeling.team_ball:TeamBallParams",
+    "odometry": "goalie.modeling.odometry:OdometryParams",
     "motion": "goalie.motion.params:MotionParams",
     "agent": "goalie.agent:AgentParams",
     "keeper": "goalie.behavior.keeper.parameters:KeeperParams",

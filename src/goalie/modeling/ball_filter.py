@@ -125,7 +125,9 @@ class BallFilter:
     """Thin state around `kalman`: two hypotheses, their probabilities, the odometry history."""
 
     NAME = "ball_filter"
-    CONTRACT = Contract(("percepts", "sensor_frame", "robot_pose"), ("own_ball_model",), NAME)
+    CONTRACT = Contract(
+        ("percepts", "sensor_frame", "odometry", "robot_pose"), ("own_ball_model",), NAME
+    )
     STATE_DIM = 4
 
     def __init__(self, params: BallFilterParams) -> None:

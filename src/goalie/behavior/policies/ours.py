@@ -212,6 +212,9 @@ class OursPolicy:
         self._rolling_since: float | None = None
         self._rest_field_xy: tuple[float, float] | None = None
         self._penalty = False
+        self.candidates: dict[str, float] = {}
+        """The last decision's value of each allowed motion now (goal probability x cover minus
+        the ground cost; 'later': the best value after waiting), for traces."""
 
     @property
     def penalty_kick(self) -> bool:
@@ -244,6 +247,7 @@ class OursPolicy:
 
     def decide(self, inputs: DefenceInputs) -> DefenceDecision:
         p = self.params
+        self.candidates = {}
         ball, shot = inputs.ball, inputs.shot
         fresh = ball.valid and inputs.time_s - ball.time_last_seen_s <= p.max_ball_age_s
         mu, t_k = shot.keeper_crossing_y_m, shot.time_to_keeper_s
@@ -292,6 +296,7 @@ class OursPolicy:
             return g * cover - ground_cost * m.ground_time_s
 
         now = {m.name: value(m, mu, sigma, 0.0) for m in allowed}
+        self.candidates = dict(now)
         stand_v = now.get("stand", 0.0)
         best = max(allowed, key=lambda m: now[m.name], default=None)
         if best is None or best.name == "stand" or now[best.name] <= stand_v + p.min_gain:
@@ -319,6 +324,7 @@ class OursPolicy:
                 mu_z = mu + spread * z
                 later_k += w * max(value(m, mu_z, s_next, k * wait) for m in blocks)
             later = max(later, later_k)
+            self.candidates["later"] = later
             if later >= best_now - margin:
                 return DefenceDecision(
                     "none", reason=f"ours: wait ({best.name} {best_now:.2f}, later {later:.2f})"

@@ -71,7 +71,9 @@ class MonteCarloLocalization(Module[LocalizationInputs, RobotPoseEstimate, Local
 
     NAME = "localization"
     Params = LocalizationParams
-    CONTRACT = Contract(("sensor_frame", "percepts", "game_state"), ("robot_pose",), NAME)
+    CONTRACT = Contract(
+        ("sensor_frame", "odometry", "percepts", "game_state"), ("robot_pose",), NAME
+    )
 
     def __init__(
         self,
