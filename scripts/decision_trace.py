@@ -35,7 +35,7 @@ def _r(v: float, n: int = 3) -> float | None:
     return round(v, n) if math.isfinite(v) else None
 
 
-def trace_episode(session: KeeperSession, shot: Any) -> dict[str, Any]:
+def trace_episode(session: KeeperSession, shot: Any, pre_s: float = 0.1) -> dict[str, Any]:
     agent = session.agent
     kick = shot.rest_s
     decel = session.world.sim_params.ball_deceleration_m_s2
@@ -43,7 +43,7 @@ def trace_episode(session: KeeperSession, shot: Any) -> dict[str, Any]:
 
     def hook(frame: SensorFrame, rec: CycleRecord) -> None:
         t = frame.time_s - kick
-        if t < -0.1:
+        if t < -pre_s:
             return
         s = rec.shot
         last = agent.behavior.last_decision
@@ -59,6 +59,7 @@ def trace_episode(session: KeeperSession, shot: Any) -> dict[str, Any]:
                 rel.x, rel.y, c * vx + sn * vy, -sn * vx + c * vy, 0.0, decel
             )
         odo = frame.odometry
+        w = rec.behavior.motion.walk
         cand: dict[str, float] = getattr(agent.policy, "candidates", {})
         gz = frame.imu.gyro_radps[2] if frame.imu is not None else math.nan
         rows.append(
@@ -67,6 +68,7 @@ def trace_episode(session: KeeperSession, shot: Any) -> dict[str, Any]:
                 "trace": "/".join(x.split(" ")[0] for x in rec.behavior.trace),
                 "motion": agent.motion.active,
                 "request": rec.behavior.motion.kind,
+                "walk": [round(v, 3) for v in (w.vx, w.vy, w.vtheta)],
                 "action": last.action,
                 "reason": last.reason,
                 "cand": {k: round(v, 3) for k, v in cand.items()},
@@ -139,6 +141,9 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--shots", required=True, help="comma-separated shot indices")
     ap.add_argument("--set", action="append", default=[])
+    ap.add_argument(
+        "--pre", type=float, default=0.1, help="record from this long before the kick, s"
+    )
     ap.add_argument("--json")
     a = ap.parse_args()
     s = Settings()
@@ -149,7 +154,7 @@ def main() -> None:
     session = KeeperSession(world)
     out = {}
     for i in (int(x) for x in a.shots.split(",")):
-        r = trace_episode(session, shots[i])
+        r = trace_episode(session, shots[i], a.pre)
         out[i] = r
         print(i, r["outcome"], r["motion"], r["start_after_kick_s"], r["why"])
     session.close()

@@ -38,7 +38,7 @@ from goalie.modeling.shot_prediction import ShotPredictionParams, ShotPredictor
 from goalie.modeling.team_ball import CONTRACT as TEAM_BALL
 from goalie.modeling.team_ball import TeamBallParams, team_ball
 from goalie.module import Contract
-from goalie.motion.engine import MotionEngine, MotionParams
+from goalie.motion.engine import MotionEngine, MotionParams, resolve_walk_limits
 from goalie.motion.reach import load_motion_reaches
 from goalie.representations.behavior import BehaviorOutput
 from goalie.representations.game import DEFAULT_PLAYING, GameState
@@ -162,7 +162,8 @@ class Agent:
             settings.load(PenaltyStrikerParams, "penalty_striker"),
         )
         self._truth = truth_channel(self.policy)
-        self.motion = MotionEngine(settings.load(MotionParams, MotionEngine.NAME), robot)
+        mp = resolve_walk_limits(settings.load(MotionParams, MotionEngine.NAME), settings)
+        self.motion = MotionEngine(mp, robot)
         self.reaches = load_motion_reaches(settings)
         self.port_applies_requests = False
         """The robot port hands each cycle's motion request to the motion engine itself, when

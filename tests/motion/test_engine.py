@@ -106,3 +106,40 @@ def test_head_follows_request_within_speed_and_limits(engine, nao):
     run(engine, "stand", 2.0, head=HeadRequest(3.0, 2.0))
     assert engine.head_yaw == pytest.approx(nao.head_yaw_limit_rad)
     assert engine.head_pitch == pytest.approx(nao.head_pitch_max_rad)
+
+
+def test_on_the_dynamic_body_walk_requests_are_limited_as_its_joint_walk_limits_them(nao):
+    """The joint-space walk (motion/walk.py) scales a combined request into the ellipsoid of its
+    top speeds; the keeper's engine commands (and reports as odometry) the same speeds there,
+    not the kinematic body's limits each alone (issue 15: the dynamic keeper's odometry ran
+    ahead of its feet by up to 2x)."""
+    from dataclasses import replace
+
+    from goalie.geometry.nao_model import load_nao_model
+    from goalie.motion.engine import JOINT_WALK, joint_walk_goal, resolve_walk_limits
+    from goalie.motion.walk import Walk
+
+    s = Settings()
+    mp = s.load(MotionParams, "motion")
+    assert resolve_walk_limits(mp, s).walk_limits == "own"
+    s.add_override('sim.body="dynamic"')
+    assert resolve_walk_limits(mp, s).walk_limits == "joint_walk"
+    assert resolve_walk_limits(replace(mp, walk_limits="own"), s).walk_limits == "own"
+
+    eng = MotionEngine(replace(mp, walk_limits="joint_walk"), nao)
+    cmds = run(eng, "walk", 3.0, WalkRequest(1.0, 1.0, 5.0))
+    v = [getattr(cmds[-1].base_delta, k) / DT for k in ("x", "y", "theta")]
+    walk = Walk(load_nao_model(), JOINT_WALK)
+    walk.request(1.0, 1.0, 5.0)
+    assert v == pytest.approx(list(walk.target), rel=1e-6)
+    w = JOINT_WALK
+    r = (v[0] / w.max_forward_mps) ** 2 + (v[1] / w.max_sideways_mps) ** 2
+    assert r + (v[2] / w.max_turn_radps) ** 2 == pytest.approx(1.0)
+    assert v[0] < 0.6 * mp.max_vx_m_s  # well under what the kinematic limits would command
+    # one component alone reaches its own top speed; backwards 0.6 of forward
+    assert joint_walk_goal(0.0, -1.0, 0.0) == pytest.approx((0.0, -w.max_sideways_mps, 0.0))
+    assert joint_walk_goal(-1.0, 0.0, 0.0)[0] == pytest.approx(-0.6 * w.max_forward_mps)
+    # the kinematic body's engine is unchanged: each limit alone
+    own = MotionEngine(replace(mp, walk_limits="own"), nao)
+    cmds = run(own, "walk", 3.0, WalkRequest(1.0, 1.0, 5.0))
+    assert cmds[-1].base_delta.x / DT == pytest.approx(mp.max_vx_m_s)

@@ -18,6 +18,8 @@ base motion only, so odometry error = true - commanded, as on a robot whose feet
 from __future__ import annotations
 
 import math
+from dataclasses import replace
+from typing import Any
 
 from goalie.geometry.frames import Pose2D
 from goalie.geometry.kinematics import NaoDimensions
@@ -32,6 +34,7 @@ from goalie.motion.keyframes import (
     standing_pose,
 )
 from goalie.motion.params import MotionParams as MotionParams  # re-exported: its old home
+from goalie.motion.walk import WalkParams
 from goalie.representations.behavior import HeadRequest, MotionRequest, WalkRequest
 from goalie.representations.motion import BodyCommand, MotionStatus
 
@@ -44,6 +47,41 @@ def _approach(cur: float, target: float, step: float) -> float:
     if target > cur:
         return min(target, cur + step)
     return max(target, cur - step)
+
+
+JOINT_WALK = WalkParams()
+"""The joint-space walk's parameters (the one the dynamic NAO's motion layer runs)."""
+
+
+def joint_walk_goal(vx: float, vy: float, vtheta: float) -> tuple[float, float, float]:
+    """The speeds the joint-space walk takes from a request (`Walk.request`'s limits: each
+    clipped to its top speed, backwards 0.6 of forward, then all three scaled into the
+    ellipsoid of the top speeds), m/s, m/s, rad/s."""
+    p = JOINT_WALK
+    vx = _clip(vx, -p.max_forward_mps * 0.6, p.max_forward_mps)
+    vy = _clip(vy, -p.max_sideways_mps, p.max_sideways_mps)
+    vt = _clip(vtheta, -p.max_turn_radps, p.max_turn_radps)
+    r = math.sqrt(
+        (vx / p.max_forward_mps) ** 2
+        + (vy / p.max_sideways_mps) ** 2
+        + (vt / p.max_turn_radps) ** 2
+    )
+    k = 1.0 / r if r > 1.0 else 1.0
+    return vx * k, vy * k, vt * k
+
+
+def resolve_walk_limits(params: MotionParams, settings: Any) -> MotionParams:
+    """`params` with `walk_limits` 'auto' resolved: 'joint_walk' when `sim.body` (read as a
+    setting: the keeper does not import the simulator) is the dynamic body, else 'own'."""
+    if params.walk_limits != "auto":
+        return params
+    from goalie.config import ConfigError
+
+    try:
+        body = settings.raw("sim", "body")
+    except ConfigError:
+        body = "kinematic"
+    return replace(params, walk_limits="joint_walk" if body == "dynamic" else "own")
 
 
 _HEAD_JOINTS = ("head_yaw", "head_pitch")
@@ -242,11 +280,14 @@ class MotionEngine:
             w = self._walk_target()
             if not (math.isfinite(w.vx) and math.isfinite(w.vy) and math.isfinite(w.vtheta)):
                 w = WalkRequest()  # bad input: stop
-            self._walk_goal = (
-                _clip(w.vx, -p.max_vx_m_s / 2, p.max_vx_m_s),
-                _clip(w.vy, -p.max_vy_m_s, p.max_vy_m_s),
-                _clip(w.vtheta, -p.max_vtheta_rad_s, p.max_vtheta_rad_s),
-            )
+            if p.walk_limits == "joint_walk":
+                self._walk_goal = joint_walk_goal(w.vx, w.vy, w.vtheta)
+            else:
+                self._walk_goal = (
+                    _clip(w.vx, -p.max_vx_m_s / 2, p.max_vx_m_s),
+                    _clip(w.vy, -p.max_vy_m_s, p.max_vy_m_s),
+                    _clip(w.vtheta, -p.max_vtheta_rad_s, p.max_vtheta_rad_s),
+                )
         tx, ty, tt = self._walk_goal
         a = p.accel_m_s2 * dt
         vx = _approach(self.v[0], tx, a)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
 
 
 @dataclass(frozen=True)
@@ -22,3 +23,11 @@ class MotionParams:
     kinematic body blocks); a name: what the dynamic body blocks, measured under physics
     (motion/data/reach/NAME.json, scripts/reach_tables.py); 'auto': 'dynamic' when the keeper
     drives the dynamic body (`sim.body`), else ''."""
+    walk_limits: Literal["auto", "own", "joint_walk"] = "auto"
+    """How walk requests are limited (and so what the odometry reports): 'own', by the limits
+    above, each alone, with `accel_m_s2` (the kinematic body follows them exactly); 'joint_walk',
+    as the joint-space walk that drives the dynamic NAO limits them (`motion/walk.py`
+    `WalkParams`: its top speeds combined inside their ellipsoid, backwards 0.6 of forward), so
+    the commanded walk, and the odometry, is what that walk is asked to do (the ramp stays
+    `accel_m_s2`: the walk ramps its own steps; a slower ramp here would slow it twice);
+    'auto': 'joint_walk' when the keeper drives the dynamic body (`sim.body`), else 'own'."""
