@@ -4,6 +4,8 @@ oracle there).
 
     PYTHONPATH=src python scripts/decision_trace.py --body dynamic --policy ours \\
         --shots 4,7,14 [--set policy_ours.ground_cost_per_s=0.0169] --json out/trace_dyn.json
+    PYTHONPATH=src python scripts/decision_trace.py plot out/trace_kin.json:kinematic \\
+        out/trace_dyn.json:dynamic --shot 4 --out docs/dynamic-keeper-trace.png
 
 Per cycle after the kick: the time since the kick, the keeper's activation trace (option ->
 state -> skill), the motion that runs, the decision's action and reason, the policy's
@@ -132,7 +134,116 @@ def classify(ep: dict[str, Any]) -> str:
     return kinds[-1]
 
 
+def plot(runs: list[str], shot: str, out: str) -> None:
+    """Four panels from traces of the same shots (`FILE:LABEL` each): (a) the crossing point's
+    error (estimate - truth, robot frame) against the true time to the keeper, median over the
+    shots per 0.1 s; (b) shot `shot`: the estimated crossing point of each run and the truth
+    over time; (c) the same shot: the heading the odometry reports against the torso's true
+    heading (change since the kick); (d) how far out (|y|) the ball really passed the keeper
+    when it was 0.45 s away."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    data = [(f.split(":")[1], json.loads(Path(f.split(":")[0]).read_text())) for f in runs]
+    fig, ax = plt.subplots(2, 2, figsize=(12, 8.5))
+    bins = np.arange(0.0, 1.6, 0.1)
+    for label, d in data:
+        xs, ys = [], []
+        for e in d.values():
+            for c in e["cycles"]:
+                ok = c["mu"] is not None and c["mu_true"] is not None and c["t_k_true"] is not None
+                if ok and "Saving" not in c["trace"] and "Holding" not in c["trace"]:
+                    xs.append(c["t_k_true"])
+                    ys.append(abs(c["mu"] - c["mu_true"]))
+        xa, ya = np.array(xs), np.array(ys)
+        med = [
+            np.median(ya[(xa >= b) & (xa < b + 0.1)])
+            if np.any((xa >= b) & (xa < b + 0.1))
+            else np.nan
+            for b in bins
+        ]
+        ax[0, 0].plot(bins + 0.05, med, marker="o", label=label)
+    ax[0, 0].set(
+        xlabel="true time until the ball crosses the keeper's y axis, s",
+        ylabel="|estimated - true crossing y|, m (median)",
+        yscale="log",
+        title="(a) crossing-point error, the same shots",
+    )
+    ax[0, 0].legend(fontsize=8)
+    ax[0, 0].invert_xaxis()
+    for k, (label, d) in enumerate(data):
+        e = d.get(shot)
+        if e is None:
+            continue
+        cs = [c for c in e["cycles"] if c["t"] >= 0.0]
+        t = [c["t"] for c in cs]
+        ax[0, 1].plot(t, [c["mu"] if c["mu"] is not None else np.nan for c in cs], label=label)
+        ax[0, 1].plot(
+            t,
+            [c["mu_true"] if c["mu_true"] is not None else np.nan for c in cs],
+            ls=":",
+            color=f"C{k}",
+        )
+        th0 = (cs[0]["true"][2], cs[0]["odo"][2])
+        ax[1, 0].plot(t, [c["true"][2] - th0[0] for c in cs], ls=":", color=f"C{k}")
+        ax[1, 0].plot(t, [c["odo"][2] - th0[1] for c in cs], color=f"C{k}", label=label)
+        start = e["start_after_kick_s"]
+        if start is not None:
+            ax[0, 1].axvline(start, color=f"C{k}", lw=0.8)
+    ax[0, 1].set(
+        xlabel="s after the kick",
+        ylabel="crossing y (robot frame), m",
+        title=f"(b) shot {shot}: estimate (solid), truth (dotted), dive start (line)",
+        ylim=(-1.5, 1.5),
+    )
+    ax[0, 1].legend(fontsize=8)
+    ax[1, 0].set(
+        xlabel="s after the kick",
+        ylabel="heading change since the kick, rad",
+        title=f"(c) shot {shot}: odometry (solid) vs the torso's true heading (dotted)",
+    )
+    ax[1, 0].legend(fontsize=8)
+    outs = []
+    for label, d in data:
+        vals = []
+        for e in d.values():
+            c = next(
+                (
+                    c
+                    for c in e["cycles"]
+                    if c["t_k_true"] is not None and c["t"] >= 0.0 and c["t_k_true"] <= 0.45
+                ),
+                None,
+            )
+            if c is not None and c["mu_true"] is not None:
+                vals.append(abs(c["mu_true"]))
+        outs.append((label, vals))
+    ax[1, 1].boxplot([v for _, v in outs], tick_labels=[lbl for lbl, _ in outs])
+    ax[1, 1].axhline(0.625 + 0.05, color="k", lw=0.8, ls="--")
+    ax[1, 1].text(0.55, 0.68, "dynamic dive's block + ball radius", fontsize=8)
+    ax[1, 1].set(
+        ylabel="|true crossing y| 0.45 s before, m",
+        title="(d) how far out the ball passed the keeper",
+    )
+    ax[1, 1].tick_params(axis="x", labelsize=7)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+
+
 def main() -> None:
+    import sys
+
+    if len(sys.argv) > 1 and sys.argv[1] == "plot":
+        pp = argparse.ArgumentParser(prog="decision_trace.py plot")
+        pp.add_argument("runs", nargs="+", help="FILE.json:LABEL")
+        pp.add_argument("--shot", default="4")
+        pp.add_argument("--out", required=True)
+        b = pp.parse_args(sys.argv[2:])
+        plot(b.runs, b.shot, b.out)
+        return
     ap = argparse.ArgumentParser()
     ap.add_argument("--body", choices=("kinematic", "dynamic"), required=True)
     ap.add_argument("--policy", default="ours")
