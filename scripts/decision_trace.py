@@ -61,6 +61,7 @@ def trace_episode(session: KeeperSession, shot: Any, pre_s: float = 0.1) -> dict
                 rel.x, rel.y, c * vx + sn * vy, -sn * vx + c * vy, 0.0, decel
             )
         odo = frame.odometry
+        used = agent.representations.get("odometry", odo)  # the keeper's (gyro-fused) odometry
         w = rec.behavior.motion.walk
         cand: dict[str, float] = getattr(agent.policy, "candidates", {})
         gz = frame.imu.gyro_radps[2] if frame.imu is not None else math.nan
@@ -91,6 +92,7 @@ def trace_episode(session: KeeperSession, shot: Any, pre_s: float = 0.1) -> dict
                 "mu_true": _r(mu_true),
                 "t_k_true": _r(tk_true),
                 "odo": [round(odo.x, 3), round(odo.y, 3), round(odo.theta, 4)],
+                "odo_used": [round(used.x, 3), round(used.y, 3), round(used.theta, 4)],
                 "gyro_z": _r(gz, 4),
             }
         )

@@ -2,6 +2,7 @@
 
     goalie bench motions --runs 100 --seed 0 --json out/motions.json
     python scripts/reach_tables.py out/motions.json [more.json ...] [--name dynamic]
+        [--times-from OLD.json] [--base OLD.json]
 
 writes src/goalie/motion/data/reach/NAME.json, which `--set motion.reach_table="NAME"` makes the
 keeper and every peer policy use (goalie.motion.reach.load_reach_table; the default "auto"
@@ -105,6 +106,12 @@ def main(argv: list[str]) -> int:
         help="a reach table whose motions' durations and ground times, and walk speed, are kept "
         "(the get-ups and the walk measured before, when the bench files do not have them)",
     )
+    ap.add_argument(
+        "--base",
+        type=Path,
+        help="a reach table whose motions the bench files do not measure are kept as they are "
+        "(e.g. the dives measured again from a walk, the rest as before)",
+    )
     args = ap.parse_args(argv)
     bench: dict[str, object] = {"motions": {}}
     runs: list[str] = []
@@ -123,7 +130,7 @@ def main(argv: list[str]) -> int:
             bench["walk"] = b["walk"]
         if "get_up" in b:
             bench["get_up"] = b["get_up"]
-        runs.append(f"{b.get('runs')}")
+        runs.append(f"{b.get('runs')}" + (" from a walk" if b.get("start") == "walk" else ""))
         seeds.append(f"{b.get('seed')}")
     bench["runs"] = "/".join(runs)
     bench["seed"] = "/".join(seeds)
@@ -144,6 +151,22 @@ def main(argv: list[str]) -> int:
         if "walk" not in bench:
             out["walk"] = old_walk
         out["source"] = f"{out['source']}; times and walk from {old.get('source')}"
+    if args.base is not None:
+        try:
+            base = json.loads(args.base.read_text())
+            base_m = base["motions"]
+        except (OSError, ValueError, KeyError, TypeError) as e:
+            print(f"error: {args.base}: not a reach table ({e})", file=sys.stderr)
+            return 2
+        motions = out["motions"]
+        assert isinstance(motions, dict)
+        new = sorted(motions)
+        out["motions"] = {
+            n: motions.get(n, base_m.get(n)) for n in DEFENCE if n in motions or n in base_m
+        }
+        if "walk" not in bench and "walk" in base:
+            out["walk"] = base["walk"]
+        out["source"] = f"{', '.join(new)}: {out['source']}; the rest: {base.get('source')}"
     OUT_DIR.mkdir(parents=True, exist_ok=True)
     path = OUT_DIR / f"{args.name}.json"
     path.write_text(json.dumps(out, indent=1) + "\n")

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from goalie.bench.motions import MotionWorld, get_up_once, run_motion_bench
+from goalie.bench.motions import MotionWorld, draw_disturbance, get_up_once, run_motion_bench
 from goalie.config import Settings
 
 
@@ -81,3 +81,21 @@ def test_gets_up_from_real_plants_at_the_first_try(settings: Settings) -> None:
     for _ in range(4):
         r = get_up_once(w, "plant", rng)
         assert r.tries == 1 and r.time_up_s < 3.0 and w.upright()
+
+
+def test_a_dive_from_a_walk_starts_where_the_walk_took_the_body(settings: Settings) -> None:
+    """`--from-walk`: the body walks first (a seeded request and duration), then dives from
+    wherever and however its legs are; the run is seeded like any other."""
+    w = MotionWorld(settings)
+    w.reset(draw_disturbance(np.random.default_rng(0)))
+    x0 = w.robot_frame()
+    w.walk_for((0.0, 0.12, 0.0), 1.0)
+    x1 = w.robot_frame()
+    assert x1[1] - x0[1] > 0.03  # it stepped to its left
+    assert not w.fallen()
+    a = w.run("dive_left", np.random.default_rng(3), from_walk=True)
+    b = w.run("dive_left", np.random.default_rng(3), from_walk=True)
+    assert a.reach == b.reach
+    assert a.reach[-1][1] > 0.5  # lying, arms over the head
+    out = run_motion_bench(settings, 1, 0, ("dive_left",), from_walk=True)
+    assert out["start"] == "walk"

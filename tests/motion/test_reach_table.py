@@ -120,3 +120,26 @@ def test_auto_table_follows_the_body() -> None:
     # the kinematic body keeps the forward kinematics of its keyframes (which it blocks)
     assert kin["dive_left"].reach_at(0.5) > 0.5
     assert kin["dive_left"].times_s != measured["dive_left"].times_s
+
+
+def test_script_base_keeps_the_motions_the_bench_files_do_not_measure(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The dives measured again (from a walk), the rest of the shipped table as it was."""
+    mod = _script()
+    bench = json.loads(json.dumps(BENCH))
+    del bench["motions"]["stand"]
+    bench["start"] = "walk"
+    (tmp_path / "b.json").write_text(json.dumps(bench))
+    base = mod.table(BENCH)
+    base["motions"]["stand"]["lateral_reach_m"] = [0.075]
+    (tmp_path / "base.json").write_text(json.dumps(base))
+    monkeypatch.setattr(mod, "OUT_DIR", tmp_path)
+    argv = [str(tmp_path / "b.json"), "--name", "n", "--base", str(tmp_path / "base.json")]
+    assert mod.main(argv) == 0
+    out = json.loads((tmp_path / "n.json").read_text())
+    assert set(out["motions"]) == {"stand", "dive_left"}
+    assert out["motions"]["stand"]["lateral_reach_m"] == [0.075]
+    assert out["motions"]["dive_left"]["lateral_reach_m"] == [0.1, 0.3, 0.65]
+    assert "from a walk" in out["source"] and out["walk"] == {"sideways_mps": 0.12}
+    assert mod.main([str(tmp_path / "b.json"), "--base", str(tmp_path / "nope.json")]) == 2

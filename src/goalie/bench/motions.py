@@ -48,6 +48,12 @@ KICK_BALL_M = (0.17, -0.05)
 KICK_BALL_TOL_M = (0.035, 0.03)
 """The keeper kicks when the ball lies within this of it (`kick_tol_x_m`, `_y_m`): the bench
 draws the ball's place uniformly inside."""
+FROM_WALK_S = (0.6, 1.2)
+"""A defence motion started from a walk (`--from-walk`): the walk runs this long (uniform) first,
+so the motion starts at any phase of a step."""
+FROM_WALK_REQUEST = ((0.0, 0.15), (0.04, 0.12), (-0.6, 0.6))
+"""... with a request drawn uniformly from these (forward m/s, sideways m/s with a random sign,
+turn rad/s; the walk scales them into its limits), like the keeper's positioning steps."""
 KICK_MIN_SPEED_MPS = 0.8
 """A kick succeeds when the ball leaves forward at this (it rolls some 1 m at the carpet's
 0.3 m/s^2) and the keeper stays on its feet."""
@@ -210,10 +216,31 @@ class MotionWorld:
         c, s = math.cos(frame[2]), math.sin(frame[2])
         return float(c * v[0] + s * v[1]), float(-s * v[0] + c * v[1])
 
+    def walk_for(self, request: tuple[float, float, float], seconds: float) -> None:
+        """Walk with `request` for `seconds` from the stand (the walk's posture settled first),
+        the body's sensors fed back as on the robot (no sensor noise)."""
+        walk = Walk(self.nao, WalkParams())
+        tick = self.dt * self.steps_per_tick
+        q0, _ = walk.tick(tick, None, None, self.stand)
+        self.run_still(q0, 0.3)
+        walk.request(*request)
+        ones = np.ones(len(LOLA_JOINTS))
+        for _ in range(round(seconds / tick)):
+            fsr, imu = self.body.fsr(None, _NO_NOISE), self.body.imu(None, _NO_NOISE)
+            q, _ = walk.tick(tick, fsr, imu, self.stand)
+            self.body.command(q, ones, tick)
+            mujoco.mj_step(self.m, self.d, self.steps_per_tick)
+
     def run(
-        self, name: str, rng: np.random.Generator, motion: JointMotion | None = None
+        self,
+        name: str,
+        rng: np.random.Generator,
+        motion: JointMotion | None = None,
+        from_walk: bool = False,
     ) -> RunResult:
-        """One seeded run of the motion `name` (or of `motion`, a candidate, under that name)."""
+        """One seeded run of the motion `name` (or of `motion`, a candidate, under that name);
+        `from_walk`: a defence motion starts while the body walks (`FROM_WALK_S`,
+        `FROM_WALK_REQUEST`), as the keeper's usually does, not from the stand."""
         motion = motion if motion is not None else self.motions[name]
         dist = draw_disturbance(rng)
         lying = {"get_up_front": "front", "get_up_back": "back"}.get(name, "")
@@ -224,6 +251,14 @@ class MotionWorld:
             lying = after
         else:
             self.reset(dist, lying)
+            if from_walk and name in BLOCK_MOTIONS:
+                (x0, x1), (y0, y1), (t0, t1) = FROM_WALK_REQUEST
+                req = (
+                    float(rng.uniform(x0, x1)),
+                    float(rng.uniform(y0, y1) * rng.choice((-1.0, 1.0))),
+                    float(rng.uniform(t0, t1)),
+                )
+                self.walk_for(req, float(rng.uniform(*FROM_WALK_S)))
         frame = self.robot_frame()
         kick = name == "kick"
         if kick:
@@ -383,9 +418,10 @@ def run_motion_bench(
     only: tuple[str, ...] = (),
     progress: Callable[[str], None] | None = None,
     walk_m: float = 0.0,
+    from_walk: bool = False,
 ) -> dict[str, object]:
     """Every motion (or those in `only`) `runs` times, the walk over at least `walk_m`; the
-    JSON of `goalie bench motions`."""
+    JSON of `goalie bench motions`. `from_walk`: the defence motions start from a walk."""
     world = MotionWorld(settings)
     # fall protection is not benched from a stand (it is a reaction to a fall; not measured)
     names = [n for n in sorted(world.motions) if (not only or n in only) and n != "fall_protect"]
@@ -394,7 +430,7 @@ def run_motion_bench(
         rng = motion_rng(seed, name)
         fig = MotionFigures(duration_s=world.motions[name].duration_s)
         for _ in range(runs):
-            r = world.run(name, rng)
+            r = world.run(name, rng, from_walk=from_walk)
             fig.runs += 1
             fig.successes += int(r.success)
             fig.reach.append([v for _, v in r.reach])
@@ -442,6 +478,7 @@ def run_motion_bench(
         "runs": runs,
         "seed": seed,
         "reach_sample_s": REACH_SAMPLE_S,
+        "start": "walk" if from_walk else "stand",
     }
     if not only or "walk" in only:
         result["walk"] = run_walk_bench(world, runs, seed, progress, walk_m)

@@ -1,4 +1,5 @@
-"""`goalie bench motions --json PATH [--runs N] [--seed S] [--only NAME ...] [--walk-m M]`:
+"""`goalie bench motions --json PATH [--runs N] [--seed S] [--only NAME ...] [--walk-m M]
+[--from-walk]`:
 every joint-space motion on the dynamic NAO body under physics (see `goalie.bench.motions`)."""
 
 from __future__ import annotations
@@ -42,6 +43,7 @@ def run(args: argparse.Namespace) -> int:
             tuple(args.only or ()),
             progress=lambda _n: prog.update(task, advance=1),
             walk_m=args.walk_m,
+            from_walk=args.from_walk,
         )
     table = Table(title=f"goalie bench motions: {args.runs} runs each, seed {args.seed}")
     cols = ("motion", "reach@0.5s (m)", "final reach (m)", "to ground (s)", "success", "dur (s)")
@@ -99,6 +101,11 @@ def register(sub: Any, common: argparse.ArgumentParser) -> None:
         type=float,
         default=0.0,
         help="walk at least this far in all (more rounds of the walk's runs), metres",
+    )
+    p.add_argument(
+        "--from-walk",
+        action="store_true",
+        help="start the defence motions while the body walks (as the keeper's usually start)",
     )
     p.add_argument("--json", help="write the figures here")
     p.set_defaults(func=run)
