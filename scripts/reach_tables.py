@@ -87,12 +87,16 @@ def table(bench: dict[str, object]) -> dict[str, object]:
     if not isinstance(vy, float | int) or not math.isfinite(vy):
         vy = 0.0
     blocked = all("block_reach_m" in motions[n] for n in out)
+    walk_out: dict[str, object] = {"sideways_mps": vy}
+    start = bench.get("walk_start")
+    if isinstance(start, dict) and isinstance(start.get("sideways_m"), list):
+        walk_out["from_stand_m"] = start["sideways_m"]
     return {
         "source": f"goalie bench motions --runs {bench.get('runs')} --seed {bench.get('seed')}",
         "body": "dynamic",
         "measure": "blocked probe balls" if blocked else "farthest low body point",
         "motions": out,
-        "walk": {"sideways_mps": vy},
+        "walk": walk_out,
     }
 
 
@@ -128,6 +132,8 @@ def main(argv: list[str]) -> int:
         bench["motions"].update(b["motions"])  # type: ignore[attr-defined]
         if "walk" in b:
             bench["walk"] = b["walk"]
+        if "walk_start" in b:
+            bench["walk_start"] = b["walk_start"]
         if "get_up" in b:
             bench["get_up"] = b["get_up"]
         runs.append(f"{b.get('runs')}" + (" from a walk" if b.get("start") == "walk" else ""))
@@ -149,7 +155,10 @@ def main(argv: list[str]) -> int:
                 m["duration_s"] = old_m[n]["duration_s"]
                 m["ground_time_s"] = old_m[n]["ground_time_s"]
         if "walk" not in bench:
-            out["walk"] = old_walk
+            out["walk"] = {
+                **old_walk,
+                **{k: v for k, v in out["walk"].items() if k != "sideways_mps"},
+            }
         out["source"] = f"{out['source']}; times and walk from {old.get('source')}"
     if args.base is not None:
         try:
@@ -165,8 +174,10 @@ def main(argv: list[str]) -> int:
             n: motions.get(n, base_m.get(n)) for n in DEFENCE if n in motions or n in base_m
         }
         if "walk" not in bench and "walk" in base:
-            out["walk"] = base["walk"]
-        out["source"] = f"{', '.join(new)}: {out['source']}; the rest: {base.get('source')}"
+            kept = {k: v for k, v in out["walk"].items() if k != "sideways_mps"}  # type: ignore[union-attr]
+            out["walk"] = {**base["walk"], **kept}
+        what = ", ".join(new) if new else "walk.from_stand_m"
+        out["source"] = f"{what}: {out['source']}; the rest: {base.get('source')}"
     OUT_DIR.mkdir(parents=True, exist_ok=True)
     path = OUT_DIR / f"{args.name}.json"
     path.write_text(json.dumps(out, indent=1) + "\n")

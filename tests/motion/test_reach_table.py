@@ -143,3 +143,26 @@ def test_script_base_keeps_the_motions_the_bench_files_do_not_measure(
     assert out["motions"]["dive_left"]["lateral_reach_m"] == [0.1, 0.3, 0.65]
     assert "from a walk" in out["source"] and out["walk"] == {"sideways_mps": 0.12}
     assert mod.main([str(tmp_path / "b.json"), "--base", str(tmp_path / "nope.json")]) == 2
+
+
+def test_the_dynamic_walks_measured_start_slows_the_sidestep() -> None:
+    """The dynamic table carries how far the body has stepped aside from the stand over time
+    (`goalie bench motions --only walk_start`): the sidestep's reach follows it (next to nothing
+    in the first 0.25 s, the joint walk shifts its weight first), then the measured speed; the
+    kinematic body keeps the ramp of its limits."""
+    from goalie.config import Settings
+    from goalie.motion.reach import load_motion_reaches, load_walk_start, walk_reach
+
+    start = load_walk_start("dynamic")
+    assert start and start[0] == (0.0, 0.0) and start[-1][1] > 0.05
+    dyn = Settings()
+    dyn.add_override('sim.body="dynamic"')
+    side = {r.name: r for r in load_motion_reaches(dyn)}["sidestep"]
+    stand = {r.name: r for r in load_motion_reaches(dyn)}["stand"].reach_at(0.0)
+    assert side.reach_at(0.2) - stand < 0.005
+    ramp = walk_reach("x", stand, 0.105, 0.6)
+    assert side.reach_at(0.5) < ramp.reach_at(0.5) - 0.02
+    t_end, d_end = start[-1]
+    assert side.reach_at(t_end + 1.0) == pytest.approx(stand + d_end + 0.105, abs=0.01)
+    kin = {r.name: r for r in load_motion_reaches(Settings())}["sidestep"]
+    assert kin.reach_at(0.5) - kin.reach_at(0.0) > 0.04

@@ -482,6 +482,8 @@ def run_motion_bench(
     }
     if not only or "walk" in only:
         result["walk"] = run_walk_bench(world, runs, seed, progress, walk_m)
+    if not only or "walk_start" in only:
+        result["walk_start"] = run_walk_start_bench(world, max(2, runs // 4), seed)
     if (not only or "get_up" in only) and any(n.startswith("get_up_") for n in world.motions):
         result["get_up"] = run_get_up_bench(world, runs, seed, progress)
     return result
@@ -695,6 +697,51 @@ def poisson_upper95(k: int) -> float:
 
 WALK_RUN_S = 6.0
 """Each walk run: this long at one requested speed from the stand, seconds."""
+
+
+WALK_START_S = 1.5
+"""How long the walk's start from the stand is followed (`walk_start`), seconds."""
+WALK_START_SAMPLE_S = 0.05
+
+
+def run_walk_start_bench(world: MotionWorld, runs: int, seed: int) -> dict[str, object]:
+    """How far the body has moved sideways, from the stand, at each time after the walk is
+    asked for its top sideways speed (left and right in turn): the median over `runs` seeded
+    runs, [[t s, m], ...]. The decision's model of stepping aside (`goalie.motion.reach.
+    walk_reach`) ramps up at once; the joint walk first shifts its weight and plans its first
+    step at the speed it has then (next to none), so the body moves late."""
+    p = WalkParams()
+    rng = np.random.default_rng([seed, 998])
+    tick = world.dt * world.steps_per_tick
+    n = round(WALK_START_S / tick)
+    every = round(WALK_START_SAMPLE_S / tick)
+    tracks = []
+    for k in range(runs):
+        world.reset(draw_disturbance(rng))
+        walk = Walk(world.nao, p)
+        q0, _ = walk.tick(tick, None, None, world.stand)
+        world.run_still(q0, 0.3)
+        x0, y0, yaw0 = world.robot_frame()
+        walk.request(0.0, p.max_sideways_mps * (1 if k % 2 == 0 else -1), 0.0)
+        c, s = math.cos(yaw0), math.sin(yaw0)
+        ys = [0.0]
+        ones = np.ones(len(LOLA_JOINTS))
+        for i in range(1, n + 1):
+            fsr, imu = world.body.fsr(None, _NO_NOISE), world.body.imu(None, _NO_NOISE)
+            q, _ = walk.tick(tick, fsr, imu, world.stand)
+            world.body.command(q, ones, tick)
+            mujoco.mj_step(world.m, world.d, world.steps_per_tick)
+            if i % every == 0:
+                x, y, _ = world.robot_frame()
+                ys.append(abs(-s * (x - x0) + c * (y - y0)))
+        tracks.append(ys)
+    med = np.median(np.array(tracks), axis=0)
+    return {
+        "sideways_m": [
+            [round(i * WALK_START_SAMPLE_S, 4), round(float(v), 4)] for i, v in enumerate(med)
+        ],
+        "runs": runs,
+    }
 
 
 def run_walk_bench(

@@ -4,6 +4,7 @@ stepping sideways with the walk."""
 
 from __future__ import annotations
 
+import itertools
 import math
 from typing import Any
 
@@ -82,20 +83,36 @@ def walk_reach(
     accel_m_s2: float,
     horizon_s: float = 3.0,
     step_s: float = 0.1,
+    from_stand: tuple[tuple[float, float], ...] = (),
 ) -> MotionReach:
     """Reach over time of stepping sideways with the walk (from standing still): the standing
-    reach plus the distance walked with acceleration `accel_m_s2` up to `max_vy_m_s`."""
+    reach plus the distance walked with acceleration `accel_m_s2` up to `max_vy_m_s`; or, where
+    the body's start was measured (`from_stand`: (t s, m sideways) from the stand, the dynamic
+    NAO's walk), that distance, then `max_vy_m_s` on from its last sample."""
     t_acc = max_vy_m_s / accel_m_s2
     times, reach = [], []
     for i in range(round(horizon_s / step_s) + 1):
         t = i * step_s
-        if t <= t_acc:
+        if from_stand:
+            t_end, d_end = from_stand[-1]
+            d = _interp(from_stand, t) if t <= t_end else d_end + max_vy_m_s * (t - t_end)
+        elif t <= t_acc:
             d = 0.5 * accel_m_s2 * t * t
         else:
             d = 0.5 * accel_m_s2 * t_acc * t_acc + max_vy_m_s * (t - t_acc)
         times.append(t)
         reach.append(stand_reach_m + d)
     return MotionReach(name, "both", tuple(times), tuple(reach), 0.0, horizon_s, 0.0, False)
+
+
+def _interp(pairs: tuple[tuple[float, float], ...], t: float) -> float:
+    """Linear between the samples (t ascending), held at the ends."""
+    if t <= pairs[0][0]:
+        return pairs[0][1]
+    for (t0, v0), (t1, v1) in itertools.pairwise(pairs):
+        if t <= t1:
+            return v0 + (v1 - v0) * (t - t0) / (t1 - t0)
+    return pairs[-1][1]
 
 
 def load_motion_reaches(settings: Any = None) -> tuple[MotionReach, ...]:
@@ -118,12 +135,17 @@ def load_motion_reaches(settings: Any = None) -> tuple[MotionReach, ...]:
     ]
     vy = mp.max_vy_m_s
     table = resolve_reach_table(mp.reach_table, s)
+    start: tuple[tuple[float, float], ...] = ()
     if table:
         measured, vy_measured = load_reach_table(table)
         out = [measured.get(r.name, r) for r in out]
         vy = min(vy, vy_measured)
+        start = load_walk_start(table)
     stand_reach = next((r.lateral_reach_m[0] for r in out if r.name == "stand"), 0.0)
-    out += [walk_reach(n, stand_reach, vy, mp.accel_m_s2) for n in ("sidestep", "walk")]
+    out += [
+        walk_reach(n, stand_reach, vy, mp.accel_m_s2, from_stand=start)
+        for n in ("sidestep", "walk")
+    ]
     return tuple(out)
 
 
@@ -177,3 +199,20 @@ def load_reach_table(name: str) -> tuple[dict[str, MotionReach], float]:
         if not ok or any(b <= a for a, b in zip(r.times_s, r.times_s[1:], strict=False)):
             raise MotionDataError(f"{path}: motion {r.name!r}: bad times or reaches")
     return motions, vy
+
+
+def load_walk_start(name: str) -> tuple[tuple[float, float], ...]:
+    """The reach table's measured start of the walk sideways from the stand ((t s, m), from
+    `goalie bench motions --only walk_start`), or () where it has none."""
+    import json
+
+    path = REACH_DIR / f"{name}.json"
+    try:
+        raw = json.loads(path.read_text())["walk"].get("from_stand_m", [])
+        pairs = tuple((float(t), float(v)) for t, v in raw)
+    except (OSError, ValueError, KeyError, TypeError, AttributeError) as e:
+        raise MotionDataError(f"{path}: not a reach table ({e})") from None
+    ok = all(math.isfinite(t) and math.isfinite(v) for t, v in pairs)
+    if not ok or any(b[0] <= a[0] for a, b in itertools.pairwise(pairs)):
+        raise MotionDataError(f"{path}: walk.from_stand_m: bad times or distances")
+    return pairs

@@ -24,11 +24,12 @@ def run(args: argparse.Namespace) -> int:
         raise CliError("--walk-m must be in 0..10000 m")
     names = load_joint_motions()
     for n in args.only or ():
-        if n not in names and n not in ("walk", "get_up"):
+        if n not in names and n not in ("walk", "walk_start", "get_up"):
             raise CliError(f"--only: unknown motion {n!r} (known: {', '.join(sorted(names))})")
     settings = settings_from_args(args)
     console = Console(stderr=True)
-    count = len([n for n in args.only or names if n not in ("walk", "fall_protect", "get_up")])
+    skip = ("walk", "walk_start", "fall_protect", "get_up")
+    count = len([n for n in args.only or names if n not in skip])
     walks = 0
     if not args.only or "walk" in args.only:  # a round of three covers about 1.5 m
         walks = 3 * max(max(1, args.runs // 4), math.ceil(args.walk_m / 1.5))
@@ -94,7 +95,10 @@ def register(sub: Any, common: argparse.ArgumentParser) -> None:
     p.add_argument("--runs", type=int, default=20, help="runs per motion")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument(
-        "--only", nargs="+", help="only these motions ('walk', 'get_up': from dives and pushes)"
+        "--only",
+        nargs="+",
+        help="only these motions ('walk', 'walk_start': sideways from the stand, "
+        "'get_up': from dives and pushes)",
     )
     p.add_argument(
         "--walk-m",
