@@ -18,6 +18,7 @@ area. Per episode: the outcome, the first defence motion and when it started, an
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import math
 from pathlib import Path
@@ -140,9 +141,9 @@ def plot(runs: list[str], shot: str, out: str) -> None:
     """Four panels from traces of the same shots (`FILE:LABEL` each): (a) the crossing point's
     error (estimate - truth, robot frame) against the true time to the keeper, median over the
     shots per 0.1 s; (b) shot `shot`: the estimated crossing point of each run and the truth
-    over time; (c) the same shot: the heading the odometry reports against the torso's true
-    heading (change since the kick); (d) how far out (|y|) the ball really passed the keeper
-    when it was 0.45 s away."""
+    over time; (c) the same shot, while the keeper walks or stands: the heading change per
+    cycle of the odometry the keeper used minus the torso's true one; (d) how far out (|y|) the
+    ball really passed the keeper when it was 0.45 s away."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -189,9 +190,16 @@ def plot(runs: list[str], shot: str, out: str) -> None:
             ls=":",
             color=f"C{k}",
         )
-        th0 = (cs[0]["true"][2], cs[0]["odo"][2])
-        ax[1, 0].plot(t, [c["true"][2] - th0[0] for c in cs], ls=":", color=f"C{k}")
-        ax[1, 0].plot(t, [c["odo"][2] - th0[1] for c in cs], color=f"C{k}", label=label)
+        # the odometry the keeper used (the fused one where recorded), per cycle, before the
+        # defence motion: the torso's heading swings with the steps
+        key = "odo_used" if "odo_used" in cs[0] else "odo"
+        walk = [c for c in cs if c["motion"] in ("walk", "stand")]
+        tw = [c["t"] for c in walk[1:]]
+        err = [
+            math.remainder((b[key][2] - a[key][2]) - (b["true"][2] - a["true"][2]), 2 * math.pi)
+            for a, b in itertools.pairwise(walk)
+        ]
+        ax[1, 0].plot(tw, err, color=f"C{k}", label=label, lw=1.0)
         start = e["start_after_kick_s"]
         if start is not None:
             ax[0, 1].axvline(start, color=f"C{k}", lw=0.8)
@@ -204,8 +212,8 @@ def plot(runs: list[str], shot: str, out: str) -> None:
     ax[0, 1].legend(fontsize=8)
     ax[1, 0].set(
         xlabel="s after the kick",
-        ylabel="heading change since the kick, rad",
-        title=f"(c) shot {shot}: odometry (solid) vs the torso's true heading (dotted)",
+        ylabel="odometry minus true heading change, rad per cycle",
+        title=f"(c) shot {shot}: heading error of the odometry used, per cycle",
     )
     ax[1, 0].legend(fontsize=8)
     outs = []
