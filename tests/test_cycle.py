@@ -132,3 +132,19 @@ def test_a_bad_provider_name_or_provider_is_refused(field, nao):
     agent = Agent(Settings(), field, nao, _Blind(), Pose2D(-4.25, 0.0, 0.0))
     with pytest.raises(CycleError):
         agent.perception = _Wrong()
+
+
+def test_the_agents_odometry_takes_its_turn_from_the_gyro(settings, field, nao):
+    """A frame with an IMU (the dynamic NAO, LoLA): the localization and the ball filter get the
+    walk's odometry with the gyro's turn; without one, the walk's as it came."""
+    from goalie.representations.sensor import ImuReading
+
+    agent = Agent(settings, field, nao, _Blind(), Pose2D(-4.25, 0.0, 0.0))
+    imu = ImuReading((0.0, 0.0, 0.6), (0.0, 0.0, 9.81), (0.0, 0.0))
+    for k in range(4):
+        agent.cycle(replace(_frame(1.0 + k / 30), imu=imu))
+    assert agent.representations["odometry"].theta == pytest.approx(0.6 * 3 / 30)
+    agent.reset(Pose2D(-4.25, 0.0, 0.0))
+    f = replace(_frame(2.0), odometry=Pose2D(0.1, 0.0, 0.2))
+    agent.cycle(f)
+    assert agent.representations["odometry"] == f.odometry

@@ -320,6 +320,22 @@ def test_ours_uncertainty_matters(settings, field):
     assert d.action not in ("dive_left", "dive_right", "plant"), d.reason
 
 
+def test_ours_keeps_its_candidates_for_traces(settings, field):
+    """Each decision leaves the value of every allowed motion now (and, when it weighed waiting,
+    the best value after waiting) in `candidates`: what scripts/decision_trace.py records."""
+    pol = _ours(settings, field)
+    d = pol.decide(make_inputs(settings, field, 0.6, 0.25, -1.8, 0.0))
+    assert d.action == "sidestep", d.reason
+    c = pol.candidates
+    assert {"stand", "squat", "plant", "dive_left", "dive_right", "sidestep", "walk"} == set(c)
+    assert c["sidestep"] == max(c.values())
+    assert c["dive_left"] > c["dive_right"]  # the ball passes on the left
+    assert f"v {c['sidestep']:.2f}" in d.reason
+    # a ball that misses: nothing weighed, nothing left over from before
+    pol.decide(make_inputs(settings, field, 2.0, 2.5, -1.5, 1.5))
+    assert pol.candidates == {}
+
+
 # --- thesis (§5.2.1.4) -----------------------------------------------------------------------
 def _feed(pol, settings, field, y_end, speed=1.5, frames=3, start=(2.0, 0.0), motions=None):
     """Percepts of a ball rolling from `start` (robot frame) towards (0, y_end), noise-free."""
