@@ -2,6 +2,7 @@
 
     goalie bench motions --runs 100 --seed 0 --json out/motions.json
     python scripts/reach_tables.py out/motions.json [more.json ...] [--name dynamic]
+        [--times-from OLD.json] [--base OLD.json]
 
 writes src/goalie/motion/data/reach/NAME.json, which `--set motion.reach_table="NAME"` makes the
 keeper and every peer policy use (goalie.motion.reach.load_reach_table; the default "auto"
@@ -86,12 +87,16 @@ def table(bench: dict[str, object]) -> dict[str, object]:
     if not isinstance(vy, float | int) or not math.isfinite(vy):
         vy = 0.0
     blocked = all("block_reach_m" in motions[n] for n in out)
+    walk_out: dict[str, object] = {"sideways_mps": vy}
+    start = bench.get("walk_start")
+    if isinstance(start, dict) and isinstance(start.get("sideways_m"), list):
+        walk_out["from_stand_m"] = start["sideways_m"]
     return {
         "source": f"goalie bench motions --runs {bench.get('runs')} --seed {bench.get('seed')}",
         "body": "dynamic",
         "measure": "blocked probe balls" if blocked else "farthest low body point",
         "motions": out,
-        "walk": {"sideways_mps": vy},
+        "walk": walk_out,
     }
 
 
@@ -104,6 +109,12 @@ def main(argv: list[str]) -> int:
         type=Path,
         help="a reach table whose motions' durations and ground times, and walk speed, are kept "
         "(the get-ups and the walk measured before, when the bench files do not have them)",
+    )
+    ap.add_argument(
+        "--base",
+        type=Path,
+        help="a reach table whose motions the bench files do not measure are kept as they are "
+        "(e.g. the dives measured again from a walk, the rest as before)",
     )
     args = ap.parse_args(argv)
     bench: dict[str, object] = {"motions": {}}
@@ -121,9 +132,11 @@ def main(argv: list[str]) -> int:
         bench["motions"].update(b["motions"])  # type: ignore[attr-defined]
         if "walk" in b:
             bench["walk"] = b["walk"]
+        if "walk_start" in b:
+            bench["walk_start"] = b["walk_start"]
         if "get_up" in b:
             bench["get_up"] = b["get_up"]
-        runs.append(f"{b.get('runs')}")
+        runs.append(f"{b.get('runs')}" + (" from a walk" if b.get("start") == "walk" else ""))
         seeds.append(f"{b.get('seed')}")
     bench["runs"] = "/".join(runs)
     bench["seed"] = "/".join(seeds)
@@ -142,8 +155,29 @@ def main(argv: list[str]) -> int:
                 m["duration_s"] = old_m[n]["duration_s"]
                 m["ground_time_s"] = old_m[n]["ground_time_s"]
         if "walk" not in bench:
-            out["walk"] = old_walk
+            out["walk"] = {
+                **old_walk,
+                **{k: v for k, v in out["walk"].items() if k != "sideways_mps"},
+            }
         out["source"] = f"{out['source']}; times and walk from {old.get('source')}"
+    if args.base is not None:
+        try:
+            base = json.loads(args.base.read_text())
+            base_m = base["motions"]
+        except (OSError, ValueError, KeyError, TypeError) as e:
+            print(f"error: {args.base}: not a reach table ({e})", file=sys.stderr)
+            return 2
+        motions = out["motions"]
+        assert isinstance(motions, dict)
+        new = sorted(motions)
+        out["motions"] = {
+            n: motions.get(n, base_m.get(n)) for n in DEFENCE if n in motions or n in base_m
+        }
+        if "walk" not in bench and "walk" in base:
+            kept = {k: v for k, v in out["walk"].items() if k != "sideways_mps"}  # type: ignore[union-attr]
+            out["walk"] = {**base["walk"], **kept}
+        what = ", ".join(new) if new else "walk.from_stand_m"
+        out["source"] = f"{what}: {out['source']}; the rest: {base.get('source')}"
     OUT_DIR.mkdir(parents=True, exist_ok=True)
     path = OUT_DIR / f"{args.name}.json"
     path.write_text(json.dumps(out, indent=1) + "\n")

@@ -33,11 +33,12 @@ from goalie.modeling.localization import (
     LocalizationParams,
     MonteCarloLocalization,
 )
+from goalie.modeling.odometry import ImuOdometry, OdometryParams
 from goalie.modeling.shot_prediction import ShotPredictionParams, ShotPredictor
 from goalie.modeling.team_ball import CONTRACT as TEAM_BALL
 from goalie.modeling.team_ball import TeamBallParams, team_ball
 from goalie.module import Contract
-from goalie.motion.engine import MotionEngine, MotionParams
+from goalie.motion.engine import MotionEngine, MotionParams, resolve_walk_limits
 from goalie.motion.reach import load_motion_reaches
 from goalie.representations.behavior import BehaviorOutput
 from goalie.representations.game import DEFAULT_PLAYING, GameState
@@ -143,6 +144,7 @@ class Agent:
             start_pose,
         )
         self.ball_filter = BallFilter(settings.load(BallFilterParams, BallFilter.NAME))
+        self.odometry = ImuOdometry(settings.load(OdometryParams, ImuOdometry.NAME))
         self.shot_predictor = ShotPredictor(
             settings.load(ShotPredictionParams, ShotPredictor.NAME), field
         )
@@ -160,7 +162,8 @@ class Agent:
             settings.load(PenaltyStrikerParams, "penalty_striker"),
         )
         self._truth = truth_channel(self.policy)
-        self.motion = MotionEngine(settings.load(MotionParams, MotionEngine.NAME), robot)
+        mp = resolve_walk_limits(settings.load(MotionParams, MotionEngine.NAME), settings)
+        self.motion = MotionEngine(mp, robot)
         self.reaches = load_motion_reaches(settings)
         self.port_applies_requests = False
         """The robot port hands each cycle's motion request to the motion engine itself, when
@@ -191,6 +194,7 @@ class Agent:
         stages = [
             Stage("game_state", GAME_STATE, Agent._game_state_stage),
             Stage("perception", PERCEPTION, Agent._perception_stage),
+            Stage("odometry", ImuOdometry.CONTRACT, Agent._odometry_stage),
             Stage("localization", MonteCarloLocalization.CONTRACT, Agent._localization_stage),
             Stage("ball_filter", BallFilter.CONTRACT, Agent._ball_filter_stage),
         ]
@@ -215,15 +219,22 @@ class Agent:
             self.rejected[k] += v
         return (percepts,)
 
+    def _odometry_stage(self, r: Mapping[str, Any]) -> tuple[Any, ...]:
+        odo = self.odometry.step(r["sensor_frame"])
+        for k, v in self.odometry.rejected.items():
+            self.rejected[f"odometry.{k}"] += v
+        self.odometry.rejected.clear()
+        return (odo,)
+
     def _localization_stage(self, r: Mapping[str, Any]) -> tuple[Any, ...]:
         f: SensorFrame = r["sensor_frame"]
-        inp = LocalizationInputs(f.time_s, f.odometry, r["percepts"], f.fallen, r["game_state"])
+        inp = LocalizationInputs(f.time_s, r["odometry"], r["percepts"], f.fallen, r["game_state"])
         return (self.localization.step(inp),)
 
     def _ball_filter_stage(self, r: Mapping[str, Any]) -> tuple[Any, ...]:
         f: SensorFrame = r["sensor_frame"]
         ball = self.ball_filter.step(
-            BallFilterInputs(r["percepts"], f.odometry, r["robot_pose"], f.time_s)
+            BallFilterInputs(r["percepts"], r["odometry"], r["robot_pose"], f.time_s)
         )
         for k, v in self.ball_filter.cycle_rejected.items():
             self.rejected[f"ball_filter.{k}"] += v
@@ -281,6 +292,7 @@ class Agent:
         self.perception.reset()
         self.localization.reset(start_pose)
         self.ball_filter.reset()
+        self.odometry.reset()
         self.behavior.reset()
         self.motion.reset()
         self.last = None

@@ -1,4 +1,5 @@
-"""`goalie bench motions --json PATH [--runs N] [--seed S] [--only NAME ...] [--walk-m M]`:
+"""`goalie bench motions --json PATH [--runs N] [--seed S] [--only NAME ...] [--walk-m M]
+[--from-walk]`:
 every joint-space motion on the dynamic NAO body under physics (see `goalie.bench.motions`)."""
 
 from __future__ import annotations
@@ -23,11 +24,12 @@ def run(args: argparse.Namespace) -> int:
         raise CliError("--walk-m must be in 0..10000 m")
     names = load_joint_motions()
     for n in args.only or ():
-        if n not in names and n not in ("walk", "get_up"):
+        if n not in names and n not in ("walk", "walk_start", "get_up"):
             raise CliError(f"--only: unknown motion {n!r} (known: {', '.join(sorted(names))})")
     settings = settings_from_args(args)
     console = Console(stderr=True)
-    count = len([n for n in args.only or names if n not in ("walk", "fall_protect", "get_up")])
+    skip = ("walk", "walk_start", "fall_protect", "get_up")
+    count = len([n for n in args.only or names if n not in skip])
     walks = 0
     if not args.only or "walk" in args.only:  # a round of three covers about 1.5 m
         walks = 3 * max(max(1, args.runs // 4), math.ceil(args.walk_m / 1.5))
@@ -42,6 +44,7 @@ def run(args: argparse.Namespace) -> int:
             tuple(args.only or ()),
             progress=lambda _n: prog.update(task, advance=1),
             walk_m=args.walk_m,
+            from_walk=args.from_walk,
         )
     table = Table(title=f"goalie bench motions: {args.runs} runs each, seed {args.seed}")
     cols = ("motion", "reach@0.5s (m)", "final reach (m)", "to ground (s)", "success", "dur (s)")
@@ -92,13 +95,21 @@ def register(sub: Any, common: argparse.ArgumentParser) -> None:
     p.add_argument("--runs", type=int, default=20, help="runs per motion")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument(
-        "--only", nargs="+", help="only these motions ('walk', 'get_up': from dives and pushes)"
+        "--only",
+        nargs="+",
+        help="only these motions ('walk', 'walk_start': sideways from the stand, "
+        "'get_up': from dives and pushes)",
     )
     p.add_argument(
         "--walk-m",
         type=float,
         default=0.0,
         help="walk at least this far in all (more rounds of the walk's runs), metres",
+    )
+    p.add_argument(
+        "--from-walk",
+        action="store_true",
+        help="start the defence motions while the body walks (as the keeper's usually start)",
     )
     p.add_argument("--json", help="write the figures here")
     p.set_defaults(func=run)
