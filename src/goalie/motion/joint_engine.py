@@ -105,6 +105,8 @@ class JointController:
         self.model = model
         self.motions = motions if motions is not None else load_joint_motions()
         self._head_moving: dict[str, bool] = {}
+        self._head_of: object = None
+        self._head: tuple[tuple[int, float], ...] = ()
         self.walk_params = walk if walk is not None else WalkParams()
         stand = JointMotionPlayer(self.motions["stand"], np.zeros(len(LOLA_JOINTS))).at(1e9)[0]
         self.stand = stand
@@ -201,7 +203,7 @@ class JointController:
         ):
             self.protections += 1
             self._start("fall_protect", measured)
-        head = {_HEAD[n]: v for n, v in cmd.joints if n in _HEAD}
+        head = self._head_targets(cmd)
         if self.player is not None:
             q, s = self.player.at(self.t)
             if imu is not None and self.player.balancing(self.t):
@@ -211,8 +213,8 @@ class JointController:
                 self.player, self.playing = None, ""
             q = q.copy()
             if not self._moves_head(self.playing):
-                for j, v in head.items():
-                    q[LOLA_JOINT_INDEX[j]] = v
+                for j, v in head:
+                    q[j] = v
             return q, s
         if self.down:
             return measured, self._limp
@@ -220,9 +222,19 @@ class JointController:
         if dt_s > 0:
             self.walk.request(d.x / dt_s, d.y / dt_s, d.theta / dt_s)
         q, _ = self.walk.tick(dt_s, fsr, imu, self.stand)
-        for j, v in head.items():
-            q[LOLA_JOINT_INDEX[j]] = v
+        for j, v in head:
+            q[j] = v
         return q, self._walk_stiffness
+
+    def _head_targets(self, cmd: BodyCommand) -> tuple[tuple[int, float], ...]:
+        """The command's head angles as (LoLA index, rad), the last joint given per head joint
+        wins; cached per joints tuple (the motion engine hands the same one on for ticks)."""
+        joints = cmd.joints
+        if joints is not self._head_of:
+            head = {_HEAD[n]: v for n, v in joints if n in _HEAD}
+            self._head = tuple((LOLA_JOINT_INDEX[j], v) for j, v in head.items())
+            self._head_of = joints
+        return self._head
 
     def _get_up(self, dt_s: float, imu: ImuReading | None, measured: NDArray[np.float64]) -> bool:
         """Between get-up attempts: done when upright, else wait for a calm gyro and start the

@@ -69,6 +69,18 @@ def leg_ik(
     return roll, hip_pitch, knee, ankle_pitch, -roll
 
 
+_LEG_JOINTS = tuple(
+    tuple(J[f"{side}{j}"] for j in ("HipRoll", "HipPitch", "KneePitch", "AnklePitch", "AnkleRoll"))
+    for side in "LR"
+)
+"""Each leg's joints (left, right) in the order `leg_ik` gives them, LoLA indices."""
+_LHYP = J["LHipYawPitch"]
+_LSP, _RSP, _LSR, _RSR = (
+    J[n] for n in ("LShoulderPitch", "RShoulderPitch", "LShoulderRoll", "RShoulderRoll")
+)
+_ARM_PITCH = math.radians(90.0)
+
+
 def _smooth(s: float) -> float:
     s = min(1.0, max(0.0, s))
     return s * s * (3.0 - 2.0 * s)
@@ -176,21 +188,21 @@ class Walk:
         zh = -(p.hip_height_m - self.foot_h)
         # HipYawPitch pitches the legs too (axis (0, 1, -1)/sqrt2): take it out of the hip pitch
         hyp_pitch = yaw / math.sqrt(2)
-        for side, k in (("L", 0), ("R", 1)):
+        for k, (i_hr, i_hp, i_kn, i_ap, i_ar) in enumerate(_LEG_JOINTS):
             lift = lift_l if k == 0 else lift_r
             hr, hp, kn, apt, arl = leg_ik(x[k], y[k] - sway, zh + lift, lean)
-            out[J[f"{side}HipRoll"]] = hr
-            out[J[f"{side}HipPitch"]] = hp - hyp_pitch
-            out[J[f"{side}KneePitch"]] = kn
-            out[J[f"{side}AnklePitch"]] = apt + ap
-            out[J[f"{side}AnkleRoll"]] = arl + ar
-        out[J["LHipYawPitch"]] = yaw
+            out[i_hr] = hr
+            out[i_hp] = hp - hyp_pitch
+            out[i_kn] = kn
+            out[i_ap] = apt + ap
+            out[i_ar] = arl + ar
+        out[_LHYP] = yaw
         # arms: a little out, swinging against the legs
         swing = 0.0 if not self.active else 0.25 * (x[1] - x[0]) / 0.05
-        out[J["LShoulderPitch"]] = math.radians(90.0) + swing
-        out[J["RShoulderPitch"]] = math.radians(90.0) - swing
-        out[J["LShoulderRoll"]] = 0.15
-        out[J["RShoulderRoll"]] = -0.15
+        out[_LSP] = _ARM_PITCH + swing
+        out[_RSP] = _ARM_PITCH - swing
+        out[_LSR] = 0.15
+        out[_RSR] = -0.15
         vx, vy, vt = self.speed if self.active else (0.0, 0.0, 0.0)
         return out, (vx * dt_s, vy * dt_s, vt * dt_s)
 
