@@ -35,10 +35,12 @@ def dynamic_world_mjcf(
     dims: NaoDimensions,
     params: SimParams,
     realism: WorldParams | None = None,
+    static_bodies: bool = True,
 ) -> str:
     """The world without the kinematic keeper (the realistic one with `realism`), with the
-    dynamic NAO inserted."""
-    xml = build_mjcf(field, dims, params, with_keeper=False, realism=realism)
+    dynamic NAO inserted; the carpet and the other goal in static bodies (`build_mjcf`'s
+    `static_bodies`: the same contacts for less collision work) unless told otherwise."""
+    xml = build_mjcf(field, dims, params, False, realism, static_bodies)
     b = body_mjcf(load_nao_model(), dims, torso_pos=(-field.half_length, 0.0, 0.32))
     parts = {
         "<compiler ": '<compiler balanceinertia="true" ',

@@ -176,9 +176,19 @@ def build_mjcf(
     params: SimParams,
     with_keeper: bool = True,
     realism: WorldParams | None = None,
+    static_bodies: bool = False,
 ) -> str:
     """The whole world as an MJCF string; with `realism`, the realistic world's hall, robots,
-    lights, the SPL ball's print and meshed goal nets (goalie.sim.realism)."""
+    lights, the SPL ball's print and meshed goal nets (goalie.sim.realism).
+
+    `static_bodies` (the dynamic NAO's world): the carpet and the opponent's goal in static
+    bodies of their own instead of the world body. The same geoms and contacts, less collision
+    work: MuJoCo tests every collidable body against the world body's geoms through one
+    bounding-volume tree, and the carpet's infinite plane in it made every node of that tree
+    overlap every body; a static body with a plane is paired with every body and tested
+    directly, and a far static body (the other goal) is dropped by the sweep-and-prune. The
+    contacts come out in the same order except where a body touches the own goal too (the goal's
+    contacts then come before the carpet's: the same forces up to rounding)."""
     cx, cy = field.carpet_half_extents
     r = field.ball_radius
     goal_rgba = _WHITE if params.goal_style == "white" else _YELLOW
@@ -193,11 +203,25 @@ def build_mjcf(
         ball_mat = '<material name="ball" rgba="1 0.45 0.05 1" specular="0.2"/>'
     mu_r = ball_rolling_friction(params, r)
     net_mat = "net_mesh" if realism is not None else "net"
-    geoms = "\n    ".join(
-        _line_boxes(field)
-        + _goal(field, True, params, net_mat)
-        + _goal(field, False, params, net_mat)
+    opp_goal = _goal(field, False, params, net_mat)
+    carpet = (
+        f'<geom name="carpet" type="plane" size="{_v(cx, cy, 0.1)}" material="carpet" contype="0"\n'
+        f'          conaffinity="1" friction="{_v(params.ball_sliding_friction, 0.005, mu_r)}" '
+        'condim="6"/>'
     )
+    if static_bodies:
+        # the bodies' order (the other goal, the carpet, then the ball and the keeper) keeps
+        # the contacts in the order the world body gave them (see the docstring)
+        statics = [
+            '<body name="opp_goal">',
+            *("  " + g for g in opp_goal),
+            "</body>",
+            '<body name="carpet_body">',
+            "  " + carpet,
+            "</body>",
+        ]
+        carpet, opp_goal = "", statics
+    geoms = "\n    ".join(_line_boxes(field) + _goal(field, True, params, net_mat) + opp_goal)
     extra_assets = extra_bodies = ball_mesh = ""
     ball_group = ""
     shadow = 0
@@ -253,8 +277,7 @@ def build_mjcf(
   <worldbody>
     <light name="sun" directional="true" pos="0 0 8" dir="0.2 0.1 -1" diffuse="0.45 0.45 0.45"
            castshadow="false"/>
-    <geom name="carpet" type="plane" size="{_v(cx, cy, 0.1)}" material="carpet" contype="0"
-          conaffinity="1" friction="{_v(params.ball_sliding_friction, 0.005, mu_r)}" condim="6"/>
+    {carpet}
     {geoms}
     <body name="ball" pos="0 0 {_f(r)}">
       <freejoint name="ball_free"/>
