@@ -124,10 +124,10 @@ class DynamicSimulator(Simulator):
         self._update_base()
 
     def _update_base(self) -> None:
-        d = self.data
-        lx, ly, _ = d.xpos[self._lfoot].tolist()
-        rx, ry, _ = d.xpos[self._rfoot].tolist()
-        rot = d.xmat[self._torso_body].tolist()
+        xpos = self._xpos
+        lx, ly, _ = xpos[self._lfoot].tolist()
+        rx, ry, _ = xpos[self._rfoot].tolist()
+        rot = self._xmat[self._torso_body].tolist()
         self.base_pose = Pose2D((lx + rx) / 2, (ly + ry) / 2, math.atan2(rot[3], rot[0]))
 
     def body_sensors(

@@ -341,6 +341,13 @@ class NaoBody:
         self._fsr_adr = np.array(
             [self._sens[f"{s}Fsr{n}"] for s in "LR" for n in FSR_NAMES], dtype=np.intp
         )
+        # the data's arrays read or written every motion tick, held once (an attribute access
+        # of MuJoCo's bindings builds a new view each time)
+        d = mj_data
+        self._qpos: NDArray[np.float64] = d.qpos  # type: ignore[attr-defined]
+        self._sensordata: NDArray[np.float64] = d.sensordata  # type: ignore[attr-defined]
+        self._site_xmat: NDArray[np.float64] = d.site_xmat  # type: ignore[attr-defined]
+        self._ctrl_arr: NDArray[np.float64] = d.ctrl  # type: ignore[attr-defined]
         self.target = np.zeros(len(LOLA_JOINTS))
         self.stiffness = np.ones(len(LOLA_JOINTS))
         self._stiffness_in: object = None
@@ -386,7 +393,7 @@ class NaoBody:
         target = self.target.copy()
         self.clamped += servo_targets(t, self.lower, self.upper, target, self._step_dt[1])
         self.target = target
-        self.d.ctrl[self._ctrl] = target  # type: ignore[attr-defined]
+        self._ctrl_arr[self._ctrl] = target
         self.set_stiffness(stiffness)
 
     def place(
@@ -458,15 +465,14 @@ class NaoBody:
         """Encoders, IMU and FSRs at once, with noise from `normals`: the same values as
         `joint_positions`, `imu` and `fsr` called in that order with the generator that
         `normals` draws from (41 normals a reading, in the same order), for less per call."""
-        d = self.d
         w = normals.take(_READ_NORMALS)
-        q = d.qpos[self.qadr] + noise.encoder_rad * w[:25]  # type: ignore[attr-defined]
-        sd = d.sensordata  # type: ignore[attr-defined]
+        q = self._qpos[self.qadr] + noise.encoder_rad * w[:25]
+        sd = self._sensordata
         g0, a0 = self._gyro_adr, self._acc_adr
         gx, gy, gz = sd[g0 : g0 + 3].tolist()
         ax, ay, az = sd[a0 : a0 + 3].tolist()
         # world z in the torso frame: the rotation's third row
-        ux, uy, uz = d.site_xmat[self.imu_site][6:9].tolist()  # type: ignore[attr-defined]
+        ux, uy, uz = self._site_xmat[self.imu_site][6:9].tolist()
         z = w[25:33].tolist()
         sg, sa, sn = noise.gyro_radps, noise.accel_mps2, noise.angle_rad
         roll = math.atan2(uy, uz) + sn * z[6]

@@ -121,6 +121,12 @@ class Simulator:
                 params.motion_steps * float(m.opt.timestep),
             )
         self._dt = float(m.opt.timestep)
+        # The arrays read every motion tick, held once (each attribute access of MuJoCo's
+        # bindings builds a new view: a few microseconds, a dozen times a tick).
+        self._opt = m.opt
+        self._xpos = self.data.xpos
+        self._xmat = self.data.xmat
+        self._qvel = self.data.qvel
         self._lazy_sensors = m.nsensor > 0
         """Sensors are computed on the last of the steps of one `step` call only (see
         `_mj_steps`)."""
@@ -237,9 +243,9 @@ class Simulator:
     def ball_state(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
         """Ball position (m) and linear velocity (m/s), world frame, as floats (cheap: no
         arrays, for the per-step referee)."""
-        px, py, pz = self.data.xpos[self._ball_body].tolist()
+        px, py, pz = self._xpos[self._ball_body].tolist()
         v = self._ball_vadr
-        vx, vy, vz = self.data.qvel[v : v + 3].tolist()
+        vx, vy, vz = self._qvel[v : v + 3].tolist()
         return (px, py, pz), (vx, vy, vz)
 
     def ball_velocity(self) -> NDArray[np.float64]:
@@ -263,16 +269,16 @@ class Simulator:
         """The z component of the torso's z axis (1 upright) and its origin's height, metres
         (what `torso_world` gives, without building a transform)."""
         t = self._torso_body
-        return float(self.data.xmat[t][8]), float(self.data.xpos[t][2])
+        return float(self._xmat[t][8]), float(self._xpos[t][2])
 
     def robot_pose_true(self) -> Pose2D:
         """The keeper's robot frame: the commanded base (feet) pose on the field."""
         return self.base_pose
 
     def truth(self) -> GroundTruth:
-        px, py, pz = self.data.xpos[self._ball_body].tolist()
+        px, py, pz = self._xpos[self._ball_body].tolist()
         v = self._ball_vadr
-        vx, vy = self.data.qvel[v : v + 2].tolist()
+        vx, vy = self._qvel[v : v + 2].tolist()
         return GroundTruth(
             robot_pose=self.robot_pose_true(),
             ball_position=FieldXY(px, py),
@@ -342,11 +348,11 @@ class Simulator:
         # No keeper geom can touch the ball while it is farther from the torso than the body's
         # reach plus what both can travel in these n steps: then the n steps run in one call,
         # without looking at contacts.
-        xpos = d.xpos
+        xpos = self._xpos
         bx, by, bz = xpos[self._ball_body].tolist()
         tx, ty, tz = xpos[self._torso_body].tolist()
         v = self._ball_vadr
-        vx, vy, vz = d.qvel[v : v + 3].tolist()
+        vx, vy, vz = self._qvel[v : v + 3].tolist()
         speed = math.sqrt(vx * vx + vy * vy + vz * vz)
         r = self._contact_radius_m + n * self._dt * (2.0 * speed + MAX_TORSO_SPEED_M_S)
         if (bx - tx) ** 2 + (by - ty) ** 2 + (bz - tz) ** 2 > r * r:
@@ -375,14 +381,15 @@ class Simulator:
         if not self._lazy_sensors:
             mujoco.mj_step(m, d, n)
             return
-        flags = m.opt.disableflags
+        opt = self._opt
+        flags = opt.disableflags
         if n > 1 or not last:
-            m.opt.disableflags = flags | _DSBL_SENSOR
+            opt.disableflags = flags | _DSBL_SENSOR
             mujoco.mj_step(m, d, n - 1 if last else n)
         if last:
-            m.opt.disableflags = flags & ~_DSBL_SENSOR
+            opt.disableflags = flags & ~_DSBL_SENSOR
             mujoco.mj_step(m, d, 1)
-        m.opt.disableflags = flags
+        opt.disableflags = flags
 
     # --- camera ---------------------------------------------------------------------------------
     def field_from_camera(self, lower: bool = False) -> Transform3:
