@@ -1,6 +1,5 @@
-"""The dynamic NAO's cost cuts change nothing the simulation computes: the sensors computed on
-the last physics step of a motion tick only, and the carpet and the other goal in static bodies
-of their own (issue 15, the dynamic body's speed)."""
+"""The dynamic NAO's cost cuts change nothing the simulation computes: the carpet and the other
+goal in static bodies of their own (issue 15, the dynamic body's speed)."""
 
 from __future__ import annotations
 
@@ -15,8 +14,6 @@ from goalie.geometry.frames import FieldXY, Pose2D
 from goalie.representations.motion import BodyCommand
 from goalie.sim.dynamic_keeper import DynamicSimulator, dynamic_world_mjcf
 from goalie.sim.session import World, load_world
-
-_FULL = mujoco.mjtState.mjSTATE_INTEGRATION
 
 
 def _cmd(motion: str) -> BodyCommand:
@@ -36,35 +33,6 @@ def _diving_sim(world: World, ball: FieldXY) -> DynamicSimulator:
     f = world.field
     sim.reset(ball, Pose2D(f.own_goal_line_x + 0.15, f.goal_post_y - 0.3, 0.0), _cmd("stand"))
     return sim
-
-
-@pytest.mark.parametrize("ball_near", [False, True])
-def test_sensors_of_the_last_step_only_are_the_every_step_ones(
-    world: World, ball_near: bool
-) -> None:
-    """A dive, ball far (one MuJoCo call per tick) and at the keeper's feet (step by step): the
-    state and every sensor reading after each tick are bit for bit those of plain mj_step."""
-    f = world.field
-    ball = FieldXY(f.own_goal_line_x + 0.3, f.goal_post_y - 0.2) if ball_near else FieldXY(0, 0)
-    sim = _diving_sim(world, ball)
-    m, d = sim.model, sim.data
-    n = world.sim_params.motion_steps
-    state = np.empty(mujoco.mj_stateSize(m, _FULL))
-    ticks = 0
-    for _ in range(120):
-        sim.apply(_cmd("dive_left"))
-        mujoco.mj_getState(m, d, state, _FULL)
-        mujoco.mj_step(m, d, n)  # every step computing its sensors
-        want = (d.qpos.copy(), d.qvel.copy(), d.sensordata.copy())
-        mujoco.mj_setState(m, d, state, _FULL)
-        sim.step(n)
-        np.testing.assert_array_equal(d.qpos, want[0])
-        np.testing.assert_array_equal(d.qvel, want[1])
-        np.testing.assert_array_equal(d.sensordata, want[2])
-        ticks += 1
-    assert m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_SENSOR == 0
-    assert ticks == 120
-    assert sim.torso_up_and_height()[1] < 0.2  # it did dive
 
 
 def _contacts(m: mujoco.MjModel, d: mujoco.MjData) -> list[tuple[object, ...]]:

@@ -57,7 +57,6 @@ class StepEvents:
 
 _NOTHING = StepEvents()
 _TOUCHED = StepEvents(keeper_touched_ball=True)
-_DSBL_SENSOR = int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
 
 
 class SlipNoise:
@@ -123,13 +122,9 @@ class Simulator:
         self._dt = float(m.opt.timestep)
         # The arrays read every motion tick, held once (each attribute access of MuJoCo's
         # bindings builds a new view: a few microseconds, a dozen times a tick).
-        self._opt = m.opt
         self._xpos = self.data.xpos
         self._xmat = self.data.xmat
         self._qvel = self.data.qvel
-        self._lazy_sensors = m.nsensor > 0
-        """Sensors are computed on the last of the steps of one `step` call only (see
-        `_mj_steps`)."""
         self._ball_body = m.body("ball").id
         self._ball_geom = m.geom("ball_geom").id
         self._ball_qadr = int(m.joint("ball_free").qposadr[0])
@@ -338,12 +333,12 @@ class Simulator:
     # --- stepping -----------------------------------------------------------------------------
     def step(self, n: int) -> StepEvents:
         """Advance n physics steps; report keeper-ball contact."""
-        d = self.data
+        m, d = self.model, self.data
         sc = self.scene
         if sc is not None and sc.moving(d.time) and sc.due(d.time):
             sc.update(d, d.time)
         if not self._keeper_geoms:
-            self._mj_steps(n)
+            mujoco.mj_step(m, d, n)
             return _NOTHING
         # No keeper geom can touch the ball while it is farther from the torso than the body's
         # reach plus what both can travel in these n steps: then the n steps run in one call,
@@ -356,13 +351,13 @@ class Simulator:
         speed = math.sqrt(vx * vx + vy * vy + vz * vz)
         r = self._contact_radius_m + n * self._dt * (2.0 * speed + MAX_TORSO_SPEED_M_S)
         if (bx - tx) ** 2 + (by - ty) ** 2 + (bz - tz) ** 2 > r * r:
-            self._mj_steps(n)
+            mujoco.mj_step(m, d, n)
             return _NOTHING
         bg = self._ball_geom
         keeper = self._keeper_geoms
         touched = False
-        for i in range(n):
-            self._mj_steps(1, last=i == n - 1)
+        for _ in range(n):
+            mujoco.mj_step(m, d)
             if not touched and d.ncon:
                 # A handful of contacts (the ball on the carpet, maybe a post or the keeper):
                 # plain ints are cheaper than array masks here.
@@ -371,25 +366,6 @@ class Simulator:
                         touched = True
                         break
         return _TOUCHED if touched else _NOTHING
-
-    def _mj_steps(self, n: int, last: bool = True) -> None:
-        """n physics steps; a model with sensors (the dynamic NAO's) computes them only in the
-        last of the steps that end a `step` call (`last`). Nothing reads them in between and
-        they feed nothing back, so `sensordata` after the call is the same as with every step
-        computing them (bit for bit: tested); the skipped ones were a few per cent of a step."""
-        m, d = self.model, self.data
-        if not self._lazy_sensors:
-            mujoco.mj_step(m, d, n)
-            return
-        opt = self._opt
-        flags = opt.disableflags
-        if n > 1 or not last:
-            opt.disableflags = flags | _DSBL_SENSOR
-            mujoco.mj_step(m, d, n - 1 if last else n)
-        if last:
-            opt.disableflags = flags & ~_DSBL_SENSOR
-            mujoco.mj_step(m, d, 1)
-        opt.disableflags = flags
 
     # --- camera ---------------------------------------------------------------------------------
     def field_from_camera(self, lower: bool = False) -> Transform3:
