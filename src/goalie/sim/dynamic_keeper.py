@@ -35,10 +35,12 @@ def dynamic_world_mjcf(
     dims: NaoDimensions,
     params: SimParams,
     realism: WorldParams | None = None,
+    static_bodies: bool = True,
 ) -> str:
     """The world without the kinematic keeper (the realistic one with `realism`), with the
-    dynamic NAO inserted."""
-    xml = build_mjcf(field, dims, params, with_keeper=False, realism=realism)
+    dynamic NAO inserted; the carpet and the other goal in static bodies (`build_mjcf`'s
+    `static_bodies`: the same contacts for less collision work) unless told otherwise."""
+    xml = build_mjcf(field, dims, params, False, realism, static_bodies)
     b = body_mjcf(load_nao_model(), dims, torso_pos=(-field.half_length, 0.0, 0.32))
     parts = {
         "<compiler ": '<compiler balanceinertia="true" ',
@@ -122,10 +124,10 @@ class DynamicSimulator(Simulator):
         self._update_base()
 
     def _update_base(self) -> None:
-        d = self.data
-        lx, ly, _ = d.xpos[self._lfoot].tolist()
-        rx, ry, _ = d.xpos[self._rfoot].tolist()
-        rot = d.xmat[self._torso_body].tolist()
+        xpos = self._xpos
+        lx, ly, _ = xpos[self._lfoot].tolist()
+        rx, ry, _ = xpos[self._rfoot].tolist()
+        rot = self._xmat[self._torso_body].tolist()
         self.base_pose = Pose2D((lx + rx) / 2, (ly + ry) / 2, math.atan2(rot[3], rot[0]))
 
     def body_sensors(
