@@ -26,9 +26,8 @@ import mujoco
 import numpy as np
 
 from goalie.bench.motions import low_reach
-from goalie.bench.suites import make_suite
-from goalie.config import Settings
-from goalie.sim.session import KeeperSession, load_world
+from goalie.bench.shot_selection import add_shot_arguments, open_shots
+from goalie.sim.session import KeeperSession
 
 DEFENCE = ("dive_left", "dive_right", "plant", "squat", "kick")
 BALL_HEIGHT_M = 0.10
@@ -98,24 +97,13 @@ def diagnose(session: KeeperSession, shot: Any) -> dict[str, Any]:
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--body", choices=("kinematic", "dynamic"), required=True)
-    ap.add_argument("--policy", default="oracle")
-    ap.add_argument("--suite", default="standard")
-    ap.add_argument("--n", type=int, default=300)
-    ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--shots", required=True, help="comma-separated shot indices")
-    ap.add_argument("--set", action="append", default=[])
+    add_shot_arguments(ap, "oracle")
     ap.add_argument("--json")
     a = ap.parse_args()
-    s = Settings()
-    for o in (f'sim.body="{a.body}"', f'agent.policy="{a.policy}"', *a.set):
-        s.add_override(o)
-    world = load_world(s)
-    shots = make_suite(a.suite, world.field, a.n, a.seed, world.sim_params.ball_deceleration_m_s2)
-    session = KeeperSession(world)
+    session, picked = open_shots(a)
     out = {}
-    for i in (int(x) for x in a.shots.split(",")):
-        r = diagnose(session, shots[i])
+    for i, shot in picked:
+        r = diagnose(session, shot)
         out[i] = r
         print(i, json.dumps(r))
     session.close()

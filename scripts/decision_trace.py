@@ -25,11 +25,10 @@ from pathlib import Path
 from typing import Any
 
 from goalie.agent import CycleRecord
-from goalie.bench.suites import make_suite
-from goalie.config import Settings
+from goalie.bench.shot_selection import add_shot_arguments, open_shots
 from goalie.modeling.prediction import line_crossing
 from goalie.representations.sensor import SensorFrame
-from goalie.sim.session import KeeperSession, load_world
+from goalie.sim.session import KeeperSession
 
 DEFENCE = ("dive_left", "dive_right", "plant", "squat")
 
@@ -255,27 +254,16 @@ def main() -> None:
         plot(b.runs, b.shot, b.out)
         return
     ap = argparse.ArgumentParser()
-    ap.add_argument("--body", choices=("kinematic", "dynamic"), required=True)
-    ap.add_argument("--policy", default="ours")
-    ap.add_argument("--suite", default="standard")
-    ap.add_argument("--n", type=int, default=300)
-    ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--shots", required=True, help="comma-separated shot indices")
-    ap.add_argument("--set", action="append", default=[])
+    add_shot_arguments(ap, "ours")
     ap.add_argument(
         "--pre", type=float, default=0.1, help="record from this long before the kick, s"
     )
     ap.add_argument("--json")
     a = ap.parse_args()
-    s = Settings()
-    for o in (f'sim.body="{a.body}"', f'agent.policy="{a.policy}"', *a.set):
-        s.add_override(o)
-    world = load_world(s)
-    shots = make_suite(a.suite, world.field, a.n, a.seed, world.sim_params.ball_deceleration_m_s2)
-    session = KeeperSession(world)
+    session, picked = open_shots(a)
     out = {}
-    for i in (int(x) for x in a.shots.split(",")):
-        r = trace_episode(session, shots[i], a.pre)
+    for i, shot in picked:
+        r = trace_episode(session, shot, a.pre)
         out[i] = r
         print(i, r["outcome"], r["motion"], r["start_after_kick_s"], r["why"])
     session.close()
