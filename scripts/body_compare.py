@@ -15,10 +15,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 from collections import Counter
 from pathlib import Path
 
+from goalie.bench.metrics import mcnemar_exact
 from goalie.bench.runner import SettingsSpec
 from goalie.bench.shots import run_benchmark
 from goalie.motion.params import MotionParams
@@ -26,15 +26,6 @@ from goalie.motion.reach import resolve_reach_table
 
 POLICIES = "ours,thesis,bhuman,hulks,naodevils,runswift,stand,oracle"
 DEFENCE = ("dive_left", "dive_right", "plant", "squat", "kick")
-
-
-def mcnemar_exact(b: int, c: int) -> float:
-    """Two-sided exact McNemar p-value: b shots only the first saved, c only the second."""
-    n = b + c
-    if n == 0:
-        return 1.0
-    k = min(b, c)
-    return min(1.0, 2.0 * sum(math.comb(n, i) for i in range(k + 1)) / 2.0**n)
 
 
 def run(a: argparse.Namespace) -> None:

@@ -8,21 +8,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 from pathlib import Path
 
+from goalie.bench.metrics import mcnemar_exact
 from goalie.bench.runner import SettingsSpec
 from goalie.bench.shots import run_benchmark
-
-
-def mcnemar_exact(b: int, c: int) -> float:
-    """Two-sided exact McNemar p-value: b shots only the first saved, c only the second."""
-    n = b + c
-    if n == 0:
-        return 1.0
-    k = min(b, c)
-    tail = sum(math.comb(n, i) for i in range(k + 1)) / 2.0**n
-    return min(1.0, 2.0 * tail)
 
 
 def main() -> None:
