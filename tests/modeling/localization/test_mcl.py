@@ -4,7 +4,7 @@ import math
 from collections.abc import Callable
 
 import numpy as np
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from goalie.bench.synthetic_percepts import synthetic_percepts
@@ -160,6 +160,8 @@ anyfloat = st.floats(allow_nan=True, allow_infinity=True)
     kind=st.sampled_from(["L", "T", "X", "post", "penalty_mark"]),
     stamp=anyfloat,
 )
+# a finite variance so large that its inverse's square overflowed (found by hypothesis)
+@example(xs=[(0.0, 0.5, 1.997436816513684e307, 0.0)], odo=(0.0, 0.0, 0.0), kind="L", stamp=0.0)
 def test_any_input_never_raises_nor_propagates_nan(
     field: FieldGeometry,
     loc_params: object,

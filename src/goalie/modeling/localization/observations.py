@@ -293,6 +293,11 @@ def observations_from_percepts(
     )
 
 
+MAX_VARIANCE_M2 = 1e6
+"""A percept whose position variance is larger says nothing (a 1 km sigma), and its inverse
+variances would underflow or overflow the sensor model's floats, m^2."""
+
+
 def _invalid(r: tuple[float, ...], params: PerceptModelParams) -> str | None:
     """Why a percept row is dropped (checks in order), or None if it is valid."""
     _, x, y, sxx, sxy, syx, syy, ori, has_o, _ = r
@@ -305,6 +310,8 @@ def _invalid(r: tuple[float, ...], params: PerceptModelParams) -> str | None:
     if not (params.min_range_m <= d <= params.max_range_m) or d <= 0.0:
         return "percept_out_of_range"
     scale = max(sxx, syy, 1e-12)
+    if scale > MAX_VARIANCE_M2:
+        return "bad_covariance"
     if sxx <= 0.0 or syy <= 0.0 or abs(sxy - syx) > 1e-6 * scale or sxx * syy - sxy * syx <= 0.0:
         return "bad_covariance"
     return None
