@@ -39,7 +39,7 @@ from goalie.sim.ground_truth import (  # noqa: E402
     render_random_view,
     robot_boxes,
 )
-from goalie.sim.session import KeeperSession, load_world  # noqa: E402
+from goalie.sim.session import KeeperSession, camera_rig_world  # noqa: E402
 
 
 def main() -> int:
@@ -53,7 +53,7 @@ def main() -> int:
     out.mkdir(parents=True, exist_ok=True)
     st = Settings()
     st.add_override('sim.world="realistic"')
-    world = load_world(st)
+    world = camera_rig_world(st)
     session = KeeperSession(world)
     sim = session.sim
     posture = session.agent.initial_posture()

@@ -39,7 +39,7 @@ def rendered_samples(
     from goalie.perception.cvtypes import u8
     from goalie.perception.pipeline import VisionPerception
     from goalie.sim.ground_truth import render_random_view
-    from goalie.sim.session import KeeperSession, load_world
+    from goalie.sim.session import KeeperSession, camera_rig_world
 
     xs: list[np.ndarray] = []
     ys: list[int] = []
@@ -51,7 +51,7 @@ def rendered_samples(
         s = Settings()
         s.add_override(f'sim.ball_style="{style}"')
         s.add_override(f'sim.world="{world_name}"')
-        world = load_world(s)
+        world = camera_rig_world(s)
         session = KeeperSession(world)
         sim = session.sim
         posture = session.agent.initial_posture()

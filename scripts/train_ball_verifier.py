@@ -122,12 +122,12 @@ def image_samples(
 def rendered_samples(n_frames: int, seed: int, sp: BallSearchParams) -> tuple[list[Arr], list[int]]:
     from goalie.perception.pipeline import VisionPerception
     from goalie.sim.ground_truth import render_random_view
-    from goalie.sim.session import KeeperSession, load_world
+    from goalie.sim.session import KeeperSession, camera_rig_world
 
     rng = np.random.default_rng(seed)
     s = Settings()
     s.add_override('sim.ball_style="bw"')
-    world = load_world(s)
+    world = camera_rig_world(s)
     session = KeeperSession(world)
     sim = session.sim
     posture = session.agent.initial_posture()

@@ -16,6 +16,15 @@ def settings() -> Settings:
 
 
 @pytest.fixture(scope="session")
+def kinematic_settings() -> Settings:
+    """The settings with the kinematic puppet as the keeper's body (the default is the dynamic
+    NAO): for the facts of the puppet itself and of what only it can do."""
+    s = Settings()
+    s.add_override('sim.body="kinematic"')
+    return s
+
+
+@pytest.fixture(scope="session")
 def field(settings: Settings) -> FieldGeometry:
     return FieldGeometry(settings.load(FieldDimensions, "field"))
 

@@ -14,8 +14,8 @@ from goalie.behavior.policies.own_body import (
 from goalie.motion.reach import load_motion_reaches
 
 
-def test_scaled_reach_reaches_full_at_the_published_time(settings):
-    reaches = load_motion_reaches(settings)
+def test_scaled_reach_reaches_full_at_the_published_time(kinematic_settings):
+    reaches = load_motion_reaches(kinematic_settings)
     for team, times in OWN_BODY_TIMES_S.items():
         k = time_scales(team, reaches)
         assert set(k) == set(times)
@@ -26,7 +26,14 @@ def test_scaled_reach_reaches_full_at_the_published_time(settings):
                 assert max(s.lateral_reach_m) == max(m.lateral_reach_m)  # our body's reach
 
 
-def test_own_body_profiles_keep_the_rules_and_change_the_body(settings, field):
+def test_own_body_profiles_need_the_kinematic_body(settings, field):
+    assert settings.keeper_body() == "dynamic"
+    with pytest.raises(ValueError, match=r"hulks@own-body.*kinematic"):
+        make_policy("hulks@own-body", settings, field)
+
+
+def test_own_body_profiles_keep_the_rules_and_change_the_body(kinematic_settings, field):
+    settings = kinematic_settings
     import numpy as np
 
     from goalie.agent import Agent

@@ -26,7 +26,7 @@ def test_restored_state_replays_the_same_physics():
         for _ in range(20):
             s.sim.apply(eng.tick(s.sim.params.motion_steps * s.sim.params.physics_dt_s))
             s.sim.step(s.sim.params.motion_steps)
-            out.append(s.sim.ball_state())
+            out.append((s.sim.ball_state(), s.sim.base_pose, s.sim.torso_up_and_height()))
     assert a == b
     assert s.sim.time > mid.time_s
 

@@ -58,7 +58,7 @@ def test_result_document(small_run):
         "significance",
         "policies",
     }
-    assert r["world"] == "clean" and r["body"] == "kinematic"
+    assert r["world"] == "clean" and r["body"] == "dynamic"
     assert r["decision_latency_s"] == 0.04 and r["overrides"] == []
     assert r["bound"] is None and r["significance"] == 0.01
     assert set(r["policies"]["ours"]["mcnemar_p"]) == {"stand"}

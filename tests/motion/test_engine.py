@@ -121,6 +121,8 @@ def test_on_the_dynamic_body_walk_requests_are_limited_as_its_joint_walk_limits_
 
     s = Settings()
     mp = s.load(MotionParams, "motion")
+    assert resolve_walk_limits(mp, s).walk_limits == "joint_walk"  # the default body
+    s.add_override('sim.body="kinematic"')
     assert resolve_walk_limits(mp, s).walk_limits == "own"
     s.add_override('sim.body="dynamic"')
     assert resolve_walk_limits(mp, s).walk_limits == "joint_walk"

@@ -21,8 +21,9 @@ from goalie.motion.reach import load_motion_reaches
 
 
 @pytest.fixture(scope="module")
-def reaches():
-    return {r.name: r for r in load_motion_reaches()}
+def reaches(kinematic_settings):
+    """The keyframes' own reach (forward kinematics: the kinematic body's table)."""
+    return {r.name: r for r in load_motion_reaches(kinematic_settings)}
 
 
 @pytest.fixture(scope="module")

@@ -111,12 +111,15 @@ def test_auto_table_follows_the_body() -> None:
     dyn = Settings()
     dyn.add_override('sim.body="dynamic"')
     assert resolve_reach_table("auto", dyn) == "dynamic"
-    assert resolve_reach_table("auto", Settings()) == ""
+    assert resolve_reach_table("auto", Settings()) == "dynamic"  # the default body
+    kin_settings = Settings()
+    kin_settings.add_override('sim.body="kinematic"')
+    assert resolve_reach_table("auto", kin_settings) == ""
     assert resolve_reach_table("", dyn) == ""  # an explicit choice stays
     measured, _ = load_reach_table("dynamic")
     by_name = {r.name: r for r in load_motion_reaches(dyn)}
     assert by_name["dive_left"].reach_at(0.5) == pytest.approx(measured["dive_left"].reach_at(0.5))
-    kin = {r.name: r for r in load_motion_reaches(Settings())}
+    kin = {r.name: r for r in load_motion_reaches(kin_settings)}
     # the kinematic body keeps the forward kinematics of its keyframes (which it blocks)
     assert kin["dive_left"].reach_at(0.5) > 0.5
     assert kin["dive_left"].times_s != measured["dive_left"].times_s
@@ -164,5 +167,7 @@ def test_the_dynamic_walks_measured_start_slows_the_sidestep() -> None:
     assert side.reach_at(0.5) < ramp.reach_at(0.5) - 0.02
     t_end, d_end = start[-1]
     assert side.reach_at(t_end + 1.0) == pytest.approx(stand + d_end + 0.105, abs=0.01)
-    kin = {r.name: r for r in load_motion_reaches(Settings())}["sidestep"]
+    kin_settings = Settings()
+    kin_settings.add_override('sim.body="kinematic"')
+    kin = {r.name: r for r in load_motion_reaches(kin_settings)}["sidestep"]
     assert kin.reach_at(0.5) - kin.reach_at(0.0) > 0.04

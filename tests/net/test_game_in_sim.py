@@ -64,18 +64,18 @@ def test_initial_ready_set_playing(session):
     assert all(r.game.from_controller for _, r in traces)
     # initial: stands where it was put.
     start = positions(res, 0.0, times["ready"])
-    assert max(math.dist(p, start[0]) for p in start) < 1e-3
+    assert max(math.dist(p, start[0]) for p in start) < 0.01  # the dynamic body settles a few mm
     assert all(
         r.behavior.trace[:2] == ("GameControl:initial", "stand") for f, r in traces if f.time_s < 1
     )
     # ready: walks towards the keeper's start position (sideways walk <= 0.15 m/s).
     ready = positions(res, times["ready"], times["set"])
     dists = [math.dist(p, HOME) for p in ready]
-    assert dists[-1] < dists[0] - 0.2
-    assert all(b <= a + 1e-3 for a, b in itertools.pairwise(dists))
+    assert dists[-1] < dists[0] - 0.12  # the dynamic walk shifts its weight first
+    assert all(b <= a + 0.02 for a, b in itertools.pairwise(dists))  # the steps' sway
     # set: stands still (after the walk has slowed down).
     still = positions(res, times["set"] + 0.4, times["playing"])
-    assert max(math.dist(p, still[0]) for p in still) < 0.01
+    assert max(math.dist(p, still[0]) for p in still) < 0.03  # the last step's feet settling
     # playing: the keeper behaviour runs.
     assert any(r.behavior.trace[0] == "GameControl:playing" for f, r in traces if f.time_s > 4.6)
     # The keeper answered with return packets (1 Hz) to the built-in controller.
@@ -92,7 +92,7 @@ def test_penalized_stands_then_plays(session):
     t_back = res.game_states[1][0]
     assert 2.0 - 1e-9 <= t_back <= 2.6
     held = positions(res, 0.0, t_back)
-    assert max(math.dist(p, held[0]) for p in held) < 1e-3
+    assert max(math.dist(p, held[0]) for p in held) < 0.01  # the dynamic body settles a few mm
     assert all(r.behavior.trace[1] == "stand" for f, r in traces if f.time_s < t_back)
     # Re-entered: it moves again (towards the ball's side / home) once unpenalised.
     after = positions(res, t_back, t_back + 1.5)

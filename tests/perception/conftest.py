@@ -16,7 +16,7 @@ from goalie.sim.ground_truth import (
     posture_with_head,
     random_keeper_view,
 )
-from goalie.sim.session import KeeperSession, load_world
+from goalie.sim.session import KeeperSession, camera_rig_world
 
 
 @dataclass
@@ -29,7 +29,7 @@ class Scene:
 
 class Renderer:
     def __init__(self, settings):
-        self.world = load_world(settings)
+        self.world = camera_rig_world(settings)  # frames at exactly the drawn poses
         self.session = KeeperSession(self.world)
         self.posture = self.session.agent.initial_posture()
 

@@ -259,11 +259,11 @@ def feet_view():
     camera's clean render of the same moment, where the ball is not."""
     from goalie.perception.image_format import yuyv_to_rgb
     from goalie.sim.ground_truth import render_random_view
-    from goalie.sim.session import KeeperSession, load_world
+    from goalie.sim.session import KeeperSession, camera_rig_world
 
     st = Settings()
     st.add_override('sim.world="realistic"')
-    session = KeeperSession(load_world(st))
+    session = KeeperSession(camera_rig_world(st))
     sim = session.sim
     posture = session.agent.initial_posture()
     try:

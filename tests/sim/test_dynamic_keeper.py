@@ -28,10 +28,14 @@ def _dynamic_keeper_on_its_line() -> tuple[World, KeeperSession, DynamicSimulato
     return w, ks, sim, SimPort(sim, np.random.default_rng(0))
 
 
-def test_default_body_is_kinematic(settings: Settings) -> None:
-    assert settings.load(SimParams, "sim").body == "kinematic"
+def test_default_body_is_dynamic_and_the_puppet_stays(
+    settings: Settings, kinematic_settings: Settings
+) -> None:
+    assert settings.load(SimParams, "sim").body == "dynamic"
     w = load_world(settings)
-    assert type(make_simulator(w.field, w.robot, w.sim_params)) is Simulator
+    assert type(make_simulator(w.field, w.robot, w.sim_params)) is DynamicSimulator
+    k = load_world(kinematic_settings)
+    assert type(make_simulator(k.field, k.robot, k.sim_params)) is Simulator
 
 
 def test_dynamic_keeper_stands_walks_and_reports_its_sensors() -> None:

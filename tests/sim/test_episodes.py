@@ -88,7 +88,7 @@ def test_keeper_in_the_path_saves(session, world):
 
 
 def test_ball_bounces_off_keeper_body(world):
-    # A ball rolled at the standing keeper's legs comes back: real contact, not a pass-through.
+    # A ball rolled at the standing keeper's legs stops there: real contact, not a pass-through.
     s = KeeperSession(world)
     sim = s.sim
     sim.reset(FieldXY(-3.5, 0.0), Pose2D(-4.25, 0.0, 0.0), s.agent.initial_posture())
@@ -99,8 +99,9 @@ def test_ball_bounces_off_keeper_body(world):
         touched |= sim.step(2).keeper_touched_ball
     s.close()
     assert touched
-    assert sim.ball_velocity()[0] > 0.05
-    assert sim.ball_position()[0] > -4.25
+    # it comes back off the puppet's legs, or rests against the dynamic NAO's feet and shins
+    assert sim.ball_velocity()[0] > -0.01
+    assert sim.ball_position()[0] > -4.25 + 0.05
 
 
 def test_net_stops_the_ball(empty_sim, field):

@@ -56,8 +56,10 @@ def test_leaving_the_area_is_caught(settings):
             )
 
         keeper.step = wander  # type: ignore[method-assign]
-        for _ in range(30 * 20):
+        for _ in range(30 * 40):  # the dynamic NAO walks 0.1-0.15 m/s
             g.step_cycle()
+            if g.violations:
+                break
         kinds = [v["type"] for v in g.violations]
         assert "left_penalty_area" in kinds
     finally:

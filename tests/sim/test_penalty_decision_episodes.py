@@ -23,8 +23,13 @@ MEASURED = ("policy_ours.early_inflation=0.0",)
 BLOCKS = {"dive_left", "dive_right", "plant", "squat"}
 
 
+KINEMATIC = ('sim.body="kinematic"',)
+"""These shots and thresholds were chosen on the kinematic body (the n = 1000 figures' body);
+the dynamic NAO walks back to the line slower (0.225 m short at the kick on shot 0)."""
+
+
 def _run(overrides, suite, seed, indices, n=100):
-    world = load_world(SettingsSpec(overrides=overrides).build())
+    world = load_world(SettingsSpec(overrides=(*KINEMATIC, *overrides)).build())
     shots = make_suite(suite, world.field, n, seed, world.sim_params.ball_deceleration_m_s2)
     session = KeeperSession(world)
     try:

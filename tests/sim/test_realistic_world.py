@@ -209,10 +209,19 @@ def session(realistic):
     s.close()
 
 
-def test_realistic_frames_are_seeded_yuyv_with_an_estimated_pose(session):
+@pytest.fixture(scope="module")
+def rig(realistic):
+    from goalie.sim.session import KeeperSession, camera_rig_world
+
+    s = KeeperSession(camera_rig_world(realistic))
+    yield s
+    s.close()
+
+
+def test_realistic_frames_are_seeded_yuyv_with_an_estimated_pose(rig):
     from goalie.sim.ground_truth import render_random_view
 
-    sim, posture = session.sim, session.agent.initial_posture()
+    sim, posture = rig.sim, rig.agent.initial_posture()
     a, b = (render_random_view(sim, posture, np.random.default_rng(7)) for _ in range(2))
     assert a.frame is not None and b.frame is not None
     assert a.frame.encoding == "yuyv" and a.frame.image.shape == (480, 640, 2)

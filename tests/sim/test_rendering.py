@@ -5,12 +5,12 @@ import pytest
 
 from goalie.geometry.frames import FieldXY, Pose2D
 from goalie.geometry.kinematics import camera_model
-from goalie.sim.session import KeeperSession, load_world
+from goalie.sim.session import KeeperSession, camera_rig_world
 
 
 @pytest.fixture(scope="module")
 def session(settings):
-    s = KeeperSession(load_world(settings))
+    s = KeeperSession(camera_rig_world(settings))  # frames at exactly the poses set
     yield s
     s.close()
 

@@ -66,14 +66,13 @@ def _save(sim: Any, engine: Any) -> _Snapshot:
     m, d = sim.model, sim.data
     st = np.empty(mujoco.mj_stateSize(m, _STATE))
     mujoco.mj_getState(m, d, st, _STATE)
-    attrs = (sim.base_pose, sim.last_command, sim._placed_torso, sim._placed_joints)
-    return _Snapshot(sim.time, st, attrs, copy.copy(engine))
+    return _Snapshot(sim.time, st, sim.body_state(), copy.copy(engine))
 
 
 def _restore(sim: Any, snap: _Snapshot) -> Any:
     mujoco.mj_setState(sim.model, sim.data, snap.state, _STATE)
     mujoco.mj_forward(sim.model, sim.data)
-    sim.base_pose, sim.last_command, sim._placed_torso, sim._placed_joints = snap.sim_attrs
+    sim.restore_body_state(snap.sim_attrs)
     return copy.copy(snap.engine)
 
 

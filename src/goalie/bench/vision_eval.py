@@ -317,10 +317,10 @@ def evaluate_rendered(
 
     from goalie.config import Settings
     from goalie.sim.ground_truth import ROBOT_VISUAL_MARGIN_M, render_random_view, robot_boxes
-    from goalie.sim.session import KeeperSession, load_world
+    from goalie.sim.session import KeeperSession, camera_rig_world
 
     assert isinstance(settings, Settings)
-    world = load_world(settings)
+    world = camera_rig_world(settings)
     session = KeeperSession(world)
     sim = session.sim
     posture = session.agent.initial_posture()

@@ -241,6 +241,14 @@ class Settings:
             v = v[k]
         return self._resolve(v, f"{module}.{key}", _depth + 1)
 
+    def keeper_body(self) -> str:
+        """`sim.body` ('kinematic' or 'dynamic'), read as a setting: the keeper's modules do not
+        import the simulator; 'kinematic' where the configuration has no `sim` module."""
+        try:
+            return str(self.raw("sim", "body"))
+        except ConfigError:
+            return "kinematic"
+
     def _resolve(self, value: Any, where: str, depth: int = 0) -> Any:
         """`value`, or the value of the module key it references (`REFERENCE`)."""
         if isinstance(value, Mapping):

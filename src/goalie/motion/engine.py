@@ -75,13 +75,8 @@ def resolve_walk_limits(params: MotionParams, settings: Any) -> MotionParams:
     setting: the keeper does not import the simulator) is the dynamic body, else 'own'."""
     if params.walk_limits != "auto":
         return params
-    from goalie.config import ConfigError
-
-    try:
-        body = settings.raw("sim", "body")
-    except ConfigError:
-        body = "kinematic"
-    return replace(params, walk_limits="joint_walk" if body == "dynamic" else "own")
+    dynamic = settings.keeper_body() == "dynamic"
+    return replace(params, walk_limits="joint_walk" if dynamic else "own")
 
 
 _HEAD_JOINTS = ("head_yaw", "head_pitch")

@@ -17,6 +17,7 @@ body's sensors into 25 joint targets and stiffnesses, as LoLA takes them.
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass
 from types import MappingProxyType
@@ -119,6 +120,13 @@ class JointController:
         self._walk_stiffness = np.array(
             [0.6 if any(a in j for a in arms) else 1.0 for j in LOLA_JOINTS]
         )
+
+    def copy(self) -> JointController:
+        """An independent copy of the state (walk, player, fall and get-up state), sharing the
+        read-only model, motions and parameters."""
+        shared: tuple[object, ...] = (self.model, self.motions, self.walk_params)
+        shared += (self.get_up_params, self.balance_params)
+        return copy.deepcopy(self, {id(x): x for x in shared})
 
     def reset(self) -> None:
         self.walk = Walk(self.model, self.walk_params)

@@ -159,13 +159,7 @@ def resolve_reach_table(name: str, settings: Any) -> str:
     keyframes) on the kinematic one."""
     if name != "auto":
         return name
-    from goalie.config import ConfigError
-
-    try:
-        body = settings.raw("sim", "body")
-    except ConfigError:
-        body = "kinematic"
-    return "dynamic" if body == "dynamic" else ""
+    return "dynamic" if settings.keeper_body() == "dynamic" else ""
 
 
 def load_reach_table(name: str) -> tuple[dict[str, MotionReach], float]:

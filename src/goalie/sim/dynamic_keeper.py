@@ -6,7 +6,9 @@ robot frame (`base_pose`) is where the feet really are, not where the commands s
 
 from __future__ import annotations
 
+import copy
 import math
+from typing import cast
 
 import mujoco
 import numpy as np
@@ -122,6 +124,25 @@ class DynamicSimulator(Simulator):
         self.body.command(q, s, self._motion_dt)
         self.last_command = cmd
         self._update_base()
+
+    def body_state(self) -> tuple[object, ...]:
+        """Besides the base's: the joint-space motion layer (walk phase, motion player, fall
+        state), the sensor noise's stream and the servos' targets and stiffness, copied (the
+        model and motion data shared)."""
+        servos = (self.body.target.copy(), self.body.stiffness.copy())
+        return (*super().body_state(), self.controller.copy(), copy.deepcopy(self._normals), servos)
+
+    def restore_body_state(self, state: tuple[object, ...]) -> None:
+        *base, controller, normals, servos = state
+        super().restore_body_state(tuple(base))
+        assert isinstance(controller, JointController) and isinstance(normals, NormalBlocks)
+        target, stiffness = cast(tuple[NDArray[np.float64], NDArray[np.float64]], servos)
+        self.body.target = target.copy()
+        self.body.stiffness = stiffness.copy()
+        self.controller = controller.copy()
+        self._normals = copy.deepcopy(normals)
+        self.sensor_rng = self._normals.rng
+        self._sensors = None
 
     def _update_base(self) -> None:
         xpos = self._xpos

@@ -415,6 +415,11 @@ def render_random_view(
     In the realistic world also a world (light, robots, a shooter standing behind the ball)
     and a head turning at a random rate (rolling shutter, blur) from the same `rng`; the truth
     counts only what no robot hides."""
+    if sim.params.body == "dynamic":
+        raise ValueError(
+            "render_random_view poses the keeper as a camera rig: give it the kinematic body"
+            " (goalie.sim.session.camera_rig_world)"
+        )
     pose, ball, yaw, pitch = random_keeper_view(sim.field, rng)
     if lower:
         ball, pitch = lower_view_ball(sim.field, pose, yaw, rng)

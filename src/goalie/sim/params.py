@@ -44,7 +44,7 @@ class SimParams:
     """Relative standard deviation of the true walk displacement about the commanded one."""
     odometry_drift_rad_per_m: float
     """Standard deviation of heading drift of odometry per metre walked."""
-    body: Literal["kinematic", "dynamic"] = "kinematic"
+    body: Literal["kinematic", "dynamic"] = "dynamic"
     """The keeper's body: 'kinematic' (a torso on a weld, joints on servos) or 'dynamic' (the
     NAO V6 under physics, sim/nao_body.py)."""
     world: Literal["clean", "realistic"] = "clean"

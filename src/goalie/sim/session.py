@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -55,6 +56,16 @@ def load_world(settings: Settings) -> World:
             field.carpet_half_extents,
         )
     return World(settings, field, settings.load(NaoDimensions, "robot"), sp, wp)
+
+
+def camera_rig_world(settings: Settings) -> World:
+    """`load_world` with the kinematic keeper whatever `sim.body` says: a camera rig that
+    stands exactly at the pose and head angles it is given (rendered datasets and vision
+    benchmarks, `ground_truth.render_random_view`); the dynamic NAO would settle, step and sway
+    away from them under physics."""
+    rig = copy.deepcopy(settings)
+    rig.add_override('sim.body="kinematic"')
+    return load_world(rig)
 
 
 class KeeperSession:

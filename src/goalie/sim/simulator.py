@@ -178,6 +178,15 @@ class Simulator:
         """Fallen as the body's own IMU tells it; None on the kinematic body (no IMU)."""
         return None
 
+    def body_state(self) -> tuple[object, ...]:
+        """The keeper body's state that lives outside MuJoCo's (for re-simulating from a saved
+        MuJoCo state: `bench.hindsight`); `restore_body_state` takes it back, any number of
+        times."""
+        return (self.base_pose, self.last_command, self._placed_torso, self._placed_joints)
+
+    def restore_body_state(self, state: tuple[object, ...]) -> None:
+        self.base_pose, self.last_command, self._placed_torso, self._placed_joints = state  # type: ignore[assignment]
+
     def _keeper_reach_m(self) -> float:
         """An upper bound, whatever the joint angles, of how far any point of the keeper's
         geoms (with their contact margin) can be from the torso origin: along each geom's chain

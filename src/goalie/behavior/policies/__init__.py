@@ -34,6 +34,12 @@ def make_policy(name: str, settings: Settings, field: FieldGeometry) -> DefenceP
     base, own = split_name(name)
     if own and base not in PEERS:
         raise ValueError(f"unknown defence policy '{name}' (known: {KNOWN})")
+    if own and settings.keeper_body() == "dynamic":
+        raise ValueError(
+            f"defence policy '{name}': the @own-body profiles play our keyframe motions at a"
+            " team's published timing, which only the kinematic body can; add"
+            """ --set 'sim.body="kinematic"'"""
+        )
     pol = _builtin(base, settings, field)
     if own:
         pol.name = name
