@@ -195,6 +195,10 @@ class KeeperContext:
             # Far away: face where it goes, unless that means walking backwards into the goal.
             heading = facing(me.position, target.position)
         eth = wrap_angle(heading - me.theta)
+        still = p.penalty_still_within_m if self.penalty_stance else p.still_within_m
+        if d <= still and abs(eth) <= p.still_within_rad:
+            self.stand()
+            return
         self.motion = MotionRequest(
             "walk",
             WalkRequest(p.walk_gain_per_s * r.x, p.walk_gain_per_s * r.y, p.turn_gain_per_s * eth),

@@ -32,6 +32,14 @@ class KeeperParams:
     """Waiting position in front of the goal centre when the ball is unknown."""
     in_position_m: float
     in_position_rad: float
+    still_within_m: float
+    """Nearer than this to where it should stand (and within `still_within_rad` of its heading)
+    the keeper stands instead of stepping: a standing NAO starts a dive at once, a walking one
+    first finishes its step (the dynamic body's reach from a walk), metres."""
+    still_within_rad: float
+    penalty_still_within_m: float
+    """The same in the penalty stance: the rules hold the keeper's feet still until the ball is
+    touched, and a walk back to the line that the kick interrupts costs the dive, metres."""
     displaced_m: float
     """Farther than this from its position while defending: reposition."""
     walk_gain_per_s: float
