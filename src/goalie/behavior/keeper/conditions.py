@@ -23,8 +23,10 @@ def goal_lost(c: KeeperContext, _: Timing) -> bool:
 def in_position(c: KeeperContext, _: Timing) -> bool:
     tgt = c.target_position()
     d = c.me.position.dist(tgt.position)
+    p = c.params
+    near = max(p.in_position_m, p.penalty_still_within_m) if c.penalty_stance else p.in_position_m
     return (
-        d <= c.params.in_position_m
+        d <= near
         and abs(wrap_angle(tgt.theta - c.me.theta)) <= c.params.in_position_rad
     )
 
