@@ -1,5 +1,5 @@
-"""Issue 20's penalty decision in whole episodes (features tier): the keeper stands on its goal
-line while the ball rests on the own penalty mark, and penalty shots that the previous rule
+"""Issue 20's penalty decision in whole episodes (features tier): the keeper keeps its feet
+still near its goal line while the ball rests on the own penalty mark, and penalty shots that the previous rule
 conceded are now saved; balls that do not threaten still get no dive."""
 
 from __future__ import annotations
@@ -39,7 +39,7 @@ def _run(overrides, suite, seed, indices, n=100):
     return world, out
 
 
-@pytest.mark.parametrize("index", [7, 13])  # a right and a left dive (seed 101)
+@pytest.mark.parametrize("index", [7, 21])  # a right and a left dive (seed 101)
 def test_penalty_shots_the_previous_rule_conceded_are_saved(index):
     _, old = _run(PREVIOUS, "penalty", 101, [index])
     _, new = _run(MEASURED, "penalty", 101, [index])
@@ -48,16 +48,20 @@ def test_penalty_shots_the_previous_rule_conceded_are_saved(index):
     assert any(name.startswith("dive") for _, name in new[0][1].motions)
 
 
-def test_keeper_stands_on_the_goal_line_for_a_penalty_kick():
+def test_keeper_keeps_its_feet_still_near_the_goal_line_for_a_penalty_kick():
+    """Put 0.25 m in front of its line, the keeper holds its feet still there (within
+    `keeper.penalty_still_within_m` of the line: the rules, and a walk back that the kick
+    interrupts costs the dive); it stands at the kick."""
     world, runs = _run((), "penalty", 101, [0, 1])
     _, before = _run(PREVIOUS, "penalty", 101, [0])
     gx = world.field.own_goal_line_x
+    still = world.settings.raw("keeper", "penalty_still_within_m")
     for shot, r in runs:
         at_kick = [p for p in r.keeper_track if p[0] <= shot.rest_s][-1]
-        # on the line, within the walk's in-position tolerance (0.16 m) and the 0.04 s the walk
-        # starts late (the decision latency)
-        assert at_kick[1] - gx <= 0.17
+        assert at_kick[1] - gx <= still + 0.01
         assert abs(at_kick[2]) <= 0.05
+        before_kick = [m for t, m in r.motions if t <= shot.rest_s]
+        assert before_kick[-1] == "stand"
     shot, r = before[0]
     at_kick = [p for p in r.keeper_track if p[0] <= shot.rest_s][-1]
     assert at_kick[1] - gx >= 0.4  # the bisector rule alone stands in front of the goal area
