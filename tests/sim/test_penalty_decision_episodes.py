@@ -1,6 +1,6 @@
 """Issue 20's penalty decision in whole episodes (features tier): the keeper keeps its feet
-still near its goal line while the ball rests on the own penalty mark, and penalty shots that the previous rule
-conceded are now saved; balls that do not threaten still get no dive."""
+still near its goal line while the ball rests on the own penalty mark, and penalty shots that
+the previous rule conceded are now saved; balls that do not threaten still get no dive."""
 
 from __future__ import annotations
 
