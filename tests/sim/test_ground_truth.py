@@ -83,3 +83,53 @@ def test_skewed_rows_follow_the_rolling_shutter_shear() -> None:
     inner = slice(20, 620)  # (at the sides the warp repeats the image's edge column)
     assert np.allclose(out[inner], want[inner], atol=0.05)
     assert np.array_equal(skewed_rows(sloped, h, (0.0, 0.001), fx, fx, readout), sloped)
+
+
+def test_shutter_shift_is_where_the_rolling_shutter_puts_a_point() -> None:
+    """A bright dot warped by `skew_and_blur` (a camera panning and tilting) lands where
+    `shutter_shift` says; slow rates leave points where they are."""
+    import cv2
+
+    from goalie.sim.ground_truth import shutter_shift
+    from goalie.sim.nao_camera import skew_and_blur
+
+    h, w, fx, readout = 480, 640, 550.0, 0.037
+    omega = (0.3, -1.2)
+    shift = shutter_shift(h, omega, fx, fx, readout)
+    assert shift is not None
+    for u, v in ((320.0, 240.0), (100.0, 40.0), (560.0, 420.0), (300.0, 60.0)):
+        img = np.zeros((h, w), np.float32)
+        cv2.circle(img, (round(u), round(v)), 3, 1.0, -1)
+        out = skew_and_blur(img, omega, fx, fx, readout, 0.0)
+        ys, xs = np.nonzero(out > 0.05)
+        wgt = out[ys, xs]
+        got = (float((xs * wgt).sum() / wgt.sum()), float((ys * wgt).sum() / wgt.sum()))
+        want = shift(np.array([[round(u), round(v)]], float))[0]
+        assert math.dist(got, want) < 0.3
+    # The image top moves by about a column shift of fx w readout / 2 (here 12 px).
+    top = shift(np.array([[320.0, 0.0]]))[0]
+    assert abs(top[0] - 320.0) > 10.0
+    assert shutter_shift(h, (0.0, 0.01), fx, fx, readout) is None
+
+
+def test_ball_visible_fraction_counts_the_pixels_that_show_the_ball() -> None:
+    from goalie.sim.ground_truth import ball_visible_fraction
+
+    ids = np.full((100, 120), 7, np.int32)  # geom 7: a robot's leg everywhere
+    ball, net = frozenset({3, 4}), frozenset({9})
+    yy, xx = np.mgrid[:100, :120]
+    disc = (xx - 50.0) ** 2 + (yy - 40.0) ** 2 <= 10.0**2
+    ids[disc] = 4
+    assert ball_visible_fraction(ids, ball, (50.0, 40.0), 10.0) == 1.0
+    half = ids.copy()
+    half[:, 50:] = 7  # the leg in front of the right half
+    assert 0.4 < ball_visible_fraction(half, ball, (50.0, 40.0), 10.0) < 0.6
+    behind_net = ids.copy()
+    behind_net[:, 50:] = 9
+    assert ball_visible_fraction(behind_net, ball, (50.0, 40.0), 10.0, net) == 1.0
+    assert ball_visible_fraction(ids, ball, (50.0, 40.0), 10.0, frozenset()) == 1.0
+    # Only the part inside the image counts; a disc wholly outside shows nothing.
+    edge = np.full((100, 120), 7, np.int32)
+    edge[(xx - 2.0) ** 2 + (yy - 40.0) ** 2 <= 100.0] = 3
+    assert ball_visible_fraction(edge, ball, (2.0, 40.0), 10.0) == 1.0
+    assert ball_visible_fraction(ids, ball, (-30.0, 40.0), 10.0) == 0.0

@@ -73,3 +73,31 @@ def test_random_view_is_seeded_and_its_truth_is_the_simulators(session):
     uv, front = c.camera.project(np.array([[rel.x, rel.y, bz]]))
     assert front[0]
     assert np.allclose(tb.pixel, uv[0], atol=1e-6)
+
+
+def test_truth_counts_the_ball_only_where_the_rendered_frame_shows_it(session, field):
+    """The truth's visibility is the rendered frame's: a ball straight behind a goal post
+    (which the truth's robot cylinders know nothing of) is not counted; beside it, it is."""
+    from goalie.sim.ground_truth import frame_truth, posture_with_head, rendered_ball_visibility
+
+    sim = session.sim
+    post = next(p for p in field.goal_posts if p.base.x < 0)
+    keeper = Pose2D(post.base.x + 2.0, post.base.y, np.pi)
+    posture = posture_with_head(session.agent.initial_posture(), 0.0, 0.35)
+
+    def counted(ball_y: float) -> bool:
+        sim.reset(FieldXY(post.base.x - 0.25, ball_y), keeper, posture)
+        sim.step(30)
+        cam = sim.camera_model()
+        t = frame_truth(
+            field,
+            cam,
+            sim.base_pose,
+            tuple(sim.ball_position()),
+            ball_visible=rendered_ball_visibility(sim, False),
+        )
+        assert t.ball is not None and cam.in_image(np.array([t.ball.pixel]), 20.0)[0]
+        return t.ball.counted
+
+    assert not counted(post.base.y)
+    assert counted(post.base.y + 0.5)

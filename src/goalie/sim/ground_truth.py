@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -205,6 +206,63 @@ def skewed_rows(
     return np.where(src_ok, y, np.nan)
 
 
+def shutter_shift(
+    height: int,
+    omega_cam: tuple[float, float],
+    fx: float,
+    fy: float,
+    readout_s: float,
+) -> Callable[[Array], Array] | None:
+    """Where the rolling shutter puts scene pixels (N, 2: col, row; the projection at the
+    frame's stamp, its centre row) in the delivered image: the inverse of the shear of
+    `goalie.sim.nao_camera.skew_and_blur` (output (x, y) shows the scene at
+    (x - a (y - h/2), (1 - b) y + b h/2)). None where that leaves the image unwarped."""
+    h = float(height)
+    a = -fx * omega_cam[1] * readout_s / h
+    b = fy * omega_cam[0] * readout_s / h
+    if abs(a) * h / 2 <= 0.3 and abs(b) * h / 2 <= 0.3:
+        return None
+
+    def shift(uv: Array) -> Array:
+        uv = np.atleast_2d(np.asarray(uv, float))
+        y = (uv[:, 1] - b * h / 2) / (1.0 - b)
+        return np.column_stack([uv[:, 0] + a * (y - h / 2), y])
+
+    return shift
+
+
+BALL_VISIBLE_FRACTION = 0.5
+"""A ball is counted when at least this share of its disc (the part inside the image) shows
+the ball in the rendered frame (`ball_visible_fraction`)."""
+
+
+def ball_visible_fraction(
+    geom_ids: NDArray[np.int32],
+    ball_geoms: frozenset[int],
+    centre_px: tuple[float, float],
+    radius_px: float,
+    see_through: frozenset[int] = frozenset(),
+) -> float:
+    """Share of the ball's disc (centre, radius: its projection in the rendered image, before
+    any rolling shutter; the part inside the image) whose pixels show one of `ball_geoms` in a
+    segmentation render `geom_ids` (`Simulator.render_geom_ids`), pixels showing a geom of
+    `see_through` (the nets) counted as the ball's. 0 for a disc outside the image."""
+    h, w = geom_ids.shape
+    u, v, r = centre_px[0], centre_px[1], max(radius_px, 0.5)
+    c0, c1 = max(0, math.floor(u - r)), min(w - 1, math.ceil(u + r))
+    r0, r1 = max(0, math.floor(v - r)), min(h - 1, math.ceil(v + r))
+    if c0 > c1 or r0 > r1:
+        return 0.0
+    yy, xx = np.mgrid[r0 : r1 + 1, c0 : c1 + 1]
+    disc = (xx - u) ** 2 + (yy - v) ** 2 <= r * r
+    n = int(disc.sum())
+    if n == 0:
+        return 0.0
+    ids = geom_ids[r0 : r1 + 1, c0 : c1 + 1][disc]
+    shows = np.isin(ids, list(ball_geoms | see_through))
+    return float(shows.sum()) / n
+
+
 def occluded(
     eye: Array,
     points: Array,
@@ -250,13 +308,20 @@ def frame_truth(
     margin_px: float = 4.0,
     partial_px: float = 30.0,
     obstacles: list[tuple[float, float, float, float]] | None = None,
+    shutter: Callable[[Array], Array] | None = None,
+    ball_visible: Callable[[tuple[float, float], float], float] | None = None,
 ) -> FrameTruth:
     """What the camera at `camera` (robot frame) on a robot at `pose` (field) sees: features
     `margin_px` inside the image are `counted`; those up to `partial_px` outside are listed
     (partly visible) but not counted. A line junction hidden behind the ball or a goal post
     (the ray from the camera to the junction point meets it first) is listed, not counted;
     so are a ball and a post hidden behind one of `obstacles` (other robots: upright
-    cylinders (x, y, radius, height) in the field frame)."""
+    cylinders (x, y, radius, height) in the field frame).
+
+    `shutter` (`shutter_shift`) moves every pixel to where the delivered image shows it (a
+    rolling shutter). `ball_visible` (the ball's projected centre and radius -> the share of it
+    the rendered frame shows, `ball_visible_fraction`) replaces the cylinders' test for the
+    ball: counted when at least BALL_VISIBLE_FRACTION of it is seen."""
     robots_r: list[tuple[float, float, float, float]] = []
     for ox, oy, orad, oh in obstacles or []:
         a, b = _to_robot(pose, np.array([ox]), np.array([oy]))
@@ -266,6 +331,8 @@ def frame_truth(
     iy = np.array([i.position.y for i in inter])
     rx, ry = _to_robot(pose, ix, iy)
     uv, front = camera.ground_to_pixel(np.column_stack([rx, ry]))
+    if shutter is not None:
+        uv = shutter(uv)
     vis = front & camera.in_image(uv, -partial_px)
     counted = front & camera.in_image(uv, margin_px)
     spheres: list[tuple[Array, float]] = []
@@ -299,6 +366,8 @@ def frame_truth(
     gp = field.goal_posts
     px, py = _to_robot(pose, np.array([p.base.x for p in gp]), np.array([p.base.y for p in gp]))
     uv, front = camera.ground_to_pixel(np.column_stack([px, py]))
+    if shutter is not None:
+        uv = shutter(uv)
     vis = front & camera.in_image(uv, -partial_px)
     counted = front & camera.in_image(uv, margin_px)
     if robots_r:
@@ -320,19 +389,26 @@ def frame_truth(
     if ball_xyz is not None:
         bx, by = _to_robot(pose, np.array([ball_xyz[0]]), np.array([ball_xyz[1]]))
         centre = np.array([[bx[0], by[0], ball_xyz[2]]])
-        uv, front = camera.project(centre)
+        uv0, front = camera.project(centre)
+        uv = uv0 if shutter is None else shutter(uv0)
         if front[0] and camera.in_image(uv, -partial_px)[0]:
             dist3 = float(np.linalg.norm(centre[0] - camera.position))
             r = field.ball_radius
             ang = math.asin(min(1.0, r / max(dist3, r)))
             radius_px = camera.intrinsics.fy * math.tan(ang)
+            if ball_visible is not None:
+                seen = (
+                    ball_visible((float(uv0[0, 0]), float(uv0[0, 1])), radius_px)
+                    >= BALL_VISIBLE_FRACTION
+                )
+            else:
+                seen = not (robots_r and occluded(camera.position, centre, [], robots_r)[0])
             ball = TruthBall(
                 (float(uv[0, 0]), float(uv[0, 1])),
                 radius_px,
                 (float(bx[0]), float(by[0])),
                 float(math.hypot(bx[0], by[0])),
-                bool(camera.in_image(uv, margin_px)[0])
-                and not (robots_r and occluded(camera.position, centre, [], robots_r)[0]),
+                bool(camera.in_image(uv, margin_px)[0]) and seen,
             )
     # The carpet's edge behind a goal's net is not seen (the realistic world's nets hide it).
     rows = boundary_rows(camera, pose, field.carpet_half_extents, goal_boxes(field))
@@ -421,9 +497,12 @@ def render_random_view(
     sim.reset(ball, pose, posture_with_head(posture, yaw, pitch))
     sim.step(settle_steps)
     cam = sim.camera_model(lower)
+    seen = rendered_ball_visibility(sim, lower)
     if sim.scene is None:
         image = sim.render(lower)
-        truth = frame_truth(sim.field, cam, sim.base_pose, tuple(sim.ball_position()))
+        truth = frame_truth(
+            sim.field, cam, sim.base_pose, tuple(sim.ball_position()), ball_visible=seen
+        )
         return RenderedView(image, cam, pose, truth)
     from goalie.perception.image_format import yuyv_to_rgb
     from goalie.sim.nao_camera import NaoCameras
@@ -449,17 +528,43 @@ def render_random_view(
 
         sx, sy, _ = shooter_stance(ball.x, ball.y, shooter[0], shooter[1])
         obstacles.append((sx, sy, 0.09, 0.55))
-    truth = frame_truth(
-        sim.field, cam, sim.base_pose, tuple(sim.ball_position()), obstacles=obstacles
-    )
-    # The carpet's edge where the delivered (rolling-shutter) image shows it.
+    # Every pixel where the delivered (rolling-shutter) image shows it; the ball counted when
+    # the rendered frame shows it (robots' limbs, the keeper's own feet).
     k = cam.intrinsics
     readout = sim.scene.params.readout_lower_s if lower else sim.scene.params.readout_upper_s
+    truth = frame_truth(
+        sim.field,
+        cam,
+        sim.base_pose,
+        tuple(sim.ball_position()),
+        obstacles=obstacles,
+        shutter=shutter_shift(k.height, omega, k.fx, k.fy, readout),
+        ball_visible=seen,
+    )
     truth = dataclasses.replace(
         truth,
         boundary_rows=skewed_rows(truth.boundary_rows, k.height, omega, k.fx, k.fy, readout),
     )
     return RenderedView(yuyv_to_rgb(frame.image), cam, pose, truth, frame, tuple(obstacles))
+
+
+def rendered_ball_visibility(
+    sim: Simulator, lower: bool
+) -> Callable[[tuple[float, float], float], float]:
+    """`frame_truth`'s `ball_visible` for the simulator's camera as it is now: the share of the
+    ball's disc that a segmentation render of the same camera shows as the ball (or a net)."""
+    m = sim.model
+    ball_body = m.body("ball").id
+    ball_geoms = frozenset(g for g in range(m.ngeom) if m.geom_bodyid[g] == ball_body)
+    nets = frozenset(g for g in range(m.ngeom) if "_net_" in m.geom(g).name)
+    ids: list[NDArray[np.int32]] = []
+
+    def seen(centre_px: tuple[float, float], radius_px: float) -> float:
+        if not ids:  # rendered only when a ball is in view
+            ids.append(sim.render_geom_ids(lower))
+        return ball_visible_fraction(ids[0], ball_geoms, centre_px, radius_px, nets)
+
+    return seen
 
 
 ROBOT_VISUAL_MARGIN_M = 0.045

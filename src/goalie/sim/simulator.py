@@ -410,6 +410,29 @@ class Simulator:
         self._renderer.update_scene(self.data, camera=self._cam)
         return np.asarray(self._renderer.render())
 
+    def render_geom_ids(self, lower: bool = False) -> NDArray[np.int32]:
+        """Which geom each pixel of the head camera's image (as `render`) shows, -1 for none:
+        the vision truth's visibility test (what the rendered image really hides)."""
+        if lower:
+            if self._lower_renderer is None:
+                k = self.lower_intrinsics
+                self._lower_renderer = self._make_renderer(k.height, k.width)
+            r = self._lower_renderer
+        else:
+            if self._renderer is None:
+                self._renderer = self._make_renderer(
+                    self.params.render_height, self.params.render_width
+                )
+            r = self._renderer
+        r.update_scene(self.data, camera=self._lower_cam if lower else self._cam)
+        r.enable_segmentation_rendering()
+        try:
+            seg = np.asarray(r.render())
+        finally:
+            r.disable_segmentation_rendering()
+        ids = seg[:, :, 0].astype(np.int32)
+        return np.where(seg[:, :, 1] == int(mujoco.mjtObj.mjOBJ_GEOM), ids, -1)
+
     def render_topdown(self, width: int = 640, height: int = 480) -> NDArray[np.uint8]:
         """A free camera looking at the own goal from above and behind, for pictures."""
         if self._renderer is None:
