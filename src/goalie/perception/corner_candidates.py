@@ -91,14 +91,21 @@ def merge_points(points: list[tuple[float, float]], radius: float) -> list[tuple
 
 
 @lru_cache(maxsize=64)
-def _perimeter(half: int) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+@lru_cache(maxsize=256)
+def _perimeter(
+    half: int, width: int = 0
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
     """Offsets (dx, dy) of the pixels of a square of half side `half`, clockwise from the
-    top-left corner."""
+    top-left corner, and their offsets dy * `width` + dx in a flattened image of that width
+    (built once per size: the corner search reads thousands of squares a second)."""
     n = 2 * half
     r = np.arange(-half, half)
     xs = np.concatenate([r, np.full(n, half), -r, np.full(n, -half)])
     ys = np.concatenate([np.full(n, -half), r, np.full(n, half), -r])
-    return xs, ys
+    flat = ys * width + xs
+    for a in (xs, ys, flat):
+        a.setflags(write=False)
+    return xs, ys, flat
 
 
 def square_crossings(
@@ -135,8 +142,8 @@ def square_runs(
     rx, ry = round(cx), round(cy)
     if rx - half < 0 or ry - half < 0 or rx + half >= w or ry + half >= h:
         return 0.0, None
-    px, py = _perimeter(half)
-    flat = (py + ry) * w + (px + rx)
+    px, py, off = _perimeter(half, w)
+    flat = off + (ry * w + rx)
     on = white.ravel()[flat] > 0
     n_on = int(np.count_nonzero(on))
     nper = len(on)
