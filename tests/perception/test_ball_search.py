@@ -271,3 +271,33 @@ def test_dataset_bench_reports_unseen_images(tmp_path, settings, random_scenes):
     assert b["tp"] + b["fn"] == n
     assert r["ball_unseen"] == b
     assert b["tp"] >= 1
+
+
+def test_dataset_bench_scores_labelled_images_apart(tmp_path, settings, random_scenes):
+    """A VOC image without an XML counts as having no ball in `ball`; `ball_labelled_images`
+    scores only the images with a label file: the same frame twice, once labelled and once
+    not, gives a false ball in `ball` and none there (on the first near ball the detector
+    finds)."""
+    near = [s for s in random_scenes if s.truth.ball is not None and s.truth.ball.radius_px >= 8]
+    for k, s in enumerate(near[:6]):
+        d = tmp_path / str(k)
+        d.mkdir()
+        tb = s.truth.ball
+        for name in ("frame0001_labelled", "frame0002_unlabelled"):
+            cv2.imwrite(str(d / f"{name}.png"), s.image[:, :, ::-1])
+        x0, y0 = tb.pixel[0] - tb.radius_px, tb.pixel[1] - tb.radius_px
+        x1, y1 = tb.pixel[0] + tb.radius_px, tb.pixel[1] + tb.radius_px
+        (d / "frame0001_labelled.xml").write_text(
+            "<annotation><object><name>ball</name><bndbox>"
+            f"<xmin>{x0}</xmin><ymin>{y0}</ymin><xmax>{x1}</xmax><ymax>{y1}</ymax>"
+            "</bndbox></object></annotation>"
+        )
+        r = evaluate_dataset(settings, d, "voc")
+        assert r["images"] == 2 and r["unlabelled_images"] == 1
+        b, bl = r["ball"], r["ball_labelled_images"]
+        assert bl["tp"] == b["tp"] and bl["fn"] == b["fn"]
+        if b["tp"] == 1:
+            # The same detections in the unlabelled copy: all false there.
+            assert b["fp"] == 2 * bl["fp"] + 1
+            return
+    pytest.fail("the detector found none of the near balls")

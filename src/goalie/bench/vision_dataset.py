@@ -53,6 +53,9 @@ class LabelledImage:
     field_mask: Path | None = None
     group: str = ""
     extra: dict[str, Any] = field(default_factory=dict)
+    labelled: bool = True
+    """The set has a label file for the image (VOC: its XML). False: the set reads it as having
+    no ball, which a set that labels only some frames does not promise."""
 
 
 def iou(a: Box, b: Box) -> float:
@@ -87,7 +90,7 @@ def read_voc(d: Path) -> list[LabelledImage]:
                     )
                 except ValueError:
                     continue
-        out.append(LabelledImage(img, boxes, group=img.parent.name))
+        out.append(LabelledImage(img, boxes, group=img.parent.name, labelled=xml.is_file()))
     return out
 
 
@@ -192,7 +195,9 @@ def evaluate_dataset(settings: Settings, d: Path, fmt: str, console: Any = None)
     """Scores on one labelled set. `ball`: every ball the detector reports against every
     labelled ball (greedy, IoU >= 0.5; `median_m` there is the median radius error in
     pixels); `ball_best_per_image`: the best detection of each image only; `ball_unseen`:
-    every ball, on the images the detector was not trained on."""
+    every ball, on the images the detector was not trained on; `ball_labelled_images`: every
+    ball, on the images that have a label file (VOC: an XML beside them; a set that labels only
+    some frames has balls in the others, which `ball` counts as false)."""
     params = settings.load(VisionParams, "vision")
     detector = params.ball_detector
     if detector == "cnn":
@@ -205,6 +210,7 @@ def evaluate_dataset(settings: Settings, d: Path, fmt: str, console: Any = None)
     ball = FeatureScore()
     best1 = FeatureScore()
     ball_unseen = FeatureScore()
+    ball_labelled = FeatureScore()
     n_unseen = 0
     fb = FeatureScore()
     for it in items:
@@ -226,6 +232,8 @@ def evaluate_dataset(settings: Settings, d: Path, fmt: str, console: Any = None)
         score_balls(best1, dets[:1], it.balls)
         if unseen:
             score_balls(ball_unseen, dets, it.balls)
+        if it.labelled:
+            score_balls(ball_labelled, dets, it.balls)
         if it.field_mask is not None:
             m = cv2.imread(str(it.field_mask), cv2.IMREAD_GRAYSCALE)
             if m is None:
@@ -256,6 +264,8 @@ def evaluate_dataset(settings: Settings, d: Path, fmt: str, console: Any = None)
         "ball_best_per_image": best1.to_json(),
         "ball_unseen": ball_unseen.to_json(),
         "unseen_images": n_unseen,
+        "ball_labelled_images": ball_labelled.to_json(),
+        "unlabelled_images": sum(1 for it in items if not it.labelled),
         "field_boundary": fb.to_json(),
         "corners": None,
         "posts": None,

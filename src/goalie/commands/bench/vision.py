@@ -38,6 +38,7 @@ def _print_table(title: str, results: dict[str, Any]) -> None:
         "ball",
         "ball_best_per_image",
         "ball_unseen",
+        "ball_labelled_images",
         "ball_lower",
         "robots",
         "corners",
