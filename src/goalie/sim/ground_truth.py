@@ -490,7 +490,10 @@ def render_random_view(
 
     In the realistic world also a world (light, robots, a shooter standing behind the ball)
     and a head turning at a random rate (rolling shutter, blur) from the same `rng`; the truth
-    counts only what no robot hides."""
+    puts every feature where the rolling shutter shows it and counts corners and posts only
+    where no robot (a cylinder) hides them. In both worlds the ball is counted only when the
+    rendered frame shows at least BALL_VISIBLE_FRACTION of it (a segmentation render of the
+    same camera: robots' limbs, goal posts, the keeper's own feet)."""
     pose, ball, yaw, pitch = random_keeper_view(sim.field, rng)
     if lower:
         ball, pitch = lower_view_ball(sim.field, pose, yaw, rng)
