@@ -11,9 +11,10 @@ Per cycle after the kick: the time since the kick, the keeper's activation trace
 state -> skill), the motion that runs, the decision's action and reason, the policy's
 candidates (`ours`: each allowed motion's value now and the best value after waiting), the
 shot prediction the decision saw (goal probability, crossing y and its std, time to the keeper
-and its std), the keeper's estimated and true pose and whether it was inside its penalty
-area. Per episode: the outcome, the first defence motion and when it started, and a one-word
-`why` for an episode without one (see `classify`)."""
+and its std), the frame's ball percepts (`seen`) and head angles, the keeper's estimated and
+true pose and whether it was inside its penalty area. Per episode: the outcome, the first
+defence motion and when it started, and a one-word `why` for an episode without one (see
+`classify`)."""
 
 from __future__ import annotations
 
@@ -94,6 +95,8 @@ def trace_episode(session: KeeperSession, shot: Any, pre_s: float = 0.1) -> dict
                 "odo": [round(odo.x, 3), round(odo.y, 3), round(odo.theta, 4)],
                 "odo_used": [round(used.x, 3), round(used.y, 3), round(used.theta, 4)],
                 "gyro_z": _r(gz, 4),
+                "seen": len(rec.percepts.balls),
+                "head": [round(frame.joints.head_yaw, 3), round(frame.joints.head_pitch, 3)],
             }
         )
 

@@ -293,6 +293,7 @@ REFERENCE = {
     "min_gain": 0.05,
     "deadline_max_time_std_s": math.inf,
     "deadline_min_value": 0.0,
+    "time_nodes": 3.0,
 }
 """The mechanism tests' parameters (the shipped ones are tuned and may move)."""
 
@@ -541,6 +542,7 @@ def test_ours_penalty_parameters_leave_other_shots_alone(settings, field):
         penalty_lookahead_steps=6.0,
         penalty_info_shrink=0.1,
         penalty_early_inflation=5.0,
+        penalty_time_nodes=15.0,
     )
     assert [a.decide(c) for c in cases] == [b.decide(c) for c in cases]
 
@@ -658,3 +660,94 @@ def test_ours_commits_earlier_on_a_slow_robot(settings, field, latency_s, period
     slow = dataclasses.replace(base, decision_latency_s=latency_s, frame_period_s=period_s)
     d = pol.decide(slow)
     assert d.action == "dive_left", d.reason
+
+
+def _exact_cover(m, mu, sd, tk, ts, delay, r, n=4001):
+    """`_covered` by brute force: the arrival time on a fine grid over +-6 standard deviations."""
+    from goalie.behavior.policies.common import coverage_probability
+
+    p = tot = 0.0
+    for k in range(n):
+        z = -6.0 + 12.0 * k / (n - 1)
+        w = math.exp(-0.5 * z * z)
+        tot += w
+        p += w * coverage_probability(m, mu, sd, max(max(tk + ts * z, 0.0) - delay, 0.0), r)
+    return p / tot
+
+
+def test_ours_time_nodes_follow_the_dives_reach_step(settings, field):
+    # A dive whose reach jumps within a cycle or two, a ball 0.4 m out in 0.5 +- 0.1 s, started
+    # 0 .. 5 cycles later: nine nodes over the arrival time give the cover within 0.01 of the
+    # brute-force integral at every delay; three are off by more than 0.05 (they see the step
+    # only where the middle node crosses it: waiting looks free, then costs at once).
+    from goalie.behavior.policies.common import find
+    from goalie.behavior.policies.default_reaches import default_reaches
+    from goalie.behavior.policies.ours import _covered, gauss_nodes
+
+    dive = find(default_reaches(), "dive_left")
+    assert dive is not None
+    err = {3: 0.0, 9: 0.0}
+    for k in range(6):
+        args = (dive, 0.4, 0.05, 0.5, 0.1, 0.06 + k / 30, 0.05)
+        exact = _exact_cover(*args)
+        for n in err:
+            err[n] = max(err[n], abs(_covered(*args, gauss_nodes(n)) - exact))
+    assert err[9] < 0.01 and err[3] > 0.05, err
+
+
+def test_ours_time_nodes_see_what_a_cycle_of_waiting_costs(settings, field):
+    # 0.55 +- 0.15 s to the keeper at the NAO's 0.04 s latency, the look-ahead rule alone (no
+    # deadline): with three time nodes waiting a cycle looks as good as the dive now; with nine
+    # it costs the dive's cover, and the policy dives.
+    i = _uncertain_time(make_inputs(settings, field, 1.0, 0.45, -1.9, 0.0, sigma_m=0.05), 0.15)
+    i = dataclasses.replace(i, decision_latency_s=0.04)
+    over = {"deadline_z": math.inf, "early_inflation": 0.0}
+    d3 = _ours(settings, field, time_nodes=3.0, **over).decide(i)
+    assert d3.action == "none" and "wait" in d3.reason, d3.reason
+    d9 = _ours(settings, field, time_nodes=9.0, **over).decide(i)
+    assert d9.action == "dive_left", d9.reason
+
+
+def test_ours_penalty_time_nodes_apply_to_a_penalty_kick(settings, field):
+    # The same first rolling cycle after a rest on the penalty mark, and after a rest elsewhere:
+    # `penalty_time_nodes` changes the motions' values on the penalty kick only.
+    mark = field.penalty_mark(own=True)
+    vals = {}
+    for start in ("mark", "elsewhere"):
+        x0, y0 = mark.x - KEEPER.x, mark.y - KEEPER.y + (0.0 if start == "mark" else 0.8)
+        for n in (1.0, 9.0):
+            pol = _ours(settings, field, penalty_time_nodes=n, penalty_min_time_std_s=0.15)
+            rest = make_inputs(settings, field, x0, y0, 0.0, 0.0, time_s=10.0)
+            pol.decide(dataclasses.replace(rest, ball=dataclasses.replace(rest.ball, resting=True)))
+            roll = make_inputs(
+                settings, field, x0 - 0.07, y0 + 0.01, -2.0, 0.4, time_s=10.0 + 1 / 30, sigma_m=0.1
+            )
+            pol.decide(roll)
+            assert pol.penalty_kick == (start == "mark")
+            vals[start, n] = dict(pol.candidates)
+    assert vals["mark", 1.0] != pytest.approx(vals["mark", 9.0])
+    assert vals["elsewhere", 1.0] == pytest.approx(vals["elsewhere", 9.0])
+
+
+@pytest.mark.parametrize("value", [2.5, 0.0, 16.0])
+def test_ours_rejects_bad_time_nodes(value):
+    from goalie.config import ConfigError, Settings
+
+    s = Settings()
+    s.add_override(f"policy_ours.penalty_time_nodes={value}")
+    with pytest.raises(ConfigError, match="penalty_time_nodes"):
+        make_policy("ours", s, None)  # type: ignore[arg-type]
+
+
+def test_ours_shipped_first_estimate_is_not_inflated(settings, field):
+    # The shipped parameters take the ball model's first rolling estimate as it comes (its
+    # stds are already wider than its errors, keeper-analysis.md section 9): the value of each
+    # motion on a track's first cycle is the value on any later cycle with the same estimate.
+    pol = make_policy("ours", settings, field)
+    first = make_inputs(settings, field, 1.0, 0.4, -1.9, 0.0, sigma_m=0.15)
+    pol.decide(first)
+    a = dict(pol.candidates)
+    pol.decide(dataclasses.replace(first, time_s=first.time_s + 0.2))
+    b = dict(pol.candidates)
+    for k in ("dive_left", "plant", "squat"):
+        assert a[k] == pytest.approx(b[k], abs=1e-9), (k, a, b)

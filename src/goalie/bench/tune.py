@@ -335,7 +335,7 @@ def tune(
     study.enqueue_trial({k: min(max(base[k], lo), hi) for k, (lo, hi) in space.items()})
     dists: dict[str, optuna.distributions.BaseDistribution] = {
         k: optuna.distributions.FloatDistribution(
-            lo, hi, step=1.0 if k.endswith("lookahead_steps") else None
+            lo, hi, step=1.0 if k.endswith(("lookahead_steps", "time_nodes")) else None
         )
         for k, (lo, hi) in space.items()
     }

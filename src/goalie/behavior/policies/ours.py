@@ -82,15 +82,20 @@ PARAM_BOUNDS: Mapping[str, tuple[float, float]] = MappingProxyType(
         "penalty_lookahead_steps": (1.0, 10.0),
         "penalty_info_shrink": (0.0, 1.0),
         "penalty_early_inflation": (0.0, 10.0),
+        "time_nodes": (1.0, 15.0),
+        "penalty_time_nodes": (1.0, 15.0),
     }
 )
 """Valid range of every parameter (inclusive); config/policy_ours.toml and `goalie tune`'s
 search ranges must stay inside."""
 
-_T_NODES = tuple(float(z) for z in np.polynomial.hermite_e.hermegauss(3)[0])
-_T_WEIGHTS = tuple(
-    float(w) for w in np.polynomial.hermite_e.hermegauss(3)[1] / math.sqrt(2 * math.pi)
-)
+
+def gauss_nodes(n: int) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """Gauss-Hermite nodes (in standard deviations) and weights (summing to 1) of N(0, 1)."""
+    z, w = np.polynomial.hermite_e.hermegauss(n)
+    return tuple(float(v) for v in z), tuple(float(v) for v in w / math.sqrt(2 * math.pi))
+
+
 _MU_NODES = tuple(float(z) for z in np.polynomial.hermite_e.hermegauss(5)[0])
 _MU_WEIGHTS = tuple(
     float(w) for w in np.polynomial.hermite_e.hermegauss(5)[1] / math.sqrt(2 * math.pi)
@@ -163,6 +168,13 @@ class OursParams:
     """`info_shrink` for a penalty kick."""
     penalty_early_inflation: float = 1.0
     """`early_inflation` for a penalty kick."""
+    time_nodes: float = 3.0
+    """Gauss-Hermite nodes over the arrival time (a whole number). The dive's reach jumps from
+    0.21 m to 0.61 m within 0.05 s; three nodes spread about +-1.7 standard deviations (0.1-0.3 s
+    on the first estimates) see that step only when the middle node crosses it, so a cycle of
+    waiting looks free until it suddenly costs two thirds of the dive's cover."""
+    penalty_time_nodes: float = 3.0
+    """`time_nodes` for a penalty kick."""
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -172,17 +184,24 @@ class OursParams:
                 continue  # inf: the rule is off
             if not lo <= v <= hi:  # NaN fails too
                 raise ConfigError(f"policy_ours: key '{f.name}' = {v} outside [{lo}, {hi}]")
-            if f.name.endswith("lookahead_steps") and v != round(v):
+            if f.name.endswith(("lookahead_steps", "time_nodes")) and v != round(v):
                 raise ConfigError(f"policy_ours: key '{f.name}' = {v} is not a whole number")
 
 
 def _covered(
-    m: MotionReach, mu: float, s: float, tk: float, ts: float, delay: float, r: float
+    m: MotionReach,
+    mu: float,
+    s: float,
+    tk: float,
+    ts: float,
+    delay: float,
+    r: float,
+    nodes: tuple[tuple[float, ...], tuple[float, ...]] = gauss_nodes(3),
 ) -> float:
     """P(the motion started `delay` s from now covers y ~ N(mu, s^2) arriving at
-    T ~ N(tk, ts^2))."""
+    T ~ N(tk, ts^2)), averaged over T at the Gauss-Hermite `nodes`."""
     p = 0.0
-    for z, w in zip(_T_NODES, _T_WEIGHTS, strict=True):
+    for z, w in zip(*nodes, strict=True):
         t = max(tk + ts * z, 0.0) - delay
         p += w * coverage_probability(m, mu, s, max(t, 0.0), r)
     return p
@@ -209,6 +228,8 @@ class OursPolicy:
     def __init__(self, params: OursParams, field: FieldGeometry | None = None) -> None:
         self.params = params
         self.field = field
+        self._t_nodes = gauss_nodes(round(params.time_nodes))
+        self._penalty_t_nodes = gauss_nodes(round(params.penalty_time_nodes))
         self._rolling_since: float | None = None
         self._rest_field_xy: tuple[float, float] | None = None
         self._penalty = False
@@ -270,7 +291,9 @@ class OursPolicy:
         margin, ground_cost, t_floor = p.defer_margin, p.ground_cost_per_s, p.min_time_std_s
         deadline_z = p.deadline_z
         steps, shrink = round(p.lookahead_steps), p.info_shrink
+        t_nodes = self._t_nodes
         if penalty and self.field is not None:
+            t_nodes = self._penalty_t_nodes
             margin, ground_cost = p.penalty_defer_margin, p.penalty_ground_cost_per_s
             deadline_z = p.penalty_deadline_z
             steps, shrink = round(p.penalty_lookahead_steps), p.penalty_info_shrink
@@ -292,7 +315,7 @@ class OursPolicy:
         blocks = [m for m in allowed if m.name not in WALKING]
 
         def value(m: MotionReach, mu_: float, s_: float, delay: float) -> float:
-            cover = _covered(m, mu_, s_, t_k, t_std, delay + lat, r)
+            cover = _covered(m, mu_, s_, t_k, t_std, delay + lat, r, t_nodes)
             return g * cover - ground_cost * m.ground_time_s
 
         now = {m.name: value(m, mu, sigma, 0.0) for m in allowed}
