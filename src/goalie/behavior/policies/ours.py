@@ -20,10 +20,12 @@ look-aheads (variance above the floor x `info_shrink`^j after j): the policy wai
 them is worth as much, since one cycle of data after a kick says little and three say a lot.
 
 Just after a kick the ball model switches from resting to rolling and its first velocities are
-poor (issue 20's analysis: the first rolling cycle overshoots the speed by up to 60 %, and its
-time standard deviation is a third of the real error). The policy therefore inflates both
-standard deviations by 1 + `early_inflation` on the first rolling cycle, falling linearly to 1
-over `early_s`, and floors the time's at `min_time_std_s`.
+poor. The policy can inflate both standard deviations by 1 + `early_inflation` on the first
+rolling cycle, falling linearly to 1 over `early_s` (shipped: 0, not at all: measured over 100
+shots per suite at the NAO's latency, the first estimates' errors are 0.57-0.73 of their
+predicted stds; keeper-analysis.md section 9), and floors the time's at `min_time_std_s`.
+The coverage is averaged over the arrival time at `time_nodes` Gauss-Hermite nodes
+(`penalty_time_nodes` on a penalty kick).
 
 Penalty kicks (the ball starts from rest on the penalty mark, the keeper on its line): the same
 rule, with the crossing's mean clamped to the goal mouth widened by `penalty_prior_margin_m`
