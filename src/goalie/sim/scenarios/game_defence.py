@@ -9,7 +9,8 @@ installed (oracle percepts otherwise, or with `render=False`).
 
 Invariants checked every cycle on the true state:
 - ``left_penalty_area``: once it reached its goal, the keeper stays in its penalty area
-  (grown by `area_margin_m`) unless it is going for the ball or clearing it;
+  (grown by `area_margin_m`) or its goal's mouth (where a dive may carry it) unless it is
+  going for the ball or clearing it;
 - ``dive_without_ball_in_play``: a defence motion (dive, plant, squat) starts only while a
   kicked ball is rolling;
 - ``not_back_in_goal``: the keeper is back in its goal area before each shot (within
@@ -220,9 +221,16 @@ class GameDefence:
         if not self.armed and self.keeper_in_goal():
             self.armed = True
             self.first_in_goal_s = self.t
+        # A dive near the line can carry the body into its own goal (the dynamic NAO falls
+        # where physics takes it); lying or standing up in the goal's mouth is not leaving.
+        in_goal = (
+            f.own_goal_line_x - f.dims.goal_depth_m <= me.x <= f.own_goal_line_x
+            and abs(me.y) <= f.dims.goal_inner_width_m / 2.0
+        )
         outside = (
             self.armed
             and state not in CHASE_STATES
+            and not in_goal
             and not f.in_own_penalty_area(me, self.params.area_margin_m)
         )
         if outside and not self.outside:
