@@ -109,3 +109,53 @@ def test_green_above_the_horizon_is_not_carpet(params: VisionParams) -> None:
     assert np.all(np.abs(fe.rows - 240.0) <= 4.0)
     free = extract_field(img, params.field)
     assert free is not None and np.all(free.rows <= 1.0)
+
+
+def _foot_scene(edge_row: int) -> np.ndarray:
+    """A lower camera's view of real grass (dark, hue 66) up to `edge_row`, a grey wall above,
+    and the robot's own white foot under the camera's cyan cast (hue 90: "green" by the broad
+    thresholds, brighter than the grass) filling most of the image's bottom."""
+    img = _scene(np.full(W, edge_row), (150, 150, 148))
+    rng = np.random.default_rng(1)
+    grass = _hsv_colour(66, 148, 70)
+    foot = _hsv_colour(90, 110, 165)
+    img[edge_row:] = grass
+    cv2.ellipse(img, (470, H), (330, 300), 0, 180, 360, foot, -1)
+    noise = rng.normal(0.0, 3.0, img.shape)
+    return np.clip(img + noise, 0, 255).astype(np.uint8)
+
+
+def test_own_foot_filling_the_bottom_is_not_the_carpet(params: VisionParams) -> None:
+    """The carpet's colour sample is mostly the foot here; its hue and brightness set it apart
+    and the darker surface is the carpet: the boundary stays at the carpet's edge, over the
+    foot, and a ball beyond where a line along the foot's outline would run is found."""
+    from goalie.perception.ball import detect_balls_without_pose
+    from goalie.perception.ball_verifier import BallVerifier
+    from goalie.perception.field_boundary import carpet_mask, green_mask
+
+    p = params.field
+    img = _foot_scene(60)
+    s = p.downsample
+    small = cv2.resize(img, (W // s, H // s), interpolation=cv2.INTER_AREA)
+    hsv = cv2.cvtColor(small, cv2.COLOR_RGB2HSV)
+    green = green_mask(hsv, p)
+    assert green[(H - 10) // s, 470 // s] == 255  # the foot passes the broad thresholds
+    carpet = carpet_mask(hsv, green, p)
+    assert carpet[(H - 10) // s, 470 // s] == 0
+    assert carpet[200 // s, 40 // s] == 255
+    fe = extract_field(img, p)
+    assert fe is not None
+    assert np.median(np.abs(fe.rows - 60.0)) <= 3.0
+    assert np.abs(fe.rows - 60.0).max() <= 8.0
+    # A ball on the grass left of the foot, above any line along the foot's outline.
+    u, v, r = 110, 150, 35
+    cv2.circle(img, (u, v), r, (235, 235, 235), -1, cv2.LINE_AA)
+    for a in range(5):
+        t = a * 2 * np.pi / 5
+        c = (round(u + 0.55 * r * np.cos(t)), round(v + 0.55 * r * np.sin(t)))
+        cv2.circle(img, c, r // 4, (25, 25, 25), -1, cv2.LINE_AA)
+    cv2.circle(img, (u, v), r // 4, (25, 25, 25), -1, cv2.LINE_AA)
+    fe = extract_field(img, p)
+    assert fe is not None and fe.rows[u] < v - r
+    dets = detect_balls_without_pose(img, fe.rows, params.ball_search, BallVerifier.load())
+    assert any(np.hypot(d.centre_px[0] - u, d.centre_px[1] - v) < 0.35 * r for d in dets)

@@ -43,11 +43,33 @@ def green_mask(hsv: U8, p: FieldParams) -> U8:
     return u8(cv2.inRange(hsv, lo, hi))
 
 
+def _split_modes(
+    hue: NDArray[np.float64], val: NDArray[np.float64], p: FieldParams
+) -> NDArray[np.bool_]:
+    """Of the green sample, the pixels that are the carpet: when their hues fall into two
+    groups (Otsu's split) at least `carpet_mode_separation` apart whose smaller holds at least
+    `carpet_mode_min_share` of them, two surfaces are in the sample and the darker is the
+    carpet: the other is something white under a colour cast (the robot's own foot filling a
+    lower camera's image, a line, a goal), brighter than a pigmented carpet. Else all."""
+    everything = np.ones(len(hue), bool)
+    if len(hue) < 32 or np.ptp(hue) < p.carpet_mode_separation:
+        return everything
+    h8 = np.clip(np.round(hue), 0, 180).astype(np.uint8).reshape(-1, 1)
+    t, _ = cv2.threshold(h8, 0, 255, cv2.THRESH_BINARY | cv2.THRESH_OTSU)
+    hi = hue > t
+    n_hi = int(np.count_nonzero(hi))
+    if min(n_hi, len(hue) - n_hi) < p.carpet_mode_min_share * len(hue):
+        return everything
+    if abs(float(np.median(hue[hi])) - float(np.median(hue[~hi]))) < p.carpet_mode_separation:
+        return everything
+    return hi if float(np.median(val[hi])) < float(np.median(val[~hi])) else ~hi
+
+
 def carpet_mask(hsv: U8, green: U8, p: FieldParams) -> U8:
     """The green pixels whose hue and saturation are this image's carpet's: learned from the
     green in the lower `carpet_sample_fraction` of the image (at a keeper's eye height the
-    carpet fills it), median and spread of the hue, median of the saturation. Too few green
-    pixels there: `green` as it is."""
+    carpet fills it; of two surfaces there, the darker, see `_split_modes`), median and spread
+    of the hue, median of the saturation. Too few green pixels there: `green` as it is."""
     sh = hsv.shape[0]
     r0 = int(sh * (1.0 - p.carpet_sample_fraction))
     g = green[r0:] > 0
@@ -56,6 +78,8 @@ def carpet_mask(hsv: U8, green: U8, p: FieldParams) -> U8:
         return green
     hue = hsv[r0:, :, 0][g].astype(np.float64)
     sat = hsv[r0:, :, 1][g].astype(np.float64)
+    keep = _split_modes(hue, hsv[r0:, :, 2][g].astype(np.float64), p)
+    hue, sat = hue[keep], sat[keep]
     hm = float(np.median(hue))
     spread = 1.4826 * float(np.median(np.abs(hue - hm)))
     tol = float(np.clip(p.carpet_hue_spreads * spread, p.carpet_hue_tolerance_min, 90.0))
@@ -68,7 +92,8 @@ def carpet_mask(hsv: U8, green: U8, p: FieldParams) -> U8:
 def column_tops(green: U8, gap: int) -> NDArray[np.int64]:
     """Per column, the top row of the green run that starts at the bottom of the image, allowing
     gaps of up to `gap` non-green rows (so lines and the ball do not stop the scan). A column
-    whose bottom rows are not green gives the image height."""
+    whose bottom rows are not green: the top of its lowest long green run; none, the image
+    height."""
     h = green.shape[0]
     g = green > 0
     if gap > 0:
@@ -78,7 +103,19 @@ def column_tops(green: U8, gap: int) -> NDArray[np.int64]:
         padded = np.vstack([g.astype(np.uint8), np.ones((2 * gap + 1, g.shape[1]), np.uint8)])
         g = cv2.morphologyEx(padded, cv2.MORPH_CLOSE, k)[:h] > 0
     run = np.cumprod(g[::-1], axis=0)
-    return np.asarray(h - run.sum(axis=0), dtype=np.int64)
+    tops = np.asarray(h - run.sum(axis=0), dtype=np.int64)
+    # A column whose bottom is not carpet (the robot's own foot filling a lower camera's image,
+    # a robot close in front): the top of its lowest run of carpet at least as long as a
+    # bridged gap twice over, so that the carpet beyond still tells where its edge is.
+    min_run = 2 * gap + 1
+    for c in np.flatnonzero(tops >= h).tolist():
+        col = np.concatenate([[False], g[:, c], [False]]).astype(np.int8)
+        d = np.diff(col)
+        starts, ends = np.flatnonzero(d == 1), np.flatnonzero(d == -1)
+        long = np.flatnonzero(ends - starts >= min_run)
+        if len(long):
+            tops[c] = int(starts[long[-1]])
+    return tops
 
 
 Line = tuple[float, float]

@@ -33,6 +33,11 @@ class FieldParams:
     """... and at least this far (OpenCV hue units) from it is still carpet."""
     carpet_saturation_fraction: float = range_field(between(0.0, 1.0))
     """Carpet: saturation at least this fraction of the carpet's median saturation."""
+    carpet_mode_separation: float = range_field(gt(0.0))
+    """Two groups of hue in the carpet's sample this far apart (OpenCV hue units, medians) are
+    two surfaces (the carpet and something white under a colour cast); the darker is taken."""
+    carpet_mode_min_share: float = range_field(between(0.0, 0.5))
+    """... when the smaller group holds at least this fraction of the sample."""
     fit_tolerance_px: float = range_field(gt(0.0))
     """A column top within this distance (full-resolution pixels) of a boundary line fits it."""
     second_line_min_columns: int = range_field(ge(1))
