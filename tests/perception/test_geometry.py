@@ -56,8 +56,15 @@ def test_column_tops_bridge_lines():
     g[36:, 2] = 0  # a thick line at the bottom of column 2
     from goalie.perception.field_boundary import column_tops
 
-    assert list(column_tops(g, 0)) == [10, 28, 40]
+    # Column 2's bottom is not green: the top of the green run above it (the carpet beyond a
+    # foot), not "no field".
+    assert list(column_tops(g, 0)) == [10, 28, 10]
     assert list(column_tops(g, 3)) == [10, 10, 10]
+    # No run as long as twice the gap plus one above a non-green bottom: no field there.
+    g2 = np.zeros((40, 2), np.uint8)
+    g2[5:10, 0] = 255
+    g2[5:30, 1] = 255
+    assert list(column_tops(g2, 3)) == [40, 5]
 
 
 def test_truth_boundary_matches_rendered_green(random_scenes):
