@@ -547,6 +547,17 @@ def test_ours_penalty_parameters_leave_other_shots_alone(settings, field):
     assert [a.decide(c) for c in cases] == [b.decide(c) for c in cases]
 
 
+def _rest_then_first_roll(pol, settings, field, x0, y0):
+    """`pol` sees the ball rest at (x0, y0) (robot frame), then its first rolling cycle: the
+    decision of that cycle."""
+    rest = make_inputs(settings, field, x0, y0, 0.0, 0.0, time_s=10.0)
+    pol.decide(dataclasses.replace(rest, ball=dataclasses.replace(rest.ball, resting=True)))
+    roll = make_inputs(
+        settings, field, x0 - 0.07, y0 + 0.01, -2.0, 0.4, time_s=10.0 + 1 / 30, sigma_m=0.1
+    )
+    return pol.decide(roll)
+
+
 def test_ours_penalty_early_inflation_applies_to_a_penalty_kick(settings, field):
     # The same first rolling cycle after a rest on the penalty mark: the inflation widens the
     # time's std, so the decision changes with it (and only on a penalty kick).
@@ -555,12 +566,7 @@ def test_ours_penalty_early_inflation_applies_to_a_penalty_kick(settings, field)
     reasons = []
     for infl in (0.0, 3.0):
         pol = _ours(settings, field, penalty_early_inflation=infl, penalty_defer_margin=0.0)
-        rest = make_inputs(settings, field, x0, y0, 0.0, 0.0, time_s=10.0)
-        pol.decide(dataclasses.replace(rest, ball=dataclasses.replace(rest.ball, resting=True)))
-        roll = make_inputs(
-            settings, field, x0 - 0.07, y0 + 0.01, -2.0, 0.4, time_s=10.0 + 1 / 30, sigma_m=0.1
-        )
-        d = pol.decide(roll)
+        d = _rest_then_first_roll(pol, settings, field, x0, y0)
         assert pol.penalty_kick
         reasons.append(d.reason)
     assert reasons[0] != reasons[1], reasons
@@ -717,12 +723,7 @@ def test_ours_penalty_time_nodes_apply_to_a_penalty_kick(settings, field):
         x0, y0 = mark.x - KEEPER.x, mark.y - KEEPER.y + (0.0 if start == "mark" else 0.8)
         for n in (1.0, 9.0):
             pol = _ours(settings, field, penalty_time_nodes=n, penalty_min_time_std_s=0.15)
-            rest = make_inputs(settings, field, x0, y0, 0.0, 0.0, time_s=10.0)
-            pol.decide(dataclasses.replace(rest, ball=dataclasses.replace(rest.ball, resting=True)))
-            roll = make_inputs(
-                settings, field, x0 - 0.07, y0 + 0.01, -2.0, 0.4, time_s=10.0 + 1 / 30, sigma_m=0.1
-            )
-            pol.decide(roll)
+            _rest_then_first_roll(pol, settings, field, x0, y0)
             assert pol.penalty_kick == (start == "mark")
             vals[start, n] = dict(pol.candidates)
     assert vals["mark", 1.0] != pytest.approx(vals["mark", 9.0])
