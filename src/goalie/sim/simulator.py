@@ -403,25 +403,8 @@ class Simulator:
                 " Install OSMesa: apt-get install -y libosmesa6"
             ) from None
 
-    def render(self, lower: bool = False) -> NDArray[np.uint8]:
-        """The head camera image (the upper one, or the `lower` one at its own resolution),
-        RGB uint8 (H, W, 3)."""
-        if lower:
-            if self._lower_renderer is None:
-                k = self.lower_intrinsics
-                self._lower_renderer = self._make_renderer(k.height, k.width)
-            self._lower_renderer.update_scene(self.data, camera=self._lower_cam)
-            return np.asarray(self._lower_renderer.render())
-        if self._renderer is None:
-            self._renderer = self._make_renderer(
-                self.params.render_height, self.params.render_width
-            )
-        self._renderer.update_scene(self.data, camera=self._cam)
-        return np.asarray(self._renderer.render())
-
-    def render_geom_ids(self, lower: bool = False) -> NDArray[np.int32]:
-        """Which geom each pixel of the head camera's image (as `render`) shows, -1 for none:
-        the vision truth's visibility test (what the rendered image really hides)."""
+    def _head_renderer(self, lower: bool) -> mujoco.Renderer:
+        """The upper or lower head camera's renderer (made on first use), its scene updated."""
         if lower:
             if self._lower_renderer is None:
                 k = self.lower_intrinsics
@@ -434,6 +417,17 @@ class Simulator:
                 )
             r = self._renderer
         r.update_scene(self.data, camera=self._lower_cam if lower else self._cam)
+        return r
+
+    def render(self, lower: bool = False) -> NDArray[np.uint8]:
+        """The head camera image (the upper one, or the `lower` one at its own resolution),
+        RGB uint8 (H, W, 3)."""
+        return np.asarray(self._head_renderer(lower).render())
+
+    def render_geom_ids(self, lower: bool = False) -> NDArray[np.int32]:
+        """Which geom each pixel of the head camera's image (as `render`) shows, -1 for none:
+        the vision truth's visibility test (what the rendered image really hides)."""
+        r = self._head_renderer(lower)
         r.enable_segmentation_rendering()
         try:
             seg = np.asarray(r.render())

@@ -25,7 +25,7 @@ def in_position(c: KeeperContext, _: Timing) -> bool:
     d = c.me.position.dist(tgt.position)
     p = c.params
     near = max(p.in_position_m, p.penalty_still_within_m) if c.penalty_stance else p.in_position_m
-    return d <= near and abs(wrap_angle(tgt.theta - c.me.theta)) <= c.params.in_position_rad
+    return d <= near and abs(wrap_angle(tgt.theta - c.me.theta)) <= p.in_position_rad
 
 
 def displaced(c: KeeperContext, _: Timing) -> bool:
