@@ -4,11 +4,13 @@ import pytest
 
 from goalie.bench.metrics import (
     EpisodeSummary,
+    compare_paired,
     failures,
     mcnemar_exact,
     paired_p_values,
     policy_metrics,
     score,
+    shot_outcomes,
     wilson_interval,
     wrong_side_dive,
 )
@@ -62,6 +64,24 @@ def test_timeouts_are_not_saves_and_own_goals_count_against():
     assert m["save_rate"] == pytest.approx(1 / 3)
     assert m["false_dives"] == 1 and m["false_dive_rate"] == pytest.approx(1 / 3)
     assert failures(eps, on_target) == [True, False, True, False, False]
+
+
+def test_shot_outcomes_by_index_and_paired_comparison():
+    eps = [_ep(2, "goal"), _ep(0, "save"), _ep(1, "miss")]
+    assert shot_outcomes(eps, 3) == ["save", "miss", "goal"]
+    with pytest.raises(ValueError, match="shot 2 has no episode"):
+        shot_outcomes(eps[1:], 3)
+    with pytest.raises(ValueError, match="repeated"):
+        shot_outcomes([*eps, _ep(0, "goal")], 3)
+    on_target = [True, True, True, False, True]
+    a = ["save", "goal", "goal", "goal", "timeout"]  # shot 3: an own goal; 4: timeout fails
+    b = ["goal", "save", "save", "miss", "save"]
+    c = compare_paired(a, b, on_target)
+    assert (c.saves_a, c.saves_b) == (1, 3)
+    assert (c.only_a_failed, c.only_b_failed) == (4, 1)
+    assert c.mcnemar_p == pytest.approx(mcnemar_exact(4, 1))
+    with pytest.raises(ValueError, match="different shots"):
+        compare_paired(a, b[:4], on_target)
 
 
 def test_wrong_side_dive():

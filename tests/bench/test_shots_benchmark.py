@@ -56,6 +56,7 @@ def test_result_document(small_run):
         "seed",
         "bound",
         "significance",
+        "on_target",
         "policies",
     }
     assert r["world"] == "clean" and r["body"] == "dynamic"
@@ -81,7 +82,37 @@ def test_result_document(small_run):
     # The keeper that never moves never dives.
     assert m["false_dives"] == 0
     n_goal_baseline = sum(b.summary.outcome == "goal" for b in small_run.baseline)
-    assert m["on_target"] == n_goal_baseline
+    assert m["on_target"] == n_goal_baseline == sum(r["on_target"])
+    # Per-shot outcomes, by shot index, agree with the episodes and the counts.
+    for p, rs in small_run.by_policy.items():
+        outs = r["policies"][p]["outcomes"]
+        assert outs == [e.summary.outcome for e in sorted(rs, key=lambda e: e.summary.index)]
+        kept = sum(t and o in ("save", "miss") for o, t in zip(outs, r["on_target"], strict=True))
+        assert kept == r["policies"][p]["saves"]
+
+
+def test_bench_pair_compares_two_files_on_the_same_shots(small_run, tmp_path, capsys):
+    from goalie.cli import main
+
+    a = tmp_path / "a.json"
+    a.write_text(json.dumps(small_run.result))
+    assert (
+        main(["bench", "pair", f"{a}:ours", f"{a}:stand", "--json", str(tmp_path / "c.json")]) == 0
+    )
+    c = json.loads((tmp_path / "c.json").read_text())
+    pol = small_run.result["policies"]
+    assert c["a"]["saves"] == pol["ours"]["saves"] and c["b"]["saves"] == pol["stand"]["saves"]
+    assert c["mcnemar_p"] == pytest.approx(pol["ours"]["mcnemar_p"]["stand"])
+    assert "McNemar p" in capsys.readouterr().out
+    other = dict(small_run.result, seed=6)
+    b = tmp_path / "b.json"
+    b.write_text(json.dumps(other))
+    assert main(["bench", "pair", str(a), str(b)]) == 2
+    assert "different shots: seed 5 vs 6" in capsys.readouterr().err
+    old = {k: v for k, v in small_run.result.items() if k != "on_target"}
+    b.write_text(json.dumps(old))
+    assert main(["bench", "pair", str(a), str(b)]) == 2
+    assert "no per-shot outcomes" in capsys.readouterr().err
 
 
 def test_outputs_and_html_replay_in_chromium(small_run, tmp_path):

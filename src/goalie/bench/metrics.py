@@ -119,12 +119,61 @@ def wrong_side_dive(
     return DIVE_SIDE[name] * (y - kt[2]) < -margin_m
 
 
+def shot_failed(outcome: str, on_target: bool) -> bool:
+    """A threat that was not kept out: a goal, an own goal, or an on-target timeout."""
+    return outcome == "goal" or (on_target and outcome not in KEPT_OUT)
+
+
 def failures(episodes: Sequence[EpisodeSummary], on_target: Sequence[bool]) -> list[bool]:
-    """Per episode (in the given order): a threat that was not kept out (a goal, an own goal,
-    or an on-target timeout)."""
-    return [
-        e.outcome == "goal" or (on_target[e.index] and e.outcome not in KEPT_OUT) for e in episodes
-    ]
+    """`shot_failed` per episode, in the given order."""
+    return [shot_failed(e.outcome, on_target[e.index]) for e in episodes]
+
+
+def shot_outcomes(episodes: Sequence[EpisodeSummary], n_shots: int) -> list[str]:
+    """The outcome of shot i at index i (the JSON's `policies.<p>.outcomes`, which lets two
+    runs' files be paired later); every shot must be present once."""
+    out = [""] * n_shots
+    for e in episodes:
+        if not 0 <= e.index < n_shots or out[e.index]:
+            raise ValueError(f"episode index {e.index} repeated or outside 0..{n_shots - 1}")
+        out[e.index] = e.outcome
+    if "" in out:
+        raise ValueError(f"shot {out.index('')} has no episode")
+    return out
+
+
+@dataclass(frozen=True)
+class PairedComparison:
+    """Two policies (or one policy in two runs) on the same shots."""
+
+    saves_a: int
+    saves_b: int
+    only_a_failed: int
+    """Shots that a failed and b kept out."""
+    only_b_failed: int
+    mcnemar_p: float
+
+
+def compare_paired(
+    outcomes_a: Sequence[str], outcomes_b: Sequence[str], on_target: Sequence[bool]
+) -> PairedComparison:
+    """Saves of each and the exact McNemar p of the discordant shots."""
+    if not len(outcomes_a) == len(outcomes_b) == len(on_target):
+        raise ValueError(
+            f"different shots: {len(outcomes_a)}, {len(outcomes_b)} outcomes, "
+            f"{len(on_target)} on-target flags"
+        )
+    fa = [shot_failed(o, t) for o, t in zip(outcomes_a, on_target, strict=True)]
+    fb = [shot_failed(o, t) for o, t in zip(outcomes_b, on_target, strict=True)]
+    only_a = sum(1 for x, y in zip(fa, fb, strict=True) if x and not y)
+    only_b = sum(1 for x, y in zip(fa, fb, strict=True) if y and not x)
+
+    def saves(outs: Sequence[str]) -> int:
+        return sum(1 for o, t in zip(outs, on_target, strict=True) if t and o in KEPT_OUT)
+
+    return PairedComparison(
+        saves(outcomes_a), saves(outcomes_b), only_a, only_b, mcnemar_exact(only_a, only_b)
+    )
 
 
 def score(

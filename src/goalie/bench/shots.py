@@ -8,7 +8,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from goalie.bench.metrics import failures, paired_p_values, score, wrong_side_dive
+from goalie.bench.metrics import (
+    failures,
+    paired_p_values,
+    score,
+    shot_outcomes,
+    wrong_side_dive,
+)
 from goalie.bench.report import (
     crossing_of,
     html_page,
@@ -103,6 +109,8 @@ def score_run(
     fails = {p: failures([r.summary for r in rs], on_target) for p, rs in by_policy.items()}
     for p, row in paired_p_values(fails).items():
         metrics[p]["mcnemar_p"] = row
+    for p, rs in by_policy.items():
+        metrics[p]["outcomes"] = shot_outcomes([r.summary for r in rs], len(baseline))
     return {
         "suite": suite,
         "tier": tier,
@@ -110,6 +118,7 @@ def score_run(
         "seed": seed,
         "bound": bound,
         "significance": 0.01,
+        "on_target": on_target,
         "policies": metrics,
     }
 
