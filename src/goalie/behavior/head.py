@@ -6,6 +6,7 @@ so images are not blurred (peak scan speed = 4 * amplitude / period)."""
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 from goalie.geometry.frames import FieldXY, Pose2D
 from goalie.geometry.kinematics import NaoDimensions
@@ -56,6 +57,61 @@ def scan(
 ) -> HeadRequest:
     """Sweep the yaw around `centre_yaw_rad` (triangle wave) at a fixed pitch."""
     return clamp(robot, centre_yaw_rad + amplitude_rad * triangle(t_s, period_s), pitch_rad)
+
+
+@dataclass(frozen=True)
+class BallSearch:
+    """A ball search under way: when it began, the head's yaw then and its fixations."""
+
+    since_s: float
+    start_yaw_rad: float
+    fixations_rad: tuple[float, ...]
+
+
+def ball_search_fixations(
+    first_yaw_rad: float, side: float, side_yaw_rad: float
+) -> tuple[float, ...]:
+    """The yaw fixations of a ball search: first where the ball was last seen (or straight
+    ahead), then the side `side` (+1 left, -1 right) and the other side, then ahead; the last
+    three repeat (`fixation_yaw`)."""
+    s = 1.0 if side >= 0.0 else -1.0
+    return (first_yaw_rad, s * side_yaw_rad, -s * side_yaw_rad, 0.0)
+
+
+def fixation_yaw(
+    t_s: float,
+    start_yaw_rad: float,
+    fixations_rad: tuple[float, ...],
+    dwell_s: float,
+    slew_rad_s: float,
+    repeat_from: int = 1,
+) -> float:
+    """The yaw target `t_s` after a search began at `start_yaw_rad`: each fixation is held for
+    the time the head needs to get there at `slew_rad_s` plus `dwell_s` (a still camera
+    sees a sharp image, a sweeping one a blurred one), then the next; after the last,
+    the fixations from `repeat_from` on again."""
+    if not fixations_rad or dwell_s <= 0.0 or slew_rad_s <= 0.0:
+        raise ValueError("a fixation scan needs fixations, dwell_s > 0 and slew_rad_s > 0")
+    prev, i, t_end = start_yaw_rad, 0, 0.0
+    loop_s = None
+    while True:
+        f = fixations_rad[i]
+        t_end += abs(f - prev) / slew_rad_s + dwell_s
+        if t_s < t_end:
+            return f
+        prev = f
+        i += 1
+        if i == len(fixations_rad):
+            i = min(repeat_from, len(fixations_rad) - 1)
+            if loop_s is None:
+                # one repeating loop's length, to skip whole loops of a long search at once
+                loop_s = sum(
+                    abs(fixations_rad[k] - fixations_rad[k - 1 if k > i else -1]) / slew_rad_s
+                    + dwell_s
+                    for k in range(i, len(fixations_rad))
+                )
+                if t_s - t_end > loop_s:
+                    t_end += loop_s * math.floor((t_s - t_end) / loop_s)
 
 
 def scan_speed(amplitude_rad: float, period_s: float) -> float:

@@ -397,6 +397,8 @@ RANGES: dict[str, dict[str, Range]] = {
         "scan_yaw_rad": NON_NEG,
         "scan_period_s": POSITIVE,
         "scan_pitch_rad": NON_NEG,
+        "ball_scan_side_yaw_rad": between(0.0, 2.09),
+        "ball_scan_dwell_s": between(0.01, 2.0),
         "landmark_scan_pitch_rad": NON_NEG,
         "ball_lead_s": NON_NEG,
         "set_play_distance_m": NON_NEG,

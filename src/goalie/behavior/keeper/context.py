@@ -60,6 +60,12 @@ class KeeperContext:
     penalty_stance: bool = False
     """A ball rested on the own penalty mark and has not come to rest elsewhere since: stand
     in the penalty stance (`KeeperParams.penalty_stance_m`)."""
+    ball_search: headctl.BallSearch | None = None
+    """The ball search of the cycles before (None: the last cycle did not search)."""
+    ball_searched: bool = False
+    """This cycle searched for the ball (`scan_for_ball`): the search goes on next cycle."""
+    last_head_yaw_rad: float = 0.0
+    """The yaw the head was last asked for (where a new search starts from), rad."""
 
     @property
     def set_play_distance_m(self) -> float:
@@ -216,11 +222,31 @@ class KeeperContext:
         self.head_skill = "track_ball"
 
     def scan_for_ball(self) -> None:
+        """Fixate in turn where the ball was last seen (if within `ball_memory_s`), one side,
+        the other side and ahead, each from the search's first cycle on. A sweep tied to the
+        clock went to the left first whatever the ball's side: a ball that lay to the right
+        was not seen for a second."""
         p = self.params
-        self.head_skill = "scan_ball"
-        self.head = headctl.scan(
-            self.robot, self.t, p.scan_yaw_rad, p.scan_period_s, p.scan_pitch_rad
+        s = self.ball_search
+        if s is None:
+            first, side = 0.0, 1.0
+            if self.ball_memory is not None and self.t - self.ball_memory_s <= p.ball_memory_s:
+                r = self.me.to_robot(self.ball_memory)
+                bearing = math.atan2(r.y, r.x)
+                first = max(-p.ball_scan_side_yaw_rad, min(p.ball_scan_side_yaw_rad, bearing))
+                side = 1.0 if bearing >= 0.0 else -1.0
+            fix = headctl.ball_search_fixations(first, side, p.ball_scan_side_yaw_rad)
+            s = self.ball_search = headctl.BallSearch(self.t, self.last_head_yaw_rad, fix)
+        self.ball_searched = True
+        yaw = headctl.fixation_yaw(
+            self.t - s.since_s,
+            s.start_yaw_rad,
+            s.fixations_rad,
+            p.ball_scan_dwell_s,
+            self.robot.head_yaw_speed_rad_s,
         )
+        self.head = headctl.clamp(self.robot, yaw, p.scan_pitch_rad)
+        self.head_skill = "scan_ball"
 
     def scan_for_landmarks(self, centre_yaw_rad: float = 0.0) -> None:
         p = self.params

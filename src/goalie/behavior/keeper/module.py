@@ -11,6 +11,7 @@ from goalie.behavior.game_control import (
     penalty_keeper_option,
     penalty_striker_option,
 )
+from goalie.behavior.head import BallSearch
 from goalie.behavior.keeper.context import KeeperContext
 from goalie.behavior.keeper.options import clear_ball_option, keeper_option
 from goalie.behavior.keeper.parameters import KeeperInputs, KeeperParams
@@ -101,6 +102,8 @@ class Keeper:
         self.last_save_s = -math.inf
         self.last_trace: tuple[ActivationRecord, ...] = ()
         self.last_decision = DefenceDecision("none")
+        self.ball_search: BallSearch | None = None
+        self.last_head_yaw_rad = 0.0
 
     def _goal_features(self) -> list[FieldXY]:
         """The own goal's surroundings: its posts, the corners in the penalty area, the mark
@@ -160,6 +163,8 @@ class Keeper:
             penalty_stance=self.penalty_stance,
             save_motion=self.save_motion,
             last_save_s=self.last_save_s,
+            ball_search=self.ball_search,
+            last_head_yaw_rad=self.last_head_yaw_rad,
         )
 
     @property
@@ -195,4 +200,6 @@ class Keeper:
         self.save_motion = ctx.save_motion
         self.last_save_s = ctx.last_save_s
         self.last_decision = ctx.last_decision
+        self.ball_search = ctx.ball_search if ctx.ball_searched else None
+        self.last_head_yaw_rad = ctx.head.yaw
         return BehaviorOutput(ctx.motion, ctx.head, trace_strings(self.last_trace))

@@ -97,6 +97,10 @@ class KeeperParams:
     scan_yaw_rad: float
     scan_period_s: float
     scan_pitch_rad: float
+    ball_scan_side_yaw_rad: float
+    """The ball search's side fixations, yaw left and right of ahead, rad."""
+    ball_scan_dwell_s: float
+    """The ball search holds the head still this long at each fixation, s."""
     landmark_scan_pitch_rad: float
     ball_lead_s: float
     """Track the ball where it will be this much later."""
