@@ -232,3 +232,125 @@ def test_a_confirmed_track_survives_a_short_loss(params):
     )
     assert m.valid and m.position.x == pytest.approx(2.02, abs=0.02)
     assert filt.percepts_in_track == 4  # the same track, updated (not restarted)
+
+
+# --- the kick re-fit (docs/keeper-analysis.md §10) --------------------------------------------
+def _kick_errors(params, seeds, speed=1.7, dist=1.6, after=(0.1, 0.25)):
+    """Mean |velocity error| (m/s) over the cycles `after` the kick, over kicked balls at
+    `speed` from `dist` metres in front of a standing keeper (the oracle's noise), and every
+    model's finiteness."""
+    errs = []
+    for seed in seeds:
+        rng = np.random.default_rng(seed)
+        ang = rng.uniform(-0.3, 0.3)
+        frames = track(
+            rng,
+            origin=(-4.25 + dist, rng.uniform(-0.3, 0.3)),
+            vel=(-speed * math.cos(ang), speed * math.sin(ang)),
+            t_kick=1.0 + rng.uniform(0.0, DT),
+            duration_s=1.6,
+        )
+        for f, m in zip(frames, run(BallFilter(params), frames), strict=True):
+            assert all(math.isfinite(v) for v in (m.position.x, m.position.y, *m.velocity))
+            if after[0] <= f.t - 1.0 < after[1]:
+                truth = true_robot_state(f)
+                errs.append(math.hypot(m.velocity[0] - truth[2], m.velocity[1] - truth[3]))
+    return float(np.mean(errs))
+
+
+def test_a_kicked_ball_is_captured_within_a_few_percepts(params):
+    """A ball kicked at 1.7 m/s 1.6 m from a standing keeper (40 tracks): 0.2-0.4 s after the
+    kick (from the sixth percept that shows it moving) the velocity is within 0.25 m/s on
+    average, 0.1-0.25 s within 0.5 m/s; the re-fit, which this clean hand-over from resting to
+    rolling does not need, leaves it as the plain IMM has it."""
+    seeds = range(40)
+    plain = dataclasses.replace(params, kick_refit_percepts=0)
+    assert _kick_errors(params, seeds, after=(0.2, 0.4)) < 0.25
+    early = _kick_errors(params, seeds, after=(0.1, 0.25))
+    assert early < 0.5
+    assert early == pytest.approx(_kick_errors(plain, seeds, after=(0.1, 0.25)), abs=0.02)
+
+
+def _kick_outside_gate(filt, speed=2.8, x0=1.4, k_kick=30):
+    """A resting ball whose rolling hypothesis is held the likelier one (model probabilities
+    set each cycle), kicked straight at the keeper at cycle `k_kick`: (the filter, its models)."""
+    odo = Pose2D(0.0, 0.0, 0.0)
+    cov = diag_cov(0.03, 0.03)
+    out = []
+    for k in range(45):
+        t = k * DT
+        if k < k_kick:
+            filt.mu = np.array([0.99, 0.01])  # rolling the likelier, as the walk made it
+        x = x0 - speed * max(0.0, t - k_kick * DT)
+        perc = Percepts(t, (BallPercept(RobotXY(x, 0.0), cov, 0.9),))
+        out.append(filt.step(BallFilterInputs(perc, odo, POSE, t)))
+    return filt, out
+
+
+def test_a_kick_outside_the_rolling_gate_is_refitted_not_restarted(params):
+    """The keeper's own motion can make the rolling hypothesis the likelier one of a resting
+    ball (seen in the replays; here forced by setting the model probabilities each cycle). The
+    rolling hypothesis then gets no kick spread, its velocity spread shrinks, and the kick's
+    percepts fall outside its gate: the plain IMM counts them as outliers and restarts the
+    track after `reinit_after_outliers` of them; the re-fit takes the first one as the kick."""
+    speed, k_kick = 2.8, 30
+    filt, ms = _kick_outside_gate(BallFilter(params))
+    plain, ps = _kick_outside_gate(BallFilter(dataclasses.replace(params, kick_refit_percepts=0)))
+    assert plain.rejected["outlier"] >= 2  # the plain IMM's capture waits for a restart
+    assert filt.kick_refits >= 1 and filt.rejected["outlier"] < plain.rejected["outlier"]
+    # the second percept after the kick: the re-fit has the shot, the plain filter not yet
+    k = k_kick + 2
+    assert ms[k].velocity[0] == pytest.approx(-speed, abs=0.6)
+    assert abs(ps[k].velocity[0]) < 1.0
+    assert ms[-1].velocity[0] == pytest.approx(-speed, abs=0.15)
+
+
+def test_a_far_false_ball_is_still_an_outlier_with_the_refit(params):
+    """The re-fit takes a percept outside the gate only when a kick from the rest position
+    explains it: a false ball 2 m away does not move the resting ball."""
+    filt = BallFilter(params)
+    odo = Pose2D(0.0, 0.0, 0.0)
+    cov = diag_cov(0.03, 0.03)
+    for k in range(30):
+        perc = Percepts(k * DT, (BallPercept(RobotXY(2.0, 0.0), cov, 0.9),))
+        filt.step(BallFilterInputs(perc, odo, POSE, k * DT))
+    far = Percepts(30 * DT, (BallPercept(RobotXY(1.0, 1.8), cov, 0.9),))
+    m = filt.step(BallFilterInputs(far, odo, POSE, 30 * DT))
+    assert filt.rejected["outlier"] == 1 and filt.kick_refits == 0
+    assert m.position.x == pytest.approx(2.0, abs=0.02) and math.hypot(*m.velocity) < 0.05
+
+
+def test_the_refit_is_deterministic_and_reset(params):
+    a, first = _kick_outside_gate(BallFilter(params))
+    assert a.kick_refits >= 1
+    a.reset()
+    assert a.kick_refits == 0 and not a._recent
+    assert _kick_outside_gate(a)[1] == first
+    assert all(math.isfinite(v) for m in first for v in (*m.velocity, *sum(m.covariance, ())))
+
+
+@pytest.mark.parametrize(
+    ("key", "value"),
+    [
+        ("kick_refit_percepts", "-1"),
+        ("kick_refit_percepts", "31"),
+        ("kick_time_spread_speed_m_s", "-0.5"),
+        ("kick_time_spread_speed_m_s", "nan"),
+    ],
+)
+def test_bad_refit_settings_are_rejected(key, value):
+    from goalie.config import ConfigError, Settings
+
+    s = Settings()
+    s.add_override(f"ball_filter.{key}={value}")
+    with pytest.raises(ConfigError, match=key):
+        s.load(BallFilterParams, BallFilter.NAME)
+
+
+def test_an_unknown_ball_filter_key_is_rejected():
+    from goalie.config import ConfigError, Settings
+
+    s = Settings()
+    with pytest.raises(ConfigError, match="kick_prior_mean"):
+        s.add_override("ball_filter.kick_prior_mean=1.0")
+        s.load(BallFilterParams, BallFilter.NAME)

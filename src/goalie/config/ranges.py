@@ -272,6 +272,9 @@ RANGES: dict[str, dict[str, Range]] = {
         "odometry_history_s": NON_NEG,
         "resting_probability": PROB,
         "max_abs_value": NON_NEG,
+        "kick_refit_percepts": between(0, 30),
+        "kick_time_spread_speed_m_s": between(0.0, 20.0),
+        "kick_glr_nats": NON_NEG,
     },
     "goalie.modeling.localization.params.LocalizationParams": {
         "num_particles": POS_INT,
