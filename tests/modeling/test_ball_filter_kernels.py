@@ -108,3 +108,23 @@ def test_imm_mixture_and_float_rotation_match_the_matrix_forms(seed: int) -> Non
     c, s = math.cos(th), math.sin(th)
     r = np.kron(np.eye(2), np.array([[c, -s], [s, c]]))
     np.testing.assert_allclose(kalman.rotate_cov4(po.tolist(), th), r @ po @ r.T, atol=1e-14)
+
+
+def test_the_kick_refits_rolling_prediction_is_the_reference():
+    """`BallFilter._roll` (the kick re-fit's one-hypothesis prediction, numpy) is the reference
+    rolling model with white-acceleration noise."""
+    from goalie.config import Settings
+    from goalie.modeling.ball_filter import BallFilter, BallFilterParams
+
+    params = Settings().load(BallFilterParams, BallFilter.NAME)
+    filt = BallFilter(params)
+    rng = np.random.default_rng(4)
+    for _ in range(20):
+        x = np.array([*rng.normal(0, 2, 2), *rng.normal(0, 1.5, 2)])
+        p = _spd(rng, 4, 0.3)
+        dt = float(rng.uniform(0.0, 0.5))
+        xp, f = kref.rolling_model(x, dt, params.decel_m_s2)
+        want = kref.predict(x, p, f, kref.white_accel_q(dt, params.rolling_accel_noise_m2_s3), xp)
+        got = filt._roll(x, p, dt)
+        np.testing.assert_allclose(got[0], want[0], atol=1e-12)
+        np.testing.assert_allclose(got[1], want[1], atol=1e-12)
