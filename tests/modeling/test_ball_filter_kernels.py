@@ -111,20 +111,17 @@ def test_imm_mixture_and_float_rotation_match_the_matrix_forms(seed: int) -> Non
 
 
 def test_the_kick_refits_rolling_prediction_is_the_reference():
-    """`BallFilter._roll` (the kick re-fit's one-hypothesis prediction, numpy) is the reference
-    rolling model with white-acceleration noise."""
-    from goalie.config import Settings
-    from goalie.modeling.ball_filter import BallFilter, BallFilterParams
+    """`ball_filter_kick.roll` (the kick re-fit's one-hypothesis prediction, numpy) is the
+    reference rolling model with white-acceleration noise."""
+    from goalie.modeling.ball_filter_kick import roll
 
-    params = Settings().load(BallFilterParams, BallFilter.NAME)
-    filt = BallFilter(params)
     rng = np.random.default_rng(4)
     for _ in range(20):
         x = np.array([*rng.normal(0, 2, 2), *rng.normal(0, 1.5, 2)])
         p = _spd(rng, 4, 0.3)
         dt = float(rng.uniform(0.0, 0.5))
-        xp, f = kref.rolling_model(x, dt, params.decel_m_s2)
-        want = kref.predict(x, p, f, kref.white_accel_q(dt, params.rolling_accel_noise_m2_s3), xp)
-        got = filt._roll(x, p, dt)
+        xp, f = kref.rolling_model(x, dt, 0.3)
+        want = kref.predict(x, p, f, kref.white_accel_q(dt, 0.005), xp)
+        got = roll(x, p, dt, 0.3, 0.005)
         np.testing.assert_allclose(got[0], want[0], atol=1e-12)
         np.testing.assert_allclose(got[1], want[1], atol=1e-12)

@@ -15,25 +15,9 @@ The kick is an impulse the rolling model cannot predict: when the resting hypoth
 probability to the rolling one, the rolling hypothesis receives a velocity spread
 `kick_sigma_m_s`, so it captures a kicked ball within a few frames.
 
-Where the IMM misses a kick (docs/keeper-analysis.md §10, measured offline with
-`scripts/ball_filter_replay.py`): the keeper's own motion shakes the percepts of a resting ball,
-and in about one shot in eight the rolling hypothesis has become the likelier one before the
-kick. The kick's velocity spread enters the rolling hypothesis only in proportion to the resting
-hypothesis's share, so its velocity spread is then small, the kicked ball's percepts fall
-outside its gate as outliers, and the track restarts only after `reinit_after_outliers` of them
-(0.1 s late, from a two-point velocity). So a percept outside both hypotheses' gates is first
-offered to a *kick re-fit* (`_kick_refit`): the last `kick_refit_percepts` accepted percepts are
-kept, and the rolling hypothesis is rebuilt from them and the new percept as a change point —
-the ball at the resting hypothesis's position up to kept percept j, kicked at an unknown time
-between percept j and j + 1 (uniform: the track starts from the rest position in the interval's
-middle, with the position spread of that uncertain start) with a velocity from the kick prior,
-then a rolling Kalman filter over the percepts after j; j is the most likely change point (the
-rest percepts' likelihood under the rest position times the rolled ones' under the re-fitted
-track). That is the rolling filter the IMM would have run had it known when the kick was. It is
-taken only if it explains the new percept (inside the gate); else the percept is an outlier as
-before. At the ordinary hand-over from resting to rolling the IMM's own rolling hypothesis did as
-well as the re-fit (slightly better on clean synthetic tracks), so the re-fit is used only where
-the IMM fails. A deflection of a rolling ball (a rebound off the keeper) is a kick too.
+Where the IMM misses a kick (the rolling hypothesis already the likelier one of a resting ball,
+its velocity spread small, the kick's percepts outside its gate), a percept outside both gates
+is first offered to a *kick re-fit* (`ball_filter_kick`, docs/keeper-analysis.md §10).
 
 Output (`BallModel`): position and velocity in the robot frame of this cycle (the velocity is
 the ball's ground velocity expressed in the robot's axes, the keeper's own motion removed),
@@ -57,6 +41,7 @@ import numpy as np
 from goalie.fast_init import fast_init
 from goalie.geometry.frames import FieldXY, Pose2D, RobotXY
 from goalie.modeling import ball_filter_kernels as bk
+from goalie.modeling import ball_filter_kick as kick
 from goalie.modeling import kalman
 from goalie.modeling.kalman import Array
 from goalie.module import Contract
@@ -130,10 +115,8 @@ class BallFilterParams:
     """A kick is declared when it explains the kept percepts better than the IMM by this
     log-likelihood ratio, nats (the prior odds against a kick: log(1 / p_rest_to_roll) = 3.9)."""
     kick_time_spread_speed_m_s: float
-    """The re-fit's kick happened at an unknown time within a frame interval dt: the track
-    starts in its middle with a position spread of this speed times dt / sqrt(12), m/s. The
-    kick prior's sigma would be the expected speed's, but a shot is faster than that and a
-    start spread too narrow made the re-fit overconfident (velocity NEES on the replays)."""
+    """The re-fit's start spread for the kick's unknown time in a frame interval dt: this speed
+    times dt / sqrt(12), m/s (the kick prior's sigma was overconfident: velocity NEES, §10)."""
     output: Literal["best", "mixture"]
     """The model reported: the most probable hypothesis, or the IMM mixture of both (whose
     covariance carries the spread between a rolling and a resting ball)."""
@@ -151,24 +134,6 @@ class BallFilterInputs:
     """Pose on the field, for the field-frame outputs."""
     time_s: float
     """Time the model is wanted for (this cycle), seconds."""
-
-
-def _loglik2(nu: Array, s: Array) -> float:
-    """log N(nu; 0, S) of a 2-vector (closed form); -inf for a singular S."""
-    a, b, d = float(s[0, 0]), float(s[0, 1]), float(s[1, 1])
-    det = a * d - b * b
-    if not (det > 0.0 and math.isfinite(det)):
-        return -math.inf
-    n0, n1 = float(nu[0]), float(nu[1])
-    d2 = (d * n0 * n0 - 2.0 * b * n0 * n1 + a * n1 * n1) / det
-    return -0.5 * (d2 + math.log(det)) - math.log(2.0 * math.pi)
-
-
-def _logsumexp2(a: float, b: float) -> float:
-    top = max(a, b)
-    if top == -math.inf:
-        return -math.inf
-    return top + math.log(math.exp(a - top) + math.exp(b - top))
 
 
 def _finite_pose(p: Pose2D, limit: float) -> bool:
@@ -393,7 +358,7 @@ class BallFilter:
             bk.position_update(xs, ps, float(z[0]), float(z[1]), r, lik)
             # the IMM's predictive log-likelihood of the percept (its mixture over hypotheses),
             # kept for the kick re-fit's likelihood ratio
-            imm_ll = _logsumexp2(math.log(c[0]) + lik[0], math.log(c[1]) + lik[1])
+            imm_ll = kick.logsumexp2(math.log(c[0]) + lik[0], math.log(c[1]) + lik[1])
             kicked = None
             if p.kick_refit_percepts > 0 and best[0] > p.gate_chi2:
                 kicked = self._kick_refit(t, z, r, qo, imm_ll)
@@ -441,76 +406,18 @@ class BallFilter:
     def _kick_refit(
         self, t: float, z: Array, r: Array, q_odo: float, imm_ll: float
     ) -> tuple[Array, Array, float] | None:
-        """The rolling hypothesis re-fitted as a kick from the kept percepts and the new one
-        (`z`, `r` at `t`, whose IMM log-likelihood is `imm_ll`): (x (4,), P (4, 4), the new
-        percept's log-likelihood under it), or None: fewer than two percepts kept, the kick's
-        log-likelihood ratio against the IMM's over the same percepts below `kick_glr_nats`, or
-        the new percept outside the re-fit's gate (the module docstring says why and how).
-
-        The rest position is the resting hypothesis's after the oldest kept percept; change
-        point j (0 .. kept - 1) puts the kick between kept percept j and the next one; `q_odo`
-        (m^2) is the keeper's odometry noise since the last update, added to the new percept.
-        The ratio is a generalised likelihood ratio (the change point is the most likely one):
-        a kick is declared when it explains the percepts since the oldest kept one better than
-        the IMM did by more than the prior odds against one."""
+        """`ball_filter_kick.kick_refit` on the kept percepts and the new one (`z`, `r` at `t`,
+        IMM log-likelihood `imm_ll`, plus `q_odo` m^2 of odometry noise since the last update)."""
         p = self.params
-        kept = list(self._recent)
-        if len(kept) < 2 or not kept[-1][0] < t:
-            return None
-        pts = [(e[0], e[1], e[2]) for e in kept] + [(t, z, r + np.eye(2) * q_odo)]
-        imm_total = sum(e[5] for e in kept[1:]) + imm_ll
-        p0, c0 = kept[0][3], kept[0][4]
-        kick_var = p.kick_sigma_m_s**2
-        spread = p.kick_time_spread_speed_m_s
-        best: tuple[float, Array, Array, float, float] | None = None
-        rest_ll = 0.0
-        for j in range(len(pts) - 1):
-            if j > 0:  # percept j still at rest
-                rest_ll += _loglik2(pts[j][1] - p0, c0 + pts[j][2])
-            t_j, t_k = pts[j][0], pts[j + 1][0]
-            half = 0.5 * (t_k - t_j)
-            x = np.array([p0[0], p0[1], 0.0, 0.0])
-            pm = np.zeros((4, 4))
-            # the kick at an unknown time in (t_j, t_k]: from the interval's middle, with the
-            # spread of a uniform start for a ball at `kick_time_spread_speed_m_s` added to
-            # the rest position's
-            pm[0:2, 0:2] = c0 + np.eye(2) * (spread * 2.0 * half) ** 2 / 12.0
-            pm[2:4, 2:4] = np.eye(2) * kick_var
-            ll, last, tt = 0.0, 0.0, t_j + half
-            d2 = math.inf
-            for tp, zp, rp in pts[j + 1 :]:
-                x, pm = self._roll(x, pm, tp - tt)
-                tt = tp
-                xs, ps = x[None, :].copy(), pm[None, :, :].copy()
-                d2 = bk.gate_d2(xs, ps, float(zp[0]), float(zp[1]), rp)
-                lk = np.empty(1)
-                bk.position_update(xs, ps, float(zp[0]), float(zp[1]), rp, lk)
-                if not math.isfinite(lk[0]):
-                    break
-                last = float(lk[0])
-                ll += last
-                x, pm = xs[0], ps[0]
-            else:
-                if best is None or rest_ll + ll > best[0]:
-                    best = (rest_ll + ll, x, pm, last, d2)
-        if best is None or not all(map(math.isfinite, best[1])):
-            return None
-        total, x, pm, last, d2 = best
-        if total - imm_total < p.kick_glr_nats or d2 > p.gate_chi2:
-            return None  # no kick, or not one that explains the new percept (an outlier)
-        return x, pm, last
-
-    def _roll(self, x: Array, pm: Array, dt: float) -> tuple[Array, Array]:
-        """The rolling model's prediction of one hypothesis over `dt` (numpy: rare, at kicks)."""
-        p = self.params
-        xp = np.empty(4)
-        f = np.empty((4, 4))
-        bk.rolling_predict(x, dt, p.decel_m_s2, xp, f)
-        q = p.rolling_accel_noise_m2_s3
-        g = np.array([[dt**3 / 3.0, dt**2 / 2.0], [dt**2 / 2.0, dt]]) * q
-        qm = np.kron(g, np.eye(2))
-        pp = f @ pm @ f.T + qm
-        return xp, 0.5 * (pp + pp.T)
+        prm = kick.KickRefitParams(
+            p.kick_sigma_m_s**2,
+            p.kick_time_spread_speed_m_s,
+            p.decel_m_s2,
+            p.rolling_accel_noise_m2_s3,
+            p.kick_glr_nats,
+            p.gate_chi2,
+        )
+        return kick.refit_from_kept(list(self._recent), t, z, r + np.eye(2) * q_odo, imm_ll, prm)
 
     def _best_confidence(self, candidates: list[tuple[Array, Array]]) -> tuple[Array, Array]:
         # With several candidates and no track, take the most certain one.
