@@ -15,6 +15,10 @@ The kick is an impulse the rolling model cannot predict: when the resting hypoth
 probability to the rolling one, the rolling hypothesis receives a velocity spread
 `kick_sigma_m_s`, so it captures a kicked ball within a few frames.
 
+Where the IMM misses a kick (the rolling hypothesis already the likelier one of a resting ball,
+its velocity spread small, the kick's percepts outside its gate), a percept outside both gates
+is first offered to a *kick re-fit* (`ball_filter_kick`, docs/keeper-analysis.md §10).
+
 Output (`BallModel`): position and velocity in the robot frame of this cycle (the velocity is
 the ball's ground velocity expressed in the robot's axes, the keeper's own motion removed),
 their covariance (x, y, vx, vy), the field-frame position and velocity through the pose
@@ -37,6 +41,7 @@ import numpy as np
 from goalie.fast_init import fast_init
 from goalie.geometry.frames import FieldXY, Pose2D, RobotXY
 from goalie.modeling import ball_filter_kernels as bk
+from goalie.modeling import ball_filter_kick as kick
 from goalie.modeling import kalman
 from goalie.modeling.kalman import Array
 from goalie.module import Contract
@@ -103,6 +108,15 @@ class BallFilterParams:
     """The ball is reported resting when the resting hypothesis has more than this probability."""
     max_abs_value: float
     """Percept coordinates and odometry beyond this magnitude (metres) are bad input."""
+    kick_refit_percepts: int
+    """Accepted percepts kept to re-fit a kick (the change point and the rolled track after it);
+    0: no re-fit (the plain IMM)."""
+    kick_glr_nats: float
+    """A kick is declared when it explains the kept percepts better than the IMM by this
+    log-likelihood ratio, nats (the prior odds against a kick: log(1 / p_rest_to_roll) = 3.9)."""
+    kick_time_spread_speed_m_s: float
+    """The re-fit's start spread for the kick's unknown time in a frame interval dt: this speed
+    times dt / sqrt(12), m/s (the kick prior's sigma was overconfident: velocity NEES, §10)."""
     output: Literal["best", "mixture"]
     """The model reported: the most probable hypothesis, or the IMM mixture of both (whose
     covariance carries the spread between a rolling and a resting ball)."""
@@ -153,6 +167,14 @@ class BallFilter:
         self._odo_state = Pose2D(0.0, 0.0, 0.0)
         self._odometry: deque[tuple[float, Pose2D]] = deque()
         self._outliers: list[tuple[float, Array, Array]] = []
+        self._recent: deque[tuple[float, Array, Array, Array, Array, float]] = deque(
+            maxlen=max(self.params.kick_refit_percepts, 1)
+        )
+        """Accepted percepts (time, z, R) in the odometry frame with the resting hypothesis's
+        position and its covariance after each and the IMM's predictive log-likelihood of
+        each, oldest first (for `_kick_refit`)."""
+        self.kick_refits = 0
+        """Kicks re-fitted in this track's life (for traces and tests)."""
         self.cycle_rejected: Counter[str] = Counter()
 
     # --- the cycle ---------------------------------------------------------------------------
@@ -281,6 +303,14 @@ class BallFilter:
         self.percepts_in_track = 1
         self._odo_state = self._odometry_at(t)
         self._outliers = []
+        self._recent.clear()
+        self._remember(t, z, r, 0.0)
+
+    def _remember(self, t: float, z: Array, r: Array, imm_ll: float) -> None:
+        assert self.x is not None
+        if self.params.kick_refit_percepts > 0:
+            rest = (self.x[RESTING, 0:2].copy(), self.p[RESTING, 0:2, 0:2].copy())
+            self._recent.append((t, z, r, *rest, imm_ll))
 
     def _odometry_noise(self, t: float, dist_m: float) -> float:
         """Variance (m^2) added to both position coordinates for the keeper's own motion since
@@ -322,27 +352,72 @@ class BallFilter:
         n_out = len(candidates) - 1
         if best[0] > p.gate_chi2 and t - self.last_seen > p.restart_age_s:
             self._start(t, *candidates[best[1]])
-        elif best[0] > p.gate_chi2:
-            n_out += 1
-            self._outlier(t, *candidates[best[1]])
         else:
             z, r = candidates[best[1]]
             lik = np.empty(2)
             bk.position_update(xs, ps, float(z[0]), float(z[1]), r, lik)
-            # the model probabilities' Bayes update, in floats (two values)
-            w0 = math.log(c[0]) + lik[0]
-            w1 = math.log(c[1]) + lik[1]
-            top = max(w0, w1)
-            e0, e1 = math.exp(w0 - top), math.exp(w1 - top)
-            self.mu = np.array([e0 / (e0 + e1), e1 / (e0 + e1)])
-            self.x, self.p = xs, ps
-            self.t_state = t
-            self.last_seen = t
-            self.percepts_in_track += 1
-            self._odo_state = o
-            self._outliers = []
+            # the IMM's predictive log-likelihood of the percept (its mixture over hypotheses),
+            # kept for the kick re-fit's likelihood ratio
+            imm_ll = kick.logsumexp2(math.log(c[0]) + lik[0], math.log(c[1]) + lik[1])
+            kicked = None
+            if p.kick_refit_percepts > 0 and best[0] > p.gate_chi2:
+                kicked = self._kick_refit(t, z, r, qo, imm_ll)
+            if kicked is not None:
+                # a kick explains the percept better than the IMM does: the re-fitted track is
+                # the rolling hypothesis; the resting one keeps its own update
+                xs[ROLLING], ps[ROLLING] = kicked[0], kicked[1]
+                self._accept(t, o, xs, ps, c, (kicked[2], float(lik[RESTING])), z, r, imm_ll)
+                self.kick_refits += 1
+            elif best[0] > p.gate_chi2:
+                n_out += 1
+                self._outlier(t, z, r)
+            else:
+                self._accept(t, o, xs, ps, c, (float(lik[0]), float(lik[1])), z, r, imm_ll)
         if n_out:
             self._reject("outlier", n_out)
+
+    def _accept(
+        self,
+        t: float,
+        o: Pose2D,
+        xs: Array,
+        ps: Array,
+        c: Array,
+        lik: tuple[float, float],
+        z: Array,
+        r: Array,
+        imm_ll: float,
+    ) -> None:
+        """The updated hypotheses become the state; the model probabilities' Bayes update (in
+        floats: two values)."""
+        w0 = math.log(c[0]) + lik[0]
+        w1 = math.log(c[1]) + lik[1]
+        top = max(w0, w1)
+        e0, e1 = math.exp(w0 - top), math.exp(w1 - top)
+        self.mu = np.array([e0 / (e0 + e1), e1 / (e0 + e1)])
+        self.x, self.p = xs, ps
+        self.t_state = t
+        self.last_seen = t
+        self.percepts_in_track += 1
+        self._odo_state = o
+        self._outliers = []
+        self._remember(t, z, r, imm_ll)
+
+    def _kick_refit(
+        self, t: float, z: Array, r: Array, q_odo: float, imm_ll: float
+    ) -> tuple[Array, Array, float] | None:
+        """`ball_filter_kick.kick_refit` on the kept percepts and the new one (`z`, `r` at `t`,
+        IMM log-likelihood `imm_ll`, plus `q_odo` m^2 of odometry noise since the last update)."""
+        p = self.params
+        prm = kick.KickRefitParams(
+            p.kick_sigma_m_s**2,
+            p.kick_time_spread_speed_m_s,
+            p.decel_m_s2,
+            p.rolling_accel_noise_m2_s3,
+            p.kick_glr_nats,
+            p.gate_chi2,
+        )
+        return kick.refit_from_kept(list(self._recent), t, z, r + np.eye(2) * q_odo, imm_ll, prm)
 
     def _best_confidence(self, candidates: list[tuple[Array, Array]]) -> tuple[Array, Array]:
         # With several candidates and no track, take the most certain one.
