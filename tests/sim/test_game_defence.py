@@ -66,6 +66,38 @@ def test_leaving_the_area_is_caught(settings):
         g.close()
 
 
+def test_walking_into_the_own_goal_is_caught(settings):
+    """The goal's mouth is exempt only for a keeper that dived into it, not one that walks."""
+    from goalie.geometry.frames import FieldXY
+
+    g = GameDefence(settings, seed=1, render=False, shots=1)
+    try:
+        while not g.armed:
+            g.step_cycle()
+        f = g.world.field
+        inside = FieldXY(f.own_goal_line_x - 0.3, 0.0)
+
+        def walk_in(inp):
+            # to a point inside the goal, on the pose estimate, facing the field
+            me = inp.pose.pose
+            r = me.to_robot(inside)
+            return BehaviorOutput(
+                MotionRequest("walk", WalkRequest(r.x, r.y, -me.theta)),
+                g.agent.last.behavior.head,
+            )
+
+        g.agent.behavior.step = walk_in  # type: ignore[method-assign]
+        before = len(g.violations)
+        for _ in range(30 * 40):
+            g.step_cycle()
+            if len(g.violations) > before:
+                break
+        assert g.sim.base_pose.position.x < f.own_goal_line_x
+        assert "left_penalty_area" in [v["type"] for v in g.violations[before:]]
+    finally:
+        g.close()
+
+
 def test_dive_without_ball_is_caught(settings):
     g = GameDefence(settings, seed=1, render=False, shots=1)
     try:

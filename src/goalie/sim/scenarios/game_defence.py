@@ -41,6 +41,8 @@ NAME = "game-defence"
 
 
 CHASE_STATES = ("MovingToTheBall", "ClearingBall")
+FALLEN_STATES = ("Saving", "Holding", "GettingUp")
+"""The keeper's states in which a dive may have carried it into its goal's mouth."""
 
 
 @dataclass(frozen=True)
@@ -132,6 +134,7 @@ class GameDefence:
         self.kicked_by_keeper = False
         self.armed = False
         self.outside = False
+        self.carried_into_goal = False
         self.first_in_goal_s = math.nan
         self.last_motion = "stand"
         self.last_state = ""
@@ -222,11 +225,15 @@ class GameDefence:
             self.armed = True
             self.first_in_goal_s = self.t
         # A dive near the line can carry the body into its own goal (the dynamic NAO falls
-        # where physics takes it); lying or standing up in the goal's mouth is not leaving.
-        in_goal = (
+        # where physics takes it); lying or standing up in the goal's mouth after a save is
+        # not leaving, walking into it is.
+        in_mouth = (
             f.own_goal_line_x - f.dims.goal_depth_m <= me.x <= f.own_goal_line_x
             and abs(me.y) <= f.dims.goal_inner_width_m / 2.0
         )
+        # carried in by a dive: exempt until it is out of the mouth again
+        self.carried_into_goal = in_mouth and (self.carried_into_goal or state in FALLEN_STATES)
+        in_goal = self.carried_into_goal
         outside = (
             self.armed
             and state not in CHASE_STATES
