@@ -42,60 +42,49 @@ def test_keeper_finds_goal_defends_and_keeps_the_invariants(run4):
     assert in_goal
 
 
+def _walk_until_violation(settings, walk) -> tuple[GameDefence, list[str]]:
+    """Once the keeper is in its goal, its behaviour replaced by `walk(pose estimate) ->
+    WalkRequest` for up to 40 s or until an invariant is violated; the new violations' kinds."""
+    g = GameDefence(settings, seed=1, render=False, shots=1)
+    while not g.armed:
+        g.step_cycle()
+
+    def step(inp):
+        return BehaviorOutput(
+            MotionRequest("walk", walk(inp.pose.pose)), g.agent.last.behavior.head
+        )
+
+    g.agent.behavior.step = step  # type: ignore[method-assign]
+    before = len(g.violations)
+    for _ in range(30 * 40):  # the dynamic NAO walks 0.1-0.15 m/s
+        g.step_cycle()
+        if len(g.violations) > before:
+            break
+    return g, [v["type"] for v in g.violations[before:]]
+
+
 def test_leaving_the_area_is_caught(settings):
     """The invariant check is live: a keeper that walks off is reported."""
-    g = GameDefence(settings, seed=1, render=False, shots=1)
-    try:
-        while not g.armed:
-            g.step_cycle()
-        keeper = g.agent.behavior
-
-        def wander(inp):
-            return BehaviorOutput(
-                MotionRequest("walk", WalkRequest(0.25, 0.0, 0.0)), g.agent.last.behavior.head
-            )
-
-        keeper.step = wander  # type: ignore[method-assign]
-        for _ in range(30 * 40):  # the dynamic NAO walks 0.1-0.15 m/s
-            g.step_cycle()
-            if g.violations:
-                break
-        kinds = [v["type"] for v in g.violations]
-        assert "left_penalty_area" in kinds
-    finally:
-        g.close()
+    g, kinds = _walk_until_violation(settings, lambda me: WalkRequest(0.25, 0.0, 0.0))
+    g.close()
+    assert "left_penalty_area" in kinds
 
 
 def test_walking_into_the_own_goal_is_caught(settings):
     """The goal's mouth is exempt only for a keeper that dived into it, not one that walks."""
     from goalie.geometry.frames import FieldXY
 
-    g = GameDefence(settings, seed=1, render=False, shots=1)
-    try:
-        while not g.armed:
-            g.step_cycle()
-        f = g.world.field
-        inside = FieldXY(f.own_goal_line_x - 0.3, 0.0)
+    inside = FieldXY(-4.5 - 0.3, 0.0)  # 0.3 m behind the goal line
 
-        def walk_in(inp):
-            # to a point inside the goal, on the pose estimate, facing the field
-            me = inp.pose.pose
-            r = me.to_robot(inside)
-            return BehaviorOutput(
-                MotionRequest("walk", WalkRequest(r.x, r.y, -me.theta)),
-                g.agent.last.behavior.head,
-            )
+    def walk_in(me):
+        r = me.to_robot(inside)
+        return WalkRequest(r.x, r.y, -me.theta)  # facing the field
 
-        g.agent.behavior.step = walk_in  # type: ignore[method-assign]
-        before = len(g.violations)
-        for _ in range(30 * 40):
-            g.step_cycle()
-            if len(g.violations) > before:
-                break
-        assert g.sim.base_pose.position.x < f.own_goal_line_x
-        assert "left_penalty_area" in [v["type"] for v in g.violations[before:]]
-    finally:
-        g.close()
+    g, kinds = _walk_until_violation(settings, walk_in)
+    x = g.sim.base_pose.position.x
+    g.close()
+    assert x < g.world.field.own_goal_line_x == -4.5
+    assert "left_penalty_area" in kinds
 
 
 def test_dive_without_ball_is_caught(settings):
