@@ -8,7 +8,14 @@ import numpy as np
 import pytest
 
 from goalie.config import Settings
-from goalie.perception.field_boundary import boundary_rows, extract_field, fit_boundary
+from goalie.perception.field_boundary import (
+    ABOVE_WEIGHT,
+    _score,
+    boundary_rows,
+    extract_field,
+    fit_boundary,
+)
+from goalie.perception.kernels import line_scores
 from goalie.perception.params import VisionParams
 
 W, H = 640, 480
@@ -50,6 +57,41 @@ def test_fit_goes_over_occluders_and_ignores_green_beyond() -> None:
     assert len(fit_boundary(np.full(160, 30), 120, 1.5, 6)) == 1
     assert fit_boundary(np.full(160, 120), 120, 1.5, 6) == []
     assert np.allclose(boundary_rows(fit_boundary(np.zeros(160, np.int64), 120, 1.5, 6), 160), 0)
+
+
+@pytest.mark.parametrize("with_other", [False, True])
+def test_compiled_line_scores_equal_the_numpy_score(with_other: bool) -> None:
+    """The compiled pair scoring gives `_score`'s figures, ties on the tolerance included."""
+    rng = np.random.default_rng(3)
+    cols = np.arange(160, dtype=np.float64)
+    for _ in range(20):
+        tops = rng.integers(0, 121, 160).astype(np.float64)
+        tops[rng.random(160) < 0.1] = 0.0
+        has = tops < 120
+        censored = has & (tops <= 0)
+        seen = has & ~censored
+        m = rng.normal(0.0, 0.5, 200)
+        b = rng.uniform(-20.0, 130.0, 200)
+        m[:60], b[:60] = np.round(m[:60] * 4) / 4, np.round(b[:60] * 2) / 2  # exact ties
+        other = 0.3 * cols + rng.uniform(0.0, 60.0) if with_other else None
+        pred = m[:, None] * cols[None, :] + b[:, None]
+        if other is not None:
+            pred = np.maximum(pred, other[None, :])
+        want = _score(pred, tops[None, :], seen[None, :], censored[None, :], 1.5)
+        got = np.full(200, np.nan)
+        line_scores(
+            m,
+            b,
+            tops,
+            seen,
+            censored,
+            1.5,
+            ABOVE_WEIGHT,
+            tops if other is None else other,
+            other is not None,
+            got,
+        )
+        assert np.array_equal(got, want)
 
 
 def test_green_to_the_top_with_a_ball_in_front_is_the_image_top() -> None:

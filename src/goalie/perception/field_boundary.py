@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 
 from goalie.geometry.camera import CameraModel
 from goalie.perception.cvtypes import U8, u8
+from goalie.perception.kernels import line_scores
 from goalie.perception.params import FieldParams
 
 
@@ -179,10 +180,11 @@ def _best_line(
     y0, y1 = tops[pick[i[keep]]], tops[pick[j[keep]]]
     m = (y1 - y0) / (x1 - x0)
     b = y0 - m * x0
-    pred = m[:, None] * cols[None, :] + b[:, None]
-    if other is not None:
-        pred = np.maximum(pred, other[None, :])
-    score = _score(pred, tops[None, :], seen[None, :], censored[None, :], tol)
+    # One compiled pass over the pairs and columns (the numpy form, `_score` of a
+    # (pairs, columns) array, was most of the field boundary's time).
+    score = np.empty(len(m), np.float64)
+    env = tops if other is None else other
+    line_scores(m, b, tops, seen, censored, tol, ABOVE_WEIGHT, env, other is not None, score)
     k = int(np.argmax(score))
     return (float(m[k]), float(b[k])), float(score[k])
 
