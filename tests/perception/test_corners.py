@@ -8,7 +8,7 @@ import cv2
 import numpy as np
 
 from goalie.config import Settings
-from goalie.perception.corner_candidates import square_runs
+from goalie.perception.corner_candidates import square_runs, square_runs_numpy
 from goalie.perception.corners import detect_corners
 from goalie.perception.ipm import IpmView
 from goalie.perception.params import VisionParams
@@ -57,6 +57,23 @@ def test_square_runs_reads_runs_around_the_square() -> None:
     white[:] = 0
     white[12:15, :] = 255
     assert square_runs(white, np.full_like(valid, 255), 20.0, 20.0, 8, 1, 10)[1] is None
+
+
+def test_compiled_square_runs_equal_the_numpy_reference() -> None:
+    """Random line masks with unseen parts: the same fraction and the same runs."""
+    rng = np.random.default_rng(11)
+    for _ in range(60):
+        white = np.zeros((60, 60), np.uint8)
+        for _ in range(int(rng.integers(0, 4))):
+            p0, p1 = rng.integers(0, 60, 2), rng.integers(0, 60, 2)
+            cv2.line(white, (int(p0[0]), int(p0[1])), (int(p1[0]), int(p1[1])), 255, 3)
+        valid = np.full((60, 60), 255, np.uint8)
+        valid[: int(rng.integers(0, 40)), :] = 0
+        for _ in range(10):
+            cx, cy = rng.uniform(0, 60, 2)
+            half, min_run, max_run = int(rng.integers(3, 15)), 1, int(rng.integers(3, 12))
+            args = (white, valid, float(cx), float(cy), half, min_run, max_run)
+            assert square_runs(*args) == square_runs_numpy(*args)
 
 
 def test_l_t_x_and_not_the_centre_mark() -> None:

@@ -12,6 +12,7 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
+from goalie.perception import kernels
 from goalie.perception.cvtypes import U8, u8
 from goalie.perception.params import CornerParams
 
@@ -90,7 +91,6 @@ def merge_points(points: list[tuple[float, float]], radius: float) -> list[tuple
     return [(m[0] / m[2], m[1] / m[2]) for m in out]
 
 
-@lru_cache(maxsize=64)
 @lru_cache(maxsize=256)
 def _perimeter(
     half: int, width: int = 0
@@ -126,6 +126,35 @@ def square_crossings(
 
 
 def square_runs(
+    white: U8,
+    valid: U8,
+    cx: float,
+    cy: float,
+    half: int,
+    min_run: int,
+    max_run: int,
+) -> tuple[float, list[tuple[float, float]] | None]:
+    """The fraction of the square of half side `half` around (cx, cy) that lies in the valid
+    region, and the midpoints (col, row) of the white runs on it (None when the square leaves
+    the image, is all white or all dark, or a run is longer than `max_run`). A run next to the
+    unseen part of the square may be cut: it is not listed. (One compiled pass,
+    `kernels.square_runs`: the corner search reads dozens of squares per frame;
+    `square_runs_numpy` is the reference.)"""
+    h, w = white.shape
+    rx, ry = round(cx), round(cy)
+    if rx - half < 0 or ry - half < 0 or rx + half >= w or ry + half >= h:
+        return 0.0, None
+    px, py, _ = _perimeter(half)
+    buf = np.empty((len(px), 2), np.float64)
+    status, frac, n = kernels.square_runs(white, valid, rx, ry, px, py, min_run, max_run, buf)
+    if status == 0:
+        return 0.0, None
+    if status == 1:
+        return frac, None
+    return frac, [(float(buf[i, 0]), float(buf[i, 1])) for i in range(n)]
+
+
+def square_runs_numpy(
     white: U8,
     valid: U8,
     cx: float,

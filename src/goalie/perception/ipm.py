@@ -4,6 +4,7 @@ metres-per-pixel scale. Unlike a fixed homography it follows every head and body
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -37,14 +38,16 @@ class IpmView:
 
     def to_robot(self, cols_rows: Array) -> Array:
         """IPM pixels (N, 2) -> robot-frame ground points (N, 2), metres."""
-        p = np.atleast_2d(np.asarray(cols_rows, float))
-        h = np.column_stack([p, np.ones(len(p))]) @ self.ground_from_ipm.T
-        return np.asarray(h[:, :2], np.float64)
+        return _affine(self.ground_from_ipm, cols_rows)
 
     def from_robot(self, xy: Array) -> Array:
-        p = np.atleast_2d(np.asarray(xy, float))
-        h = np.column_stack([p, np.ones(len(p))]) @ np.linalg.inv(self.ground_from_ipm).T
-        return np.asarray(h[:, :2], np.float64)
+        return _affine(self.ipm_from_ground, xy)
+
+    @functools.cached_property
+    def ipm_from_ground(self) -> Array:
+        """The inverse of `ground_from_ipm`, computed once (the corner search maps hundreds
+        of points a frame)."""
+        return np.asarray(np.linalg.inv(self.ground_from_ipm), np.float64)
 
     def warp(
         self, image: NDArray[np.uint8], interpolation: int = cv2.INTER_LINEAR
@@ -59,6 +62,17 @@ class IpmView:
                 borderValue=0,
             )
         )
+
+
+def _affine(m: Array, points: Array) -> Array:
+    """Points (N, 2) through the 3x3 matrix `m` in homogeneous coordinates (no division: the
+    IPM's ground mapping is affine), the first two coordinates."""
+    p = np.asarray(points, float)
+    if p.ndim < 2:
+        p = p.reshape(1, -1)
+    h = np.ones((len(p), 3))
+    h[:, :2] = p
+    return np.asarray((h @ m.T)[:, :2], np.float64)
 
 
 def camera_heading(camera: CameraModel) -> float:

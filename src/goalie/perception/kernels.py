@@ -52,3 +52,67 @@ def line_scores(
             if t < pred - tol:
                 above += 1
         out[k] = fit - above_weight * above
+
+
+@njit
+def square_runs(
+    white: NDArray[np.uint8],
+    valid: NDArray[np.uint8],
+    rx: int,
+    ry: int,
+    px: NDArray[np.int64],
+    py: NDArray[np.int64],
+    min_run: int,
+    max_run: int,
+    out: F64,
+) -> tuple[int, float, int]:
+    """`corner_candidates.square_runs` on the square of perimeter offsets (`px`, `py`) around
+    pixel (`rx`, `ry`), which lies inside the image: (status, valid fraction, n) with status 0
+    (all white or all dark: no reading), 1 (a run longer than `max_run`: no crossings) or 2
+    (the midpoints (col, row) of the `n` counted runs in `out[:n]`)."""
+    nper = px.shape[0]
+    on = np.empty(nper, np.bool_)
+    ok = np.empty(nper, np.bool_)
+    n_on = 0
+    n_ok = 0
+    for i in range(nper):
+        r = ry + py[i]
+        c = rx + px[i]
+        on[i] = white[r, c] > 0
+        ok[i] = valid[r, c] > 0
+        n_on += on[i]
+        n_ok += ok[i]
+    if n_on == 0 or n_on == nper:
+        return 0, 0.0, 0
+    frac = n_ok / nper
+    # Runs on the closed perimeter, in the order of their begins (dark -> white); each ends
+    # at the next white -> dark step after it.
+    begins = np.empty(nper, np.int64)
+    ends = np.empty(nper, np.int64)
+    nb = 0
+    ne = 0
+    for i in range(nper):
+        prev = on[i - 1] if i > 0 else on[nper - 1]
+        if on[i] and not prev:
+            begins[nb] = i
+            nb += 1
+        elif prev and not on[i]:
+            ends[ne] = i
+            ne += 1
+    shift = 1 if ends[0] < begins[0] else 0
+    n = 0
+    for k in range(nb):
+        b = begins[k]
+        e = ends[(k + shift) % ne]
+        length = (e - b + nper) % nper
+        if length < min_run:
+            continue
+        if length > max_run:
+            return 1, frac, 0
+        if not (ok[(b - 2 + nper) % nper] and ok[(e + 1) % nper]):
+            continue
+        m = (b + (length - 1) // 2) % nper
+        out[n, 0] = px[m] + rx
+        out[n, 1] = py[m] + ry
+        n += 1
+    return 2, frac, n
