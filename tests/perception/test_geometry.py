@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from goalie.perception.ball import expected_radius_px
+from goalie.perception.ball import expected_radius_at, expected_radius_px
 from goalie.perception.ipm import ipm_view
 from goalie.perception.params import IpmParams
 
@@ -47,6 +47,21 @@ def test_expected_ball_radius_matches_truth(random_scenes, field):
         assert r == pytest.approx(b.radius_px, rel=0.02)
         n += 1
     assert n >= 10
+
+
+def test_scalar_expected_radius_equals_the_array_one(random_scenes, field):
+    """`expected_radius_at` (the per-candidate loops' scalar form): the same radius as
+    `expected_radius_px`, NaN at and above the horizon alike."""
+    grid = np.array([(u, v) for u in range(0, 640, 37) for v in range(0, 480, 23)], float)
+    n_nan = 0
+    for s in random_scenes[:5]:
+        want = expected_radius_px(s.camera, grid, field.ball_radius)
+        got = np.array([expected_radius_at(s.camera, u, v, field.ball_radius) for u, v in grid])
+        assert np.array_equal(np.isnan(got), np.isnan(want))
+        ok = ~np.isnan(want)
+        assert np.allclose(got[ok], want[ok], rtol=1e-12, atol=0.0)
+        n_nan += int((~ok).sum())
+    assert n_nan > 0  # some views see the horizon
 
 
 def test_column_tops_bridge_lines():

@@ -50,6 +50,29 @@ def expected_radius_px(
     return np.asarray(r, dtype=np.float64)
 
 
+def expected_radius_at(camera: CameraModel, u: float, v: float, radius_m: float) -> float:
+    """`expected_radius_px` of one pixel in scalar arithmetic (the per-candidate loops call it
+    once a candidate, where a dozen small array operations cost more than the work)."""
+    k = camera.intrinsics
+    dx, dy = (u - k.cx) / k.fx, (v - k.cy) / k.fy
+    n = math.sqrt(dx * dx + dy * dy + 1.0)
+    dx, dy, dz = dx / n, dy / n, 1.0 / n
+    r = camera.robot_from_camera.rotation
+    rz = float(r[2, 0]) * dx + float(r[2, 1]) * dy + float(r[2, 2]) * dz
+    c = camera.position
+    cz = float(c[2])
+    if rz == 0.0:
+        return math.nan
+    t = (radius_m - cz) / rz
+    if not (math.isfinite(t) and t > 0):
+        return math.nan
+    rx = float(r[0, 0]) * dx + float(r[0, 1]) * dy + float(r[0, 2]) * dz
+    ry = float(r[1, 0]) * dx + float(r[1, 1]) * dy + float(r[1, 2]) * dz
+    gx, gy = rx * t, ry * t  # the ground point minus the camera's
+    d2 = gx * gx + gy * gy + (cz - radius_m) ** 2
+    return float(k.fy * radius_m / math.sqrt(max(d2 - radius_m**2, 1e-9)))
+
+
 def expected_radius_rows(camera: CameraModel, radius_m: float) -> NDArray[np.float64]:
     """Per image row, the radius (pixels) of a ball seen at the middle column of that row; NaN
     at and above the horizon (the pose-guided search's scale per row)."""
@@ -206,7 +229,7 @@ def dark_blob_spots(
         cu, cv_, _cr = ref
         if any(math.hypot(cu - q[0], cv_ - q[1]) < 0.5 * q[2] for q in out):
             continue
-        re2 = float(expected_radius_px(camera, np.array([[cu, cv_]]), radius_m)[0])
+        re2 = expected_radius_at(camera, cu, cv_, radius_m)
         if math.isfinite(re2) and re2 >= 1.5:
             out.append((cu, cv_, re2))
         if len(out) >= p.max_candidates:
@@ -241,7 +264,7 @@ def detect_balls(
         if ref is None:
             continue
         cu, cv_, cr = ref
-        re2 = float(expected_radius_px(camera, np.array([[cu, cv_]]), radius_m)[0])
+        re2 = expected_radius_at(camera, cu, cv_, radius_m)
         if not math.isfinite(re2):
             continue
         if boundary_rows is not None:

@@ -36,7 +36,7 @@ from numpy.typing import NDArray
 from goalie.geometry.camera import CameraModel
 from goalie.perception.ball import (
     BallCandidate,
-    expected_radius_px,
+    expected_radius_at,
     expected_radius_rows,
     refine,
 )
@@ -317,7 +317,7 @@ def detect_balls_cnn(
             near = ref is not None and math.hypot(ref[0] - u0, ref[1] - v0) < 0.35 * r0
             if ref is not None and near and 0.75 < ref[2] / r0 < 1.33:
                 u, v, r = ref
-        re = float(expected_radius_px(camera, np.array([[u, v]]), radius_m)[0])
+        re = expected_radius_at(camera, u, v, radius_m)
         if not (math.isfinite(re) and p.radius_ratio_min <= r / re <= p.radius_ratio_max):
             continue
         g, ok = camera.pixel_to_ground(np.array([[u, v]]), height_m=radius_m)

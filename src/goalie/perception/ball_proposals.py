@@ -12,6 +12,7 @@ the strongest few per radius after non-maximum suppression at that radius. The p
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import cv2
 import numpy as np
@@ -21,6 +22,7 @@ from goalie.perception.cvtypes import U8
 from goalie.perception.params import BallSearchParams
 
 F64 = NDArray[np.float64]
+F32 = NDArray[np.float32]
 EXPECTED_STEP = 1.3
 """Pose-guided search: radii a factor EXPECTED_STEP^2 apart, each taking the peaks whose row
 expects a radius within a factor EXPECTED_STEP of it."""
@@ -39,6 +41,30 @@ def _min_channel(rgb: U8, size: tuple[int, int], style: str = "bw") -> NDArray[n
     return np.asarray(lo, np.float32)
 
 
+def _size(w: int, h: int, s: int) -> tuple[int, int]:
+    return max(1, w // s), max(1, h // s)
+
+
+def _level_rgb(image: U8, s: int, pyramid: dict[int, U8], half_rgb: U8 | None) -> U8:
+    """The image `s` (a power of two) times smaller, INTER_AREA: the caller's half-size image
+    for 2, else halved from the next finer level (each level once per image: a full-size
+    area resize per level was most of the search's cost)."""
+    h, w = image.shape[:2]
+    if s <= 1:
+        return image
+    got = pyramid.get(s)
+    if got is not None:
+        return got
+    size = _size(w, h, s)
+    if s == 2 and half_rgb is not None and half_rgb.shape[:2] == size[::-1]:
+        out = half_rgb
+    else:
+        finer = _level_rgb(image, s // 2, pyramid, half_rgb)
+        out = np.asarray(cv2.resize(finer, size, interpolation=cv2.INTER_AREA), np.uint8)
+    pyramid[s] = out
+    return out
+
+
 def centre_surround(img: NDArray[np.float32], r: float) -> NDArray[np.float32]:
     """Mean of the square of side ~1.5 r around each pixel minus the mean of the ring around
     it out to side ~3.2 r (pixels of `img`)."""
@@ -50,24 +76,48 @@ def centre_surround(img: NDArray[np.float32], r: float) -> NDArray[np.float32]:
     return np.asarray(a1 - ring, np.float32)
 
 
-def _band(
-    expected_rows: F64,
-    boundary_rows: F64 | None,
-    w: int,
-    level_h: int,
-    s: int,
-    r_full: float,
-) -> tuple[int, int] | None:
-    """Rows [y0, y1) of a level `s` times smaller where a peak of radius `r_full` can count:
-    the rows expecting a radius within a factor EXPECTED_STEP of it, not above the field
-    boundary everywhere; None if there are none."""
-    h = len(expected_rows)
-    vs = (np.arange(level_h) + 0.5) * s - 0.5
-    re = expected_rows[np.clip(np.round(vs).astype(np.int64), 0, h - 1)]
+@dataclass(frozen=True)
+class _LevelRows:
+    """Per row and column of a level `s` times smaller, what the peaks there are checked
+    against (the same for every radius searched on that level: computed once)."""
+
+    vs: F64
+    """The full-resolution row of each level row."""
+    expected: F64 | None
+    """The radius expected at it (pose-guided search), full-resolution pixels."""
+    boundary: F64 | None
+    """The field boundary's row at each level column's full-resolution column."""
+    boundary_min: float | None
+    """The highest boundary row anywhere (None: no boundary or a NaN in it)."""
+
+
+def _level_rows(
+    expected_rows: F64 | None, boundary_rows: F64 | None, w: int, h: int, level: U8 | F32, s: int
+) -> _LevelRows:
+    lh, lw = level.shape[:2]
+    vs = np.asarray((np.arange(lh) + 0.5) * s - 0.5, np.float64)
+    re = None
+    if expected_rows is not None:
+        re = expected_rows[np.clip(np.round(vs).astype(np.int64), 0, h - 1)]
+    bcol = bmin = None
+    if boundary_rows is not None and len(boundary_rows) == w:
+        us = (np.arange(lw) + 0.5) * s - 0.5
+        bcol = boundary_rows[np.clip(np.round(us).astype(np.int64), 0, w - 1)]
+        if np.isfinite(boundary_rows).all():
+            bmin = float(boundary_rows.min())
+    return _LevelRows(vs, re, bcol, bmin)
+
+
+def _band(rows: _LevelRows, r_full: float) -> tuple[int, int] | None:
+    """Rows [y0, y1) of a level where a peak of radius `r_full` can count: the rows expecting
+    a radius within a factor EXPECTED_STEP of it, not above the field boundary everywhere;
+    None if there are none."""
+    assert rows.expected is not None
+    re = rows.expected
     with np.errstate(invalid="ignore"):
         ok = (re >= r_full / EXPECTED_STEP) & (re <= r_full * EXPECTED_STEP)
-    if boundary_rows is not None and len(boundary_rows) == w and np.isfinite(boundary_rows).all():
-        ok &= vs >= float(boundary_rows.min()) - r_full
+    if rows.boundary_min is not None:
+        ok &= rows.vs >= rows.boundary_min - r_full
     idx = np.flatnonzero(ok)
     if len(idx) == 0:
         return None
@@ -104,6 +154,8 @@ def ball_proposals(
         return empty
     image = np.ascontiguousarray(image)
     levels: dict[int, NDArray[np.float32]] = {}
+    pyramid: dict[int, U8] = {}
+    tables: dict[int, _LevelRows] = {}
     found: list[tuple[float, float, float, float]] = []
     size = w / REFERENCE_WIDTH_PX
     n_keep = p.proposals_per_radius if per_radius is None else per_radius
@@ -129,19 +181,18 @@ def ball_proposals(
         while r_full / (2 * s) >= 3.5 and s < 16:
             s *= 2
         if s not in levels:
-            size_s = (max(1, w // s), max(1, h // s))
-            if s == 2 and half_rgb is not None and half_rgb.shape[:2] == size_s[::-1]:
-                levels[s] = _min_channel(half_rgb, size_s, style)  # the caller's half image
-            else:
-                levels[s] = _min_channel(image, size_s, style)
+            levels[s] = _min_channel(_level_rgb(image, s, pyramid, half_rgb), _size(w, h, s), style)
         img = levels[s]
+        if s not in tables:
+            tables[s] = _level_rows(expected_rows, boundary_rows, w, h, img, s)
+        tab = tables[s]
         r = r_full / s
         y0, y1 = 0, img.shape[0]
         if expected_rows is not None and band:
             # Only the band of rows that expect about this radius (and lie below the field
             # boundary) can give a peak: the filters run on it and the rows the filters need
             # around it, the same responses there for a fraction of the work.
-            band_rows = _band(expected_rows, boundary_rows, w, img.shape[0], s, r_full)
+            band_rows = _band(tab, r_full)
             if band_rows is None:
                 continue
             y0, y1 = band_rows
@@ -156,28 +207,33 @@ def ball_proposals(
         vals = resp[ys, xs]
         ys = ys + c0
         us = (xs + 0.5) * s - 0.5
-        vs = (ys + 0.5) * s - 0.5
+        vs = tab.vs[ys]
         keep: list[tuple[float, float, float, float]] = []
         # Peaks above the field boundary, or (pose-guided) on rows expecting another radius,
         # dropped at once; then the strongest, spread out by non-maximum suppression.
         ok = np.ones(len(vals), bool)
-        if boundary_rows is not None and len(boundary_rows) == w:
-            row = boundary_rows[np.clip(np.round(us).astype(np.int64), 0, w - 1)]
+        if tab.boundary is not None:
+            row = tab.boundary[xs]
             ok &= ~(np.isfinite(row) & (vs < row - r_full))
         rr_all = np.full(len(vals), float(r_full))
-        if expected_rows is not None:
-            re = expected_rows[np.clip(np.round(vs).astype(np.int64), 0, h - 1)]
+        if tab.expected is not None:
+            re = tab.expected[ys]
             with np.errstate(invalid="ignore"):
                 ok &= (re >= r_full / EXPECTED_STEP) & (re <= r_full * EXPECTED_STEP)
             rr_all = re
         idx = np.flatnonzero(ok)
-        for k in idx[np.argsort(-vals[idx])][: 20 * n_keep].tolist():
-            u, v = float(us[k]), float(vs[k])
-            if any(math.hypot(u - q[1], v - q[2]) < p.nms_fraction * r_full for q in keep):
+        order = idx[np.argsort(-vals[idx])][: 20 * n_keep]
+        ou, ov = us[order], vs[order]
+        # Greedy suppression, strongest first: a peak within nms_fraction r of a kept one
+        # is dropped (the kept peaks' neighbours marked at once instead of a Python scan).
+        suppressed = np.zeros(len(order), bool)
+        for j, k in enumerate(order.tolist()):
+            if suppressed[j]:
                 continue
-            keep.append((float(vals[k]), u, v, float(rr_all[k])))
+            keep.append((float(vals[k]), float(us[k]), float(vs[k]), float(rr_all[k])))
             if len(keep) >= n_keep:
                 break
+            suppressed |= np.hypot(ou - ou[j], ov - ov[j]) < p.nms_fraction * r_full
         found += keep
     found.sort(key=lambda t: -t[0])
     return np.array(found, np.float64).reshape(-1, 4)
