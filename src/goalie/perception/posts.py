@@ -32,6 +32,8 @@ from goalie.perception.params import PostParams
 
 PROFILE_STEPS = 25
 """Samples of the colour profile across a post hypothesis (from -3 to +3 half-widths)."""
+Integral = NDArray[np.int32] | NDArray[np.float64]
+"""An integral image (`cv2.integral`): exact integer sums either way."""
 GOAL_WIDTH_TOLERANCE_M = 0.35
 """Two posts are one goal's when their distance is the goal's width (centres) within this."""
 
@@ -48,14 +50,14 @@ class Post:
 
 
 def _box_means(
-    ii: NDArray[np.float64],
+    ii: Integral,
     x0: NDArray[np.float64],
     x1: NDArray[np.float64],
     y0: NDArray[np.float64],
     y1: NDArray[np.float64],
 ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
     """Mean colour (..., 3) over columns [x0, x1) and rows [y0, y1) (clipped to the image)
-    from the integral image `ii`, and where the box is not empty."""
+    from the integral image `ii` (exact integer sums), and where the box is not empty."""
     h, w = ii.shape[0] - 1, ii.shape[1] - 1
     a = np.clip(np.floor(x0), 0, w).astype(np.int64)
     b = np.clip(np.ceil(x1), 0, w).astype(np.int64)
@@ -87,7 +89,7 @@ class _Checks:
 
 
 def _check_posts(
-    ii: NDArray[np.float64],
+    ii: Integral,
     camera: CameraModel,
     centres: NDArray[np.float64],
     post_radius_m: float,
@@ -167,7 +169,7 @@ def _check_posts(
 
 
 def _crossbar(
-    ii: NDArray[np.float64],
+    ii: Integral,
     camera: CameraModel,
     centre: NDArray[np.float64],
     colour: NDArray[np.float64],
@@ -273,7 +275,14 @@ def detect_posts(
     us, vs = us[keep], vs[keep]
     # The base's lowest point is the post's front; its centre lies one radius farther.
     centres = g + d / dn[:, None] * post_radius_m
-    ii = np.asarray(cv2.integral(image), np.float64)
+    # int32 sums are exact up to 2^31 (a 640 x 480 frame holds at most 78 M) and divided in
+    # float64 per box: the same means as a float64 integral image without converting 7 MB of
+    # it each frame. A larger image sums in float64.
+    ii: Integral = (
+        np.asarray(cv2.integral(image), np.int32)
+        if h * w * 255 < 2**31
+        else np.asarray(cv2.integral(image, sdepth=cv2.CV_64F), np.float64)
+    )
     chk = _check_posts(ii, camera, centres, post_radius_m, crossbar_z_m, p)
     good = chk.score >= p.min_contrast_fraction
     if p.colour == "yellow":
