@@ -194,3 +194,21 @@ def test_a_numeric_failure_inside_a_step_drops_the_frame(renderer, vision, monke
     assert p.balls == () and p.landmarks == ()
     assert p.rejected == {"degenerate_geometry": 1}
     assert vision.rejected["degenerate_geometry"] == before + 1
+
+
+def test_stage_times_add_up_and_leave_the_percepts_alone(random_scenes, vision):
+    """Timing a frame's stages (`goalie bench perf`'s `vision_stage_*_ms`) charges every
+    stage the upper camera runs and changes nothing of what the frame gives."""
+    from goalie.perception.pipeline import StageTimes
+
+    s = next(q for q in random_scenes if q.truth.ball is not None)
+    plain = vision.step(_frame(s))
+    stages = StageTimes()
+    vision.stage_times = stages
+    try:
+        timed = vision.step(_frame(s))
+    finally:
+        vision.stage_times = None
+    assert timed == plain
+    assert {"field", "balls", "posts", "ipm", "corners"} <= set(stages.seconds)
+    assert all(t >= 0.0 for t in stages.seconds.values())

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import time
 from collections import Counter
 from dataclasses import dataclass
 
@@ -72,6 +73,24 @@ class VisionDebug:
     ipm: IpmView | None
     cnn: CnnDetections | None = None
     """What the ball network said of the upper image's candidates (`ball_detector = "cnn"`)."""
+
+
+class StageTimes:
+    """Thread CPU time per stage of the frames processed while it is attached
+    (`VisionPerception.stage_times`; `goalie bench perf` reports them): each `mark` charges
+    the time since the previous one to its stage."""
+
+    def __init__(self) -> None:
+        self.seconds: dict[str, float] = {}
+        self._t = time.thread_time()
+
+    def start(self) -> None:
+        self._t = time.thread_time()
+
+    def mark(self, stage: str) -> None:
+        t = time.thread_time()
+        self.seconds[stage] = self.seconds.get(stage, 0.0) + t - self._t
+        self._t = t
 
 
 def check_image(image: object) -> str | None:
@@ -131,6 +150,8 @@ class VisionPerception:
         self.reads_lower_camera = self.use_cnn and params.lower_camera
         """Whether the pipeline looks at the lower camera's image (else the simulator need not
         render it; the MLP path does not)."""
+        self.stage_times: StageTimes | None = None
+        """When set, the time of each stage of every frame is added to it (benchmarks)."""
         self.pose_free = False
         """The cnn detector's pose-free search over all ball sizes instead of the sizes the
         camera pose gives (image files, whose camera pose is only assumed)."""
@@ -251,9 +272,14 @@ class VisionPerception:
         if self.cnn is None:
             return []
         p = self.params
+        st = self.stage_times
+        if st is not None:
+            st.start()
         h, w = image.shape[:2]
         half = u8(cv2.resize(image, (w // 2, h // 2), interpolation=cv2.INTER_AREA))
         fe = extract_field(image, p.field, half, cam)
+        if st is not None:
+            st.mark("lower_field")
         balls, _ = detect_balls_cnn(
             image,
             cam,
@@ -267,15 +293,22 @@ class VisionPerception:
             half,
             p.ball.cnn_max_candidates_lower,
         )
+        if st is not None:
+            st.mark("lower_balls")
         return balls
 
     def process(self, image: U8, cam: CameraModel, time_s: float) -> Percepts:
         """Percepts of a checked image taken by `cam`."""
         p = self.params
+        st = self.stage_times
+        if st is not None:
+            st.start()
         image = np.ascontiguousarray(image)
         h, w = image.shape[:2]
         half = u8(cv2.resize(image, (w // 2, h // 2), interpolation=cv2.INTER_AREA))
         fe = extract_field(image, p.field, half, cam)
+        if st is not None:
+            st.mark("field")
         if fe is None:
             self.last_debug = VisionDebug(None, (), (), (), None)
             self.rejected["no_field"] += 1
@@ -310,10 +343,14 @@ class VisionPerception:
                 self.classifier,
                 fe.rows,
             )
+        if st is not None:
+            st.mark("balls")
         f = self.field
         posts = detect_posts(
             image, fe, cam, f.post_radius, f.crossbar_axis_z, 2 * f.goal_post_y, p.posts
         )
+        if st is not None:
+            st.mark("posts")
         corners: list[Corner] = []
         view = ipm_view(cam, p.ipm)
         if view is not None:
@@ -348,6 +385,8 @@ class VisionPerception:
                 self.field.ball_radius,
                 p.corners.ball_margin_m,
             )
+            if st is not None:
+                st.mark("ipm")
             corners = detect_corners(ipm, valid, view, p.corners, tuple(q.position for q in posts))
             # Post bases on the goal line look like junctions in the IPM image.
             corners = [
@@ -356,6 +395,8 @@ class VisionPerception:
                 if all(math.dist(c.position, q.position) > 0.2 for q in posts)
                 and all(math.dist(c.position, b.position) > 0.1 for b in balls)
             ]
+        if st is not None:
+            st.mark("corners")
         self.last_debug = VisionDebug(fe, tuple(balls), tuple(posts), tuple(corners), view, found)
         rejected: dict[str, int] = {}
         if self.use_cnn and self.cnn is None:

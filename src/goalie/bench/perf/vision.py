@@ -5,7 +5,9 @@ frame alone; `vision_posefree_ms`: the pipeline with the pose-free ball search (
 image files) on the upper frame; beside `cvtcolor_ms`, one cv2.cvtColor RGB->HSV pass over the
 upper frame (the floor any colour-based pipeline pays), measured in the same loop. OpenCV runs
 single-threaded while measuring; all figures are the thread's CPU time (`time.thread_time`),
-not wall time (a shared machine's waits for a core inflate wall time)."""
+not wall time (a shared machine's waits for a core inflate wall time). `vision_stage_*_ms`:
+the mean time per frame of each stage of `vision_ms` (field boundary, balls, posts, IPM image,
+corners; the lower camera's field boundary and balls), to set beside `cvtcolor_ms`."""
 
 from __future__ import annotations
 
@@ -23,7 +25,7 @@ def measure(settings: Settings) -> dict[str, float]:
     import cv2
 
     from goalie.geometry.frames import Pose2D
-    from goalie.perception.pipeline import VisionPerception
+    from goalie.perception.pipeline import StageTimes, VisionPerception
     from goalie.representations.sensor import CameraFrame, JointAngles, SensorFrame
     from goalie.sim.ground_truth import posture_with_head, random_keeper_view
     from goalie.sim.session import KeeperSession, load_world
@@ -40,6 +42,7 @@ def measure(settings: Settings) -> dict[str, float]:
     upper: list[float] = []
     posefree: list[float] = []
     cvt: list[float] = []
+    stages = StageTimes()
     try:
         for _ in range(8):
             pose, ball, yaw, pitch = random_keeper_view(world.field, rng)
@@ -60,9 +63,11 @@ def measure(settings: Settings) -> dict[str, float]:
             )
             for _ in range(6):
                 vp.pose_free = False
+                vp.stage_times = stages
                 t0 = _clock()
                 vp.step(frame)
                 both.append(_clock() - t0)
+                vp.stage_times = None
                 t0 = _clock()
                 vp.process(image, cam, 0.0)
                 upper.append(_clock() - t0)
@@ -76,6 +81,7 @@ def measure(settings: Settings) -> dict[str, float]:
                 cvt.append(_clock() - t0)
     finally:
         vp.pose_free = False
+        vp.stage_times = None
         session.close()
         cv2.setNumThreads(threads)
     floor = statistics.median(cvt)
@@ -85,6 +91,9 @@ def measure(settings: Settings) -> dict[str, float]:
         "cvtcolor_ms": 1e3 * floor,
         "vision_over_cvtcolor": statistics.median(both) / floor,
     }
+    for stage, seconds in stages.seconds.items():
+        # Mean over the frames of `vision_ms` (a stage some frames skip counts 0 there).
+        out[f"vision_stage_{stage}_ms"] = 1e3 * seconds / len(both)
     if posefree:
         out["vision_posefree_ms"] = 1e3 * statistics.median(posefree)
         out["vision_posefree_over_cvtcolor"] = statistics.median(posefree) / floor
