@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from goalie.geometry.camera import CameraModel
+from goalie.perception import kernels
 from goalie.perception.ball_classifier import BallClassifier, patch_features
 from goalie.perception.ball_proposals import ball_proposals
 from goalie.perception.ball_verifier import BallVerifier
@@ -145,19 +146,29 @@ def refine(
     if best is None and contour_only:
         return None
     if best is None:
-        # Merged with a line or cut by the patch: mean shift of the foreground in a disc.
-        ys, xs = np.nonzero(fg)
-        if len(xs) == 0:
+        # Merged with a line or cut by the patch: mean shift of the foreground in a disc
+        # (one compiled pass per step; `mean_shift_numpy` is the reference).
+        ok, x, y, count = kernels.disc_mean_shift(fg, float(cu), float(cv_), r_exp, 5, 1.15 * r_exp)
+        if not ok:
             return None
-        x, y = cu, cv_
-        for _ in range(5):
-            inside = (xs - x) ** 2 + (ys - y) ** 2 <= r_exp * r_exp
-            if not inside.any():
-                return None
-            x, y = float(xs[inside].mean()), float(ys[inside].mean())
-        inside = (xs - x) ** 2 + (ys - y) ** 2 <= (1.15 * r_exp) ** 2
-        best = (x, y, math.sqrt(float(inside.sum()) / math.pi))
+        best = (float(x), float(y), math.sqrt(float(count) / math.pi))
     return best[0] + x0, best[1] + y0, best[2]
+
+
+def mean_shift_numpy(
+    fg: U8, x: float, y: float, r: float, iterations: int, r_count: float
+) -> tuple[bool, float, float, int]:
+    """`kernels.disc_mean_shift` in numpy (the reference its test compares with)."""
+    ys, xs = np.nonzero(fg)
+    if len(xs) == 0:
+        return False, x, y, 0
+    for _ in range(iterations):
+        inside = (xs - x) ** 2 + (ys - y) ** 2 <= r * r
+        if not inside.any():
+            return False, x, y, 0
+        x, y = float(xs[inside].mean()), float(ys[inside].mean())
+    inside = (xs - x) ** 2 + (ys - y) ** 2 <= r_count**2
+    return True, x, y, int(inside.sum())
 
 
 def blob_stats(mask: U8) -> tuple[NDArray[np.int64], NDArray[np.float64]]:

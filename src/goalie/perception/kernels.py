@@ -116,3 +116,43 @@ def square_runs(
         out[n, 1] = py[m] + ry
         n += 1
     return 2, frac, n
+
+
+@njit
+def disc_mean_shift(
+    mask: NDArray[np.uint8], x: float, y: float, r: float, iterations: int, r_count: float
+) -> tuple[bool, float, float, int]:
+    """`ball.refine`'s mean shift: `iterations` times, (x, y) moves to the mean (col, row) of
+    the mask's set pixels within `r` of it; then the set pixels within `r_count` of it are
+    counted. (ok, x, y, count); not ok when no set pixel lies within `r` at some step. Sums of
+    pixel indices are exact, so the means are those numpy computes."""
+    h, w = mask.shape
+    r2 = r * r
+    for _ in range(iterations):
+        sx = 0
+        sy = 0
+        n = 0
+        for row in range(h):
+            dy = row - y
+            for col in range(w):
+                if mask[row, col] == 0:
+                    continue
+                dx = col - x
+                if dx * dx + dy * dy <= r2:
+                    sx += col
+                    sy += row
+                    n += 1
+        if n == 0:
+            return False, x, y, 0
+        x = sx / n
+        y = sy / n
+    rc2 = r_count * r_count
+    count = 0
+    for row in range(h):
+        dy = row - y
+        for col in range(w):
+            if mask[row, col] != 0:
+                dx = col - x
+                if dx * dx + dy * dy <= rc2:
+                    count += 1
+    return True, x, y, count
