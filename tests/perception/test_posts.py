@@ -142,3 +142,23 @@ def test_no_carpet_noise_and_a_nan_pose_give_no_posts(params: VisionParams) -> N
     bad = CameraModel(cam.intrinsics, Transform3(np.full((3, 3), np.nan), np.zeros(3)))
     assert detect_posts(img, fe, bad, R, CROSSBAR_Z, GOAL_WIDTH, params.posts) == []
     assert extract_field(img, params.field, camera=bad) is not None  # no horizon: no limit
+
+
+def test_box_means_are_the_boxes_exact_means() -> None:
+    """The window integral's box means equal each box's own mean (clipped to the image), an
+    empty box gives no mean."""
+    from goalie.perception.posts import _box_means
+
+    rng = np.random.default_rng(2)
+    img = rng.integers(0, 256, (60, 80, 3)).astype(np.uint8)
+    x0, y0 = rng.uniform(-10, 90, 40), rng.uniform(-10, 70, 40)
+    x1, y1 = x0 + rng.uniform(0, 20, 40), y0 + rng.uniform(0, 20, 40)
+    x1[:5] = x0[:5]  # empty
+    means, nonempty = _box_means(img, x0, x1, y0, y1)
+    for k in range(40):
+        a, b = (int(np.clip(f(x), 0, 80)) for f, x in ((np.floor, x0[k]), (np.ceil, x1[k])))
+        c, d = (int(np.clip(f(y), 0, 60)) for f, y in ((np.floor, y0[k]), (np.ceil, y1[k])))
+        assert nonempty[k] == ((b - a) * (d - c) > 0)
+        if nonempty[k]:
+            want = img[c:d, a:b].reshape(-1, 3).astype(np.float64).mean(axis=0)
+            assert np.allclose(means[k], want, rtol=0, atol=1e-9)

@@ -50,20 +50,32 @@ class Post:
 
 
 def _box_means(
-    ii: Integral,
+    image: U8,
     x0: NDArray[np.float64],
     x1: NDArray[np.float64],
     y0: NDArray[np.float64],
     y1: NDArray[np.float64],
 ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-    """Mean colour (..., 3) over columns [x0, x1) and rows [y0, y1) (clipped to the image)
-    from the integral image `ii` (exact integer sums), and where the box is not empty."""
-    h, w = ii.shape[0] - 1, ii.shape[1] - 1
+    """Mean colour (..., 3) over columns [x0, x1) and rows [y0, y1) (clipped to the image),
+    and where the box is not empty: exact integer sums from the integral image of the window
+    that holds every box (not of the whole frame: the hypotheses cover a part of it), in
+    int32 up to 2^31 (a 640 x 480 frame holds at most 78 M), else float64."""
+    h, w = image.shape[:2]
     a = np.clip(np.floor(x0), 0, w).astype(np.int64)
     b = np.clip(np.ceil(x1), 0, w).astype(np.int64)
     c = np.clip(np.floor(y0), 0, h).astype(np.int64)
     d = np.clip(np.ceil(y1), 0, h).astype(np.int64)
     area = (b - a) * (d - c)
+    if area.size == 0 or not (area > 0).any():
+        return np.zeros((*area.shape, 3)), area > 0
+    ca, cb, cc, cd = int(a.min()), int(b.max()), int(c.min()), int(d.max())
+    window = image[cc:cd, ca:cb]
+    ii: Integral = (
+        np.asarray(cv2.integral(window), np.int32)
+        if window.shape[0] * window.shape[1] * 255 < 2**31
+        else np.asarray(cv2.integral(window, sdepth=cv2.CV_64F), np.float64)
+    )
+    a, b, c, d = a - ca, b - ca, c - cc, d - cc
     s = ii[d, b] - ii[c, b] - ii[d, a] + ii[c, a]
     return s / np.maximum(area, 1)[..., None], area > 0
 
@@ -89,7 +101,7 @@ class _Checks:
 
 
 def _check_posts(
-    ii: Integral,
+    image: U8,
     camera: CameraModel,
     centres: NDArray[np.float64],
     post_radius_m: float,
@@ -100,7 +112,7 @@ def _check_posts(
     robot frame): the predicted axis sampled at heights up to below the crossbar; at each, the
     colour profile across it must have an edge on each side (a colour step of
     `min_contrast`), the two a post's width apart (blur and shading allowed for)."""
-    h, w = ii.shape[0] - 1, ii.shape[1] - 1
+    h, w = image.shape[:2]
     n = len(centres)
     zs = np.linspace(0.08, crossbar_z_m - 2 * post_radius_m, 9)
     kz = len(zs)
@@ -122,7 +134,7 @@ def _check_posts(
     xa = u[..., None] + steps * hw[..., None]
     y0, y1 = (v - hb)[..., None], (v + hb)[..., None]
     prof, ok_p = _box_means(
-        ii, xa - 0.5 * dx[..., None], xa + 0.5 * dx[..., None], y0 + 0 * xa, y1 + 0 * xa
+        image, xa - 0.5 * dx[..., None], xa + 0.5 * dx[..., None], y0 + 0 * xa, y1 + 0 * xa
     )
     seen &= ok_p.all(axis=-1)
     grad = np.linalg.norm(prof[..., 2:, :] - prof[..., :-2, :], axis=-1)  # at steps[1:-1]
@@ -169,7 +181,7 @@ def _check_posts(
 
 
 def _crossbar(
-    ii: Integral,
+    image: U8,
     camera: CameraModel,
     centre: NDArray[np.float64],
     colour: NDArray[np.float64],
@@ -179,7 +191,7 @@ def _crossbar(
 ) -> int:
     """+1: at the crossbar's height the post's colour goes on towards the image's right only;
     -1: towards the left only; 0: not seen or both."""
-    h, w = ii.shape[0] - 1, ii.shape[1] - 1
+    h, w = image.shape[:2]
     top = np.array([[centre[0], centre[1], crossbar_z_m]])
     tuv, tf = camera.project(top)
     if not tf[0]:
@@ -193,7 +205,7 @@ def _crossbar(
     if not (4 * hw <= tu < w - 4 * hw and hw <= tv < h - hw):
         return 0
     xs0 = np.array([tu - 4 * hw, tu + 2 * hw])
-    m, ok = _box_means(ii, xs0, xs0 + 2 * hw, np.full(2, tv - hw), np.full(2, tv + hw))
+    m, ok = _box_means(image, xs0, xs0 + 2 * hw, np.full(2, tv - hw), np.full(2, tv + hw))
     if not ok.all():
         return 0
     dl, dr = (float(np.linalg.norm(m[i] - colour)) for i in range(2))
@@ -275,15 +287,7 @@ def detect_posts(
     us, vs = us[keep], vs[keep]
     # The base's lowest point is the post's front; its centre lies one radius farther.
     centres = g + d / dn[:, None] * post_radius_m
-    # int32 sums are exact up to 2^31 (a 640 x 480 frame holds at most 78 M) and divided in
-    # float64 per box: the same means as a float64 integral image without converting 7 MB of
-    # it each frame. A larger image sums in float64.
-    ii: Integral = (
-        np.asarray(cv2.integral(image), np.int32)
-        if h * w * 255 < 2**31
-        else np.asarray(cv2.integral(image, sdepth=cv2.CV_64F), np.float64)
-    )
-    chk = _check_posts(ii, camera, centres, post_radius_m, crossbar_z_m, p)
+    chk = _check_posts(image, camera, centres, post_radius_m, crossbar_z_m, p)
     good = chk.score >= p.min_contrast_fraction
     if p.colour == "yellow":
         good &= np.array([_colour_ok(col, p) for col in chk.colour], bool)
@@ -327,7 +331,7 @@ def detect_posts(
         order = sorted(range(2), key=lambda q: found[q][0][0])
         sides[order[0]], sides[order[1]] = "left", "right"
     elif len(found) == 1:
-        cb = _crossbar(ii, camera, found[0][1], found[0][3], post_radius_m, crossbar_z_m, p)
+        cb = _crossbar(image, camera, found[0][1], found[0][3], post_radius_m, crossbar_z_m, p)
         sides[0] = "left" if cb > 0 else "right" if cb < 0 else "unknown"
     return [
         Post(base, (float(ce[0]), float(ce[1])), side, sc)
