@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from goalie.geometry.camera import CameraModel
+from goalie.perception import kernels
 from goalie.perception.ball_classifier import BallClassifier, patch_features
 from goalie.perception.ball_proposals import ball_proposals
 from goalie.perception.ball_verifier import BallVerifier
@@ -48,6 +49,29 @@ def expected_radius_px(
         r = camera.intrinsics.fy * radius_m / np.sqrt(np.maximum(d * d - radius_m**2, 1e-9))
     r[~ok] = np.nan
     return np.asarray(r, dtype=np.float64)
+
+
+def expected_radius_at(camera: CameraModel, u: float, v: float, radius_m: float) -> float:
+    """`expected_radius_px` of one pixel in scalar arithmetic (the per-candidate loops call it
+    once a candidate, where a dozen small array operations cost more than the work)."""
+    k = camera.intrinsics
+    dx, dy = (u - k.cx) / k.fx, (v - k.cy) / k.fy
+    n = math.sqrt(dx * dx + dy * dy + 1.0)
+    dx, dy, dz = dx / n, dy / n, 1.0 / n
+    r = camera.robot_from_camera.rotation
+    rz = float(r[2, 0]) * dx + float(r[2, 1]) * dy + float(r[2, 2]) * dz
+    c = camera.position
+    cz = float(c[2])
+    if rz == 0.0:
+        return math.nan
+    t = (radius_m - cz) / rz
+    if not (math.isfinite(t) and t > 0):
+        return math.nan
+    rx = float(r[0, 0]) * dx + float(r[0, 1]) * dy + float(r[0, 2]) * dz
+    ry = float(r[1, 0]) * dx + float(r[1, 1]) * dy + float(r[1, 2]) * dz
+    gx, gy = rx * t, ry * t  # the ground point minus the camera's
+    d2 = gx * gx + gy * gy + (cz - radius_m) ** 2
+    return float(k.fy * radius_m / math.sqrt(max(d2 - radius_m**2, 1e-9)))
 
 
 def expected_radius_rows(camera: CameraModel, radius_m: float) -> NDArray[np.float64]:
@@ -122,19 +146,29 @@ def refine(
     if best is None and contour_only:
         return None
     if best is None:
-        # Merged with a line or cut by the patch: mean shift of the foreground in a disc.
-        ys, xs = np.nonzero(fg)
-        if len(xs) == 0:
+        # Merged with a line or cut by the patch: mean shift of the foreground in a disc
+        # (one compiled pass per step; `mean_shift_numpy` is the reference).
+        ok, x, y, count = kernels.disc_mean_shift(fg, float(cu), float(cv_), r_exp, 5, 1.15 * r_exp)
+        if not ok:
             return None
-        x, y = cu, cv_
-        for _ in range(5):
-            inside = (xs - x) ** 2 + (ys - y) ** 2 <= r_exp * r_exp
-            if not inside.any():
-                return None
-            x, y = float(xs[inside].mean()), float(ys[inside].mean())
-        inside = (xs - x) ** 2 + (ys - y) ** 2 <= (1.15 * r_exp) ** 2
-        best = (x, y, math.sqrt(float(inside.sum()) / math.pi))
+        best = (float(x), float(y), math.sqrt(float(count) / math.pi))
     return best[0] + x0, best[1] + y0, best[2]
+
+
+def mean_shift_numpy(
+    fg: U8, x: float, y: float, r: float, iterations: int, r_count: float
+) -> tuple[bool, float, float, int]:
+    """`kernels.disc_mean_shift` in numpy (the reference its test compares with)."""
+    ys, xs = np.nonzero(fg)
+    if len(xs) == 0:
+        return False, x, y, 0
+    for _ in range(iterations):
+        inside = (xs - x) ** 2 + (ys - y) ** 2 <= r * r
+        if not inside.any():
+            return False, x, y, 0
+        x, y = float(xs[inside].mean()), float(ys[inside].mean())
+    inside = (xs - x) ** 2 + (ys - y) ** 2 <= r_count**2
+    return True, x, y, int(inside.sum())
 
 
 def blob_stats(mask: U8) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
@@ -206,7 +240,7 @@ def dark_blob_spots(
         cu, cv_, _cr = ref
         if any(math.hypot(cu - q[0], cv_ - q[1]) < 0.5 * q[2] for q in out):
             continue
-        re2 = float(expected_radius_px(camera, np.array([[cu, cv_]]), radius_m)[0])
+        re2 = expected_radius_at(camera, cu, cv_, radius_m)
         if math.isfinite(re2) and re2 >= 1.5:
             out.append((cu, cv_, re2))
         if len(out) >= p.max_candidates:
@@ -241,7 +275,7 @@ def detect_balls(
         if ref is None:
             continue
         cu, cv_, cr = ref
-        re2 = float(expected_radius_px(camera, np.array([[cu, cv_]]), radius_m)[0])
+        re2 = expected_radius_at(camera, cu, cv_, radius_m)
         if not math.isfinite(re2):
             continue
         if boundary_rows is not None:
