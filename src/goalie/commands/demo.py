@@ -100,20 +100,27 @@ def _world_for(settings: Settings) -> Any:
 def _camera_png(world: Any, shot: Any, path: Path) -> None:
     """The keeper's head-camera view of the first shot just after the kick (in the world the
     settings choose: the realistic one by default), with the vision's overlay (boundary,
-    corners, posts, ball) drawn on it."""
+    corners, posts, ball) drawn on it: the first frame from 0.2 s after the kick in which the
+    vision found a ball, else the first frame from then (a diving keeper's frames are
+    blurred)."""
     import cv2
 
     from goalie.perception.overlay import draw_overlay
     from goalie.sim.session import KeeperSession
 
     session = KeeperSession(world)
-    frames: list[Any] = []
+    first: dict[str, Any] = {}
 
     def grab(frame: Any, rec: Any) -> None:
-        if not frames and frame.camera is not None and frame.time_s >= shot.rest_s + 0.2:
-            frames.append(draw_overlay(frame_rgb(frame.camera), rec.percepts))
+        if frame.camera is None or frame.time_s < shot.rest_s + 0.2 or "ball" in first:
+            return
+        image = draw_overlay(frame_rgb(frame.camera), rec.percepts)
+        first.setdefault("any", image)
+        if rec.percepts.balls:
+            first["ball"] = image
 
     session.run(shot, render=True, on_cycle=grab)
     session.close()
-    if frames:
-        cv2.imwrite(str(path), frames[0][:, :, ::-1])
+    image = first.get("ball", first.get("any"))
+    if image is not None:
+        cv2.imwrite(str(path), image[:, :, ::-1])
