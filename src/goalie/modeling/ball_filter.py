@@ -356,9 +356,10 @@ class BallFilter:
             z, r = candidates[best[1]]
             lik = np.empty(2)
             bk.position_update(xs, ps, float(z[0]), float(z[1]), r, lik)
-            # the IMM's predictive log-likelihood of the percept (its mixture over hypotheses),
-            # kept for the kick re-fit's likelihood ratio
-            imm_ll = kick.logsumexp2(math.log(c[0]) + lik[0], math.log(c[1]) + lik[1])
+            # the hypotheses' log-weights after the percept; their log-sum is the IMM's
+            # predictive log-likelihood of it (kept for the kick re-fit's likelihood ratio)
+            w = (math.log(c[ROLLING]) + lik[ROLLING], math.log(c[RESTING]) + lik[RESTING])
+            imm_ll = kick.logsumexp2(*w)
             kicked = None
             if p.kick_refit_percepts > 0 and best[0] > p.gate_chi2:
                 kicked = self._kick_refit(t, z, r, qo, imm_ll)
@@ -366,13 +367,14 @@ class BallFilter:
                 # a kick explains the percept better than the IMM does: the re-fitted track is
                 # the rolling hypothesis; the resting one keeps its own update
                 xs[ROLLING], ps[ROLLING] = kicked[0], kicked[1]
-                self._accept(t, o, xs, ps, c, (kicked[2], float(lik[RESTING])), z, r, imm_ll)
+                wk = (math.log(c[ROLLING]) + kicked[2], w[RESTING])
+                self._accept(t, o, xs, ps, wk, kick.logsumexp2(*wk), z, r, imm_ll)
                 self.kick_refits += 1
             elif best[0] > p.gate_chi2:
                 n_out += 1
                 self._outlier(t, z, r)
             else:
-                self._accept(t, o, xs, ps, c, (float(lik[0]), float(lik[1])), z, r, imm_ll)
+                self._accept(t, o, xs, ps, w, imm_ll, z, r, imm_ll)
         if n_out:
             self._reject("outlier", n_out)
 
@@ -382,19 +384,15 @@ class BallFilter:
         o: Pose2D,
         xs: Array,
         ps: Array,
-        c: Array,
-        lik: tuple[float, float],
+        w: tuple[float, float],
+        w_sum: float,
         z: Array,
         r: Array,
         imm_ll: float,
     ) -> None:
-        """The updated hypotheses become the state; the model probabilities' Bayes update (in
-        floats: two values)."""
-        w0 = math.log(c[0]) + lik[0]
-        w1 = math.log(c[1]) + lik[1]
-        top = max(w0, w1)
-        e0, e1 = math.exp(w0 - top), math.exp(w1 - top)
-        self.mu = np.array([e0 / (e0 + e1), e1 / (e0 + e1)])
+        """The updated hypotheses become the state; the model probabilities' Bayes update from
+        the log-weights `w` (prior times likelihood, per hypothesis) and their log-sum."""
+        self.mu = np.array([math.exp(w[0] - w_sum), math.exp(w[1] - w_sum)])
         self.x, self.p = xs, ps
         self.t_state = t
         self.last_seen = t
