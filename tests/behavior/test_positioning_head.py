@@ -103,6 +103,8 @@ def test_fixation_yaw_holds_each_fixation_for_its_transit_plus_the_dwell():
     want = [0.0, -0.8, 0.8, 0.0, -0.8]
     for t_end, w in zip(ends, want, strict=True):
         assert head.fixation_yaw(t_end - 1e-6, 0.0, fix, 0.25, 4.0) == w
+    for t_end, w in zip(ends, want[1:], strict=False):
+        assert head.fixation_yaw(t_end + 1e-6, 0.0, fix, 0.25, 4.0) == w
     assert head.fixation_yaw(1.8 + 1.55 * 100 + 0.1, 0.0, fix, 0.25, 4.0) == -0.8
     # the first fixation also waits for the head to arrive from where it was
     assert head.fixation_yaw(0.4, 1.2, fix, 0.25, 4.0) == 0.0

@@ -89,29 +89,28 @@ def fixation_yaw(
     """The yaw target `t_s` after a search began at `start_yaw_rad`: each fixation is held for
     the time the head needs to get there at `slew_rad_s` plus `dwell_s` (a still camera
     sees a sharp image, a sweeping one a blurred one), then the next; after the last,
-    the fixations from `repeat_from` on again."""
+    the fixations from `repeat_from` on again, in a loop."""
     if not fixations_rad or dwell_s <= 0.0 or slew_rad_s <= 0.0:
         raise ValueError("a fixation scan needs fixations, dwell_s > 0 and slew_rad_s > 0")
-    prev, i, t_end = start_yaw_rad, 0, 0.0
-    loop_s = None
-    while True:
-        f = fixations_rad[i]
-        t_end += abs(f - prev) / slew_rad_s + dwell_s
-        if t_s < t_end:
+
+    def held_s(frm: float, to: float) -> float:
+        return abs(to - frm) / slew_rad_s + dwell_s
+
+    prev, t = start_yaw_rad, t_s
+    for f in fixations_rad:
+        t -= held_s(prev, f)
+        if t < 0.0:
             return f
         prev = f
-        i += 1
-        if i == len(fixations_rad):
-            i = min(repeat_from, len(fixations_rad) - 1)
-            if loop_s is None:
-                # one repeating loop's length, to skip whole loops of a long search at once
-                loop_s = sum(
-                    abs(fixations_rad[k] - fixations_rad[k - 1 if k > i else -1]) / slew_rad_s
-                    + dwell_s
-                    for k in range(i, len(fixations_rad))
-                )
-                if t_s - t_end > loop_s:
-                    t_end += loop_s * math.floor((t_s - t_end) / loop_s)
+    loop = fixations_rad[min(repeat_from, len(fixations_rad) - 1) :]
+    # the loop enters its first fixation from its last one
+    spans = [held_s(loop[k - 1], loop[k]) for k in range(len(loop))]
+    t %= sum(spans)
+    for f, span in zip(loop, spans, strict=True):
+        t -= span
+        if t < 0.0:
+            return f
+    return loop[-1]  # rounding at the loop's very end
 
 
 def scan_speed(amplitude_rad: float, period_s: float) -> float:
