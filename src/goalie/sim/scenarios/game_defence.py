@@ -9,7 +9,7 @@ installed (oracle percepts otherwise, or with `render=False`).
 
 Invariants checked every cycle on the true state:
 - ``left_penalty_area``: once it reached its goal, the keeper stays in its penalty area
-  (grown by `area_margin_m`) or its goal's mouth (where a dive may carry it) unless it is
+  (grown by `area_margin_m`), or in its goal's mouth where a dive carried it, unless it is
   going for the ball or clearing it;
 - ``dive_without_ball_in_play``: a defence motion (dive, plant, squat) starts only while a
   kicked ball is rolling;
@@ -233,11 +233,10 @@ class GameDefence:
         )
         # carried in by a dive: exempt until it is out of the mouth again
         self.carried_into_goal = in_mouth and (self.carried_into_goal or state in FALLEN_STATES)
-        in_goal = self.carried_into_goal
         outside = (
             self.armed
             and state not in CHASE_STATES
-            and not in_goal
+            and not self.carried_into_goal
             and not f.in_own_penalty_area(me, self.params.area_margin_m)
         )
         if outside and not self.outside:
