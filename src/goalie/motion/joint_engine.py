@@ -3,7 +3,10 @@ turns the motion engine's `BodyCommand` (its motion name, walk motion and head a
 body's sensors into 25 joint targets and stiffnesses, as LoLA takes them.
 
 - A joint-space motion (`motion/data/joint/`) of the command's motion name starts when the name
-  changes to it, from the measured joints, and plays to its end.
+  changes to it, from the measured joints, and plays to its end. A kick (`STAND_FIRST`) asked
+  of a walking body waits until the walk has finished its steps and stands with its feet side
+  by side, as the NAO teams' kick engines take over from a standing walk; it starts then even
+  if the command has moved on (stand, walk), unless another motion was asked meanwhile.
 - 'get_up' (FACTS-NAO §4, §5.3, as B-Human's; also 'stand' or 'walk' asked of a body that lies
   after its motion): the body lies limp until the gyro is calm, then plays get_up_front or
   get_up_back as the IMU says it lies (on a side: by which way gravity leans along the torso's
@@ -86,6 +89,9 @@ def balance(
     return out
 
 
+STAND_FIRST = frozenset({"kick"})
+"""Motions that start from the walk's stand (feet together), not mid-step."""
+
 _ANKLES = (LOLA_JOINT_INDEX["LAnklePitch"], LOLA_JOINT_INDEX["RAnklePitch"])
 _HIPS = (LOLA_JOINT_INDEX["LHipPitch"], LOLA_JOINT_INDEX["RHipPitch"])
 
@@ -150,6 +156,8 @@ class JointController:
         """`GetUpParams.max_tries` get-ups failed: the body lies (until `reset`)."""
         self._down_from = ""
         """The last motion that brought the body down."""
+        self.pending = ""
+        """A `STAND_FIRST` motion asked while walking: it starts when the walk stands."""
 
     def _start(self, name: str, measured: NDArray[np.float64]) -> None:
         m = self.motions[name]
@@ -181,7 +189,17 @@ class JointController:
             elif self.getting_up:
                 pass  # nothing else starts from the ground
             elif name in self.motions and name not in ("stand", "walk"):
-                self._start(name, measured)
+                self.pending = ""
+                if name in STAND_FIRST and self.player is None and self.walk.active:
+                    self.pending = name
+                    self.walk.request(0.0, 0.0, 0.0)
+                else:
+                    self._start(name, measured)
+        if self.pending and (self.getting_up or self.down or self.player is not None):
+            self.pending = ""  # a fall or another motion came first
+        if self.pending and not self.walk.active:
+            name, self.pending = self.pending, ""
+            self._start(name, measured)
         # a body down (a dive, fall protection) that is asked to stand or walk gets up first,
         # once the motion that brought it down has played out
         if (
@@ -227,7 +245,7 @@ class JointController:
         if self.down:
             return measured, self._limp
         d = cmd.base_delta
-        if dt_s > 0:
+        if dt_s > 0 and not self.pending:
             self.walk.request(d.x / dt_s, d.y / dt_s, d.theta / dt_s)
         q, _ = self.walk.tick(dt_s, fsr, imu, self.stand)
         for j, v in head:
