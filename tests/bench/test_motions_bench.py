@@ -30,13 +30,18 @@ def test_runs_are_seeded(settings: Settings) -> None:
     assert a.reach == b.reach
 
 
-def test_kick_clears_the_ball_and_keeps_the_keeper_up(settings: Settings) -> None:
-    out = run_motion_bench(settings, 8, 0, ("kick",))
+def test_kick_is_benched_from_the_approach(settings: Settings) -> None:
+    out = run_motion_bench(settings, 3, 0, ("kick",))
     k = out["motions"]["kick"]  # type: ignore[index]
-    # the median: rolls well over 1 m on the carpet (0.99 m/s on the search's 20 fresh runs,
-    # under the motors' torque-speed line)
-    assert k["ball_speed_mps"] > 0.85
-    assert k["success_rate"] >= 0.5
+    assert k["start"] == "approach" and k["runs"] == 3
+    # within B-Human's kick speeds (0.49-1.8 m/s, FACTS §3) and fast enough to roll from the
+    # penalty mark past the goal line (1.3-1.4 m at 0.3 m/s^2 needs 0.9 m/s)
+    assert 1.0 <= k["ball_speed_mps"] <= 1.8
+    assert 0.0 < k["ball_speed_sd_mps"] < 0.3 and k["ball_speed_p10_mps"] <= k["ball_speed_mps"]
+    assert abs(k["direction_error_deg"]) < 10.0 and k["direction_error_sd_deg"] < 8.0
+    assert k["success_rate"] == 1.0 and k["aligned_rate"] == 1.0
+    x, y = k["ball_at_kick_m"]
+    assert abs(x - 0.17) < 0.04 and abs(y + 0.05) < 0.03  # where the approach put the ball
     w = MotionWorld(settings)
     r = w.run("stand", np.random.default_rng(0))
     assert r.ball_speed_mps != r.ball_speed_mps  # no ball figure for other motions (nan)

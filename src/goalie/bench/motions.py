@@ -1,7 +1,8 @@
 """`goalie bench motions`: every joint-space motion played on the dynamic NAO body under physics,
 many times with seeded small disturbances (a push on the torso, joint offsets, carpet friction),
 and the figures the defence needs: the reach at ball height over time, time to the ground,
-success rate, duration; and the walk's speeds and falls.
+success rate, duration; the walk's speeds and falls; and the kick from the striker's approach
+(`kick_from_approach`: the ball's speed and direction, whether the body stays on its feet).
 
 The body stands alone on a flat carpet (sim/nao_body.py `standalone_mjcf`); the motion is
 played at the motion rate from the measured joints at its start, as the keeper plays it."""
@@ -17,6 +18,9 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from goalie.behavior import penalty_striker as striker
+from goalie.behavior.keeper.parameters import KeeperParams
+from goalie.behavior.penalty_striker import PenaltyStrikerParams
 from goalie.bench.blocking import (
     BLOCK_MOTIONS,
     PROBE_HORIZON_S,
@@ -27,7 +31,7 @@ from goalie.bench.blocking import (
 )
 from goalie.config import Settings
 from goalie.geometry.field import FieldDimensions
-from goalie.geometry.frames import Pose2D
+from goalie.geometry.frames import FieldXY, Pose2D, wrap_angle
 from goalie.geometry.kinematics import NaoDimensions
 from goalie.geometry.nao_joints import LOLA_JOINTS
 from goalie.geometry.nao_model import load_nao_model
@@ -37,14 +41,13 @@ from goalie.motion.walk import Walk, WalkParams
 from goalie.representations.motion import BodyCommand
 from goalie.sim.nao_body import NaoBody, SensorNoise, standalone_mjcf
 from goalie.sim.params import SimParams
+from goalie.sim.world import ball_rolling_friction
 
 REACH_SAMPLE_S = 0.02
 """Spacing of the reach samples, seconds."""
 DIVE_REACH_TARGET_M = 0.6
 """A dive succeeds when its reach at ball height is this by 0.5 s (issue 15)."""
 GET_UP_LIMIT_S = 5.0
-KICK_BALL_M = (0.17, -0.05)
-"""Where the kick expects the ball, robot frame (the keeper's `kick_ball_x_m`, `_y_m`)."""
 KICK_BALL_TOL_M = (0.035, 0.03)
 """The keeper kicks when the ball lies within this of it (`kick_tol_x_m`, `_y_m`): the bench
 draws the ball's place uniformly inside."""
@@ -105,7 +108,18 @@ class MotionWorld:
         self.nao = load_nao_model()
         self.dt = self.params.physics_dt_s
         self.steps_per_tick = self.params.motion_steps
-        xml = standalone_mjcf(self.nao, self.dims, self.dt, ball_radius_m=self.ball_d / 2)
+        r = self.ball_d / 2
+        # the simulator's ball (it slides off the foot, then rolls and slows as on the field)
+        contact = (
+            self.params.ball_sliding_friction,
+            ball_rolling_friction(self.params, r),
+            *self.params.ball_restitution_solref,
+        )
+        xml = standalone_mjcf(self.nao, self.dims, self.dt, ball_radius_m=r, ball_contact=contact)
+        keeper = settings.load(KeeperParams, "keeper")
+        self.kick_ball_m = (keeper.kick_ball_x_m, keeper.kick_ball_y_m)
+        """Where the kick expects the ball, robot frame (the keeper's `kick_ball_x_m`, `_y_m`)."""
+        self.striker = settings.load(PenaltyStrikerParams, "penalty_striker")
         self.m = mujoco.MjModel.from_xml_string(xml)
         self.d = mujoco.MjData(self.m)
         self.body = NaoBody(self.m, self.d, self.nao)
@@ -262,7 +276,7 @@ class MotionWorld:
         frame = self.robot_frame()
         kick = name == "kick"
         if kick:
-            (bx, by), (tx, ty) = KICK_BALL_M, KICK_BALL_TOL_M
+            (bx, by), (tx, ty) = self.kick_ball_m, KICK_BALL_TOL_M
             self.place_ball(frame, bx + rng.uniform(-tx, tx), by + rng.uniform(-ty, ty))
         ball_v = [0.0]
         reach: list[tuple[float, float]] = []
@@ -324,6 +338,138 @@ class MotionWorld:
 
 
 _NO_NOISE = SensorNoise()
+
+KICK_APPROACH_BALL_M = ((0.5, 0.9), (-0.15, 0.15))
+"""A kick from the approach: the ball lies this far ahead (x, uniform) and aside (y) of the
+standing body at the start, metres; the striker walks 1 m to its ball (`sim/game_shots.py`)."""
+KICK_APPROACH_AIM_RAD = 0.35
+"""... and is to be kicked towards a direction within this of the body's heading (uniform; the
+striker's aim 0.35 m inside a post from the penalty mark is 0.3 rad off the goal's centre)."""
+KICK_MEASURE_M = 0.3
+"""The ball's speed and direction are read when it has rolled this far from where it lay: clear
+of the foot, sliding done (a ball kicked at its centre's height slides, then rolls at 5/7 of
+its speed), rolling as the ball models' velocity estimates it."""
+KICK_DECISION_TICKS = 5
+"""The approach decides every this many motion ticks (30 Hz at 150 Hz, as cognition)."""
+
+
+@dataclass(frozen=True)
+class KickRun:
+    """One kick from the approach (`kick_from_approach`)."""
+
+    ball_speed_mps: float
+    """The ball's speed when it had rolled `KICK_MEASURE_M` (its top speed if it never did)."""
+    direction_error_rad: float
+    """The ball's direction (from where it lay to where it was measured) minus the aim, rad;
+    nan where it hardly moved."""
+    fell: bool
+    """The torso tipped past 53 deg (z up < 0.6) from the kick's request to its end + 0.5 s."""
+    aligned: bool
+    """The approach reached the striker's tolerances (else it kicked at the timeout)."""
+    approach_s: float
+    """From the start to the kick's request, s."""
+    ball_at_kick_m: tuple[float, float]
+    """Where the ball lay in the robot frame when the kick motion started, metres."""
+    clamped: int
+    stand_wait_s: float = math.nan
+    """From the kick's request to its start (the walk finishing its steps), s."""
+
+
+def kick_from_approach(
+    world: MotionWorld,
+    rng: np.random.Generator,
+    motion: JointMotion | None = None,
+    ball_m: tuple[tuple[float, float], tuple[float, float]] = KICK_APPROACH_BALL_M,
+) -> KickRun:
+    """The striker's kick as the game plays it, on the body alone: the ball `ball_m` ahead,
+    an aim drawn within `KICK_APPROACH_AIM_RAD`, the penalty striker's approach
+    (`behavior/penalty_striker.py`, on the body's true robot frame and ball: the motion is
+    measured here, not the localization) through the walk to the kick pose, then 'kick' asked of
+    the joint layer (which lets the walk stand first); `motion` replaces the kick file's."""
+    world.reset(draw_disturbance(rng))
+    motions = dict(world.motions)
+    if motion is not None:
+        motions["kick"] = motion
+    ctl = JointController(world.nao, motions)
+    body = world.body
+    noise = SensorNoise()
+    tick = world.dt * world.steps_per_tick
+    f0 = world.robot_frame()
+    (x0, x1), (y0, y1) = ball_m
+    world.place_ball(f0, float(rng.uniform(x0, x1)), float(rng.uniform(y0, y1)))
+    q = world._ball_q
+    ball0 = FieldXY(float(world.d.qpos[q]), float(world.d.qpos[q + 1]))
+    aim_h = f0[2] + float(rng.uniform(-KICK_APPROACH_AIM_RAD, KICK_APPROACH_AIM_RAD))
+    aim = FieldXY(ball0.x + 3.0 * math.cos(aim_h), ball0.y + 3.0 * math.sin(aim_h))
+    bx, by = world.kick_ball_m
+    sp = world.striker
+    clamped0 = body.clamped
+    cmd = _controller_cmd("walk")
+    t, kick_t = 0.0, math.nan
+    aligned = False
+    fell = False
+    rest: tuple[float, float] | None = None
+    at_kick = (math.nan, math.nan)
+    started = math.nan
+    top, speed, err = 0.0, math.nan, math.nan
+    end_t = math.inf
+    n = 0
+    while t < end_t:
+        if math.isnan(kick_t) and n % KICK_DECISION_TICKS == 0:
+            ball = FieldXY(float(world.d.qpos[q]), float(world.d.qpos[q + 1]))
+            me = Pose2D(*world.robot_frame())
+            target = striker.kick_pose(ball, aim, bx, by)
+            if striker.aligned(sp, me, target) or t >= sp.kick_timeout_s:
+                aligned = t < sp.kick_timeout_s
+                kick_t = t
+                cmd = _controller_cmd("kick")
+            else:
+                vx, vy, om = striker.approach_command(sp, me, target)
+                step = Pose2D(vx * tick, vy * tick, om * tick)
+                cmd = BodyCommand(step, (0.0, 0.0, 0.3), 0.0, 0.0, (), "walk")
+        qq, ss = ctl.tick(
+            cmd, tick, body.joint_positions(rng, noise), body.imu(rng, noise), body.fsr(rng, noise)
+        )
+        body.command(qq, ss, tick)
+        mujoco.mj_step(world.m, world.d, world.steps_per_tick)
+        t += tick
+        n += 1
+        if math.isnan(kick_t):
+            continue
+        if world.torso_up_height()[0] < 0.6:
+            fell = True
+        if rest is None and ctl.playing == "kick":
+            rest = (float(world.d.qpos[q]), float(world.d.qpos[q + 1]))
+            fx, fy, fyaw = world.robot_frame()
+            c, s_ = math.cos(fyaw), math.sin(fyaw)
+            dx, dy = rest[0] - fx, rest[1] - fy
+            at_kick = (c * dx + s_ * dy, -s_ * dx + c * dy)
+            started = t - tick
+            end_t = t + motions["kick"].duration_s + 0.5
+        if rest is not None and math.isnan(speed):
+            v = world.d.qvel[world._ball_v : world._ball_v + 2]
+            top = max(top, float(math.hypot(v[0], v[1])))
+            px, py = float(world.d.qpos[q]) - rest[0], float(world.d.qpos[q + 1]) - rest[1]
+            if math.hypot(px, py) >= KICK_MEASURE_M:
+                speed = float(math.hypot(v[0], v[1]))
+                err = wrap_angle(math.atan2(py, px) - aim_h)
+        if math.isinf(end_t) and t > kick_t + 3.0:
+            end_t = t  # the kick never started (the body fell waiting for the walk to stand)
+    if math.isnan(speed) and rest is not None:
+        px, py = float(world.d.qpos[q]) - rest[0], float(world.d.qpos[q + 1]) - rest[1]
+        speed = top
+        if math.hypot(px, py) > 0.02:
+            err = wrap_angle(math.atan2(py, px) - aim_h)
+    return KickRun(
+        speed if not math.isnan(speed) else 0.0,
+        err,
+        fell,
+        aligned,
+        kick_t,
+        at_kick,
+        body.clamped - clamped0,
+        started - kick_t,
+    )
 
 
 def low_reach(
@@ -428,6 +574,9 @@ def run_motion_bench(
     out: dict[str, object] = {}
     for name in names:
         rng = motion_rng(seed, name)
+        if name == "kick":  # from the striker's approach, not from the stand
+            out[name] = kick_figures(world, runs, rng, progress)
+            continue
         fig = MotionFigures(duration_s=world.motions[name].duration_s)
         for _ in range(runs):
             r = world.run(name, rng, from_walk=from_walk)
@@ -464,10 +613,6 @@ def run_motion_bench(
             entry["block_reach_m_at_0_5s"] = round(_value_at(pairs, 0.5), 4)
             ext = [run_block_extent(b, 0.5, world.ball_d / 2) for b in fig.blocks]
             entry["block_reach_m_at_0_5s_p10"] = round(float(np.percentile(ext, 10)), 4)
-        speeds = [v for v in fig.ball_speed if math.isfinite(v)]
-        if speeds:  # the kick
-            entry["ball_speed_mps"] = round(float(np.median(speeds)), 3)
-            entry["ball_speed_p10_mps"] = round(float(np.percentile(speeds, 10)), 3)
         ups = [v for v in fig.time_up if not math.isnan(v)]
         if ups:  # a get-up: time to upright over all runs (a failed one counts as never)
             entry["time_to_get_up_s"] = _finite(float(np.median(ups)))
@@ -487,6 +632,51 @@ def run_motion_bench(
     if (not only or "get_up" in only) and any(n.startswith("get_up_") for n in world.motions):
         result["get_up"] = run_get_up_bench(world, runs, seed, progress)
     return result
+
+
+def kick_figures(
+    world: MotionWorld,
+    runs: int,
+    rng: np.random.Generator,
+    progress: Callable[[str], None] | None = None,
+) -> dict[str, object]:
+    """`runs` kicks from the approach (`kick_from_approach`): the ball's speed (mean, spread,
+    10th percentile), its direction error, how often the body stayed on its feet
+    (`success_rate`) and how often the approach reached its tolerances."""
+    res = []
+    for _ in range(runs):
+        res.append(kick_from_approach(world, rng))
+        if progress is not None:
+            progress("kick")
+    speed = np.array([r.ball_speed_mps for r in res])
+    err = np.degrees([r.direction_error_rad for r in res])
+    err = err[np.isfinite(err)]
+    at = np.array([r.ball_at_kick_m for r in res])
+
+    def r3(v: float) -> float | None:
+        return round(float(v), 3) if math.isfinite(v) else None
+
+    return {
+        "start": "approach",
+        "runs": runs,
+        "duration_s": world.motions["kick"].duration_s,
+        "success_rate": float(np.mean([not r.fell for r in res])),
+        "ball_speed_mps": r3(float(np.mean(speed))),
+        "ball_speed_sd_mps": r3(float(np.std(speed))),
+        "ball_speed_p10_mps": r3(float(np.percentile(speed, 10))),
+        "ball_speed_min_mps": r3(float(np.min(speed))),
+        "direction_error_deg": r3(float(np.mean(err))) if err.size else None,
+        "direction_error_sd_deg": r3(float(np.std(err))) if err.size else None,
+        "direction_error_abs_p90_deg": (
+            r3(float(np.percentile(np.abs(err), 90))) if err.size else None
+        ),
+        "aligned_rate": float(np.mean([r.aligned for r in res])),
+        "approach_s": r3(float(np.median([r.approach_s for r in res]))),
+        "stand_wait_s": r3(float(np.nanmedian([r.stand_wait_s for r in res]))),
+        "ball_at_kick_m": [r3(float(np.nanmean(at[:, 0]))), r3(float(np.nanmean(at[:, 1])))],
+        "time_to_ground_s": None,
+        "clamped_targets": int(sum(r.clamped for r in res)),
+    }
 
 
 GET_UP_STARTS = ("dive_left", "dive_right", "plant", "push_front", "push_back")

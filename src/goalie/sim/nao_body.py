@@ -223,18 +223,26 @@ def standalone_mjcf(
     timestep_s: float,
     floor_friction: float = 1.0,
     ball_radius_m: float = 0.0,
+    ball_contact: tuple[float, float, float, float] | None = None,
 ) -> str:
     """The body alone on a flat carpet, for the motion bench and the tests; with a ball (the
     SPL's: 44 g, FACTS-NAO §7) parked out of the way when `ball_radius_m` > 0 (the kick's).
-    Elliptic friction cones as in the simulator's world (`sim/world.py`): with pyramidal ones
-    the plant's get-up stood 10 of 10 runs here and 3 of 10 in the world's physics."""
+    `ball_contact` (sliding friction, rolling friction m, solref time constant s and damping
+    ratio) makes it the simulator's ball (`sim/world.py`: it slides, then rolls and slows as on
+    the field); else a plain sphere. Elliptic friction cones as in the simulator's world: with
+    pyramidal ones the plant's get-up stood 10 of 10 runs here and 3 of 10 in the world's
+    physics."""
     b = body_mjcf(model, dims)
     ball = ""
     if ball_radius_m > 0:
+        contact = 'friction="0.3 0.005 0.0001"'
+        if ball_contact is not None:
+            slide, roll, tc, damp = ball_contact
+            contact = f'condim="6" friction="{_v(slide, 0.005, roll)}" solref="{_v(tc, damp)}"'
         ball = (
             f'<body name="ball" pos="5 5 {_f(ball_radius_m)}"><freejoint name="ball"/>'
             f'<geom name="ball" type="sphere" size="{_f(ball_radius_m)}" mass="0.044" '
-            'contype="1" conaffinity="3" friction="0.3 0.005 0.0001" material="robot_dark"/>'
+            f'contype="1" conaffinity="3" {contact} material="robot_dark"/>'
             "</body>"
         )
     return f"""<mujoco model="nao_v6">

@@ -54,10 +54,11 @@ def run(args: argparse.Namespace) -> int:
     assert isinstance(motions, dict)
     for name, d in motions.items():
         g = d["time_to_ground_s"]
+        reach = "reach_m" in d  # the kick (from the approach) has its ball figures instead
         table.add_row(
             name,
-            f"{d['reach_m_at_0_5s']:.3f}",
-            f"{d['reach_m'][-1][1]:.3f}",
+            f"{d['reach_m_at_0_5s']:.3f}" if reach else "-",
+            f"{d['reach_m'][-1][1]:.3f}" if reach else "-",
             "-" if g is None else f"{g:.2f}",
             f"{d['success_rate']:.0%}",
             f"{d['duration_s']:.2f}",
@@ -66,6 +67,15 @@ def run(args: argparse.Namespace) -> int:
         )
     walk = result.get("walk")
     Console().print(table)
+    kick = motions.get("kick")
+    if isinstance(kick, dict):
+        err, sd = kick["direction_error_deg"], kick["direction_error_sd_deg"]
+        console.print(
+            f"kick from the approach: ball {kick['ball_speed_mps']:.2f} m/s "
+            f"(sd {kick['ball_speed_sd_mps']:.2f}, p10 {kick['ball_speed_p10_mps']:.2f}), "
+            + ("direction -" if err is None else f"direction error {err:+.1f} deg (sd {sd:.1f})")
+            + f", on its feet {kick['success_rate']:.0%}, aligned {kick['aligned_rate']:.0%}"
+        )
     if isinstance(walk, dict):
         console.print(
             "walk: "
