@@ -159,3 +159,6 @@ class DynamicSimulator(Simulator):
 
     def imu_fallen(self) -> bool | None:
         return is_fallen(self.controller.state)
+
+    def body_motion(self) -> str:
+        return self.controller.playing

@@ -178,6 +178,12 @@ class Simulator:
         """Fallen as the body's own IMU tells it; None on the kinematic body (no IMU)."""
         return None
 
+    def body_motion(self) -> str:
+        """The motion the body plays now where it plays its own (the dynamic NAO's joint layer
+        starts a kick only once its walk stands, later than the motion engine's); "" on the
+        kinematic body, which plays what the motion engine commands."""
+        return ""
+
     def body_state(self) -> tuple[object, ...]:
         """The keeper body's state that lives outside MuJoCo's (for re-simulating from a saved
         MuJoCo state: `bench.hindsight`); `restore_body_state` takes it back, any number of

@@ -212,7 +212,7 @@ class GameDefence:
                     (float(bv[0]), float(bv[1]), float(bv[2])),
                     ev.keeper_touched_ball,
                 )
-            elif ev.keeper_touched_ball and active == "kick":
+            elif ev.keeper_touched_ball and "kick" in (active, sim.body_motion()):
                 self.kicked_by_keeper = True
 
     def _ball_in_play(self) -> bool:
