@@ -115,20 +115,21 @@ def test_describe():
     assert describe(g(penalty=5, secs_till_unpenalised=30)) == "playing, penalized (5, 30 s)"
 
 
-def test_our_striker_walks_to_the_ball_and_scores_in_the_simulator(monkeypatch):
+@pytest.mark.parametrize("body", ["dynamic", "kinematic"])
+def test_our_striker_walks_to_the_ball_and_scores_in_the_simulator(monkeypatch, body):
     """The shoot-out kick is ours: the keeper's striker walks 1 m to the ball on the far
-    penalty mark and kicks it into the opponent's goal (the kick motion and the walk)."""
+    penalty mark and kicks it into the opponent's goal (the kick motion and the walk), on the
+    NAO under physics (its walk stands, then the joint-space kick) and on the puppet."""
     import goalie.sim.game_shots as gs
     from goalie.config import Settings
     from goalie.net.builtin import ControllerState, SimGameLink
     from goalie.net.params import GameControllerParams
     from goalie.sim.session import KeeperSession, load_world
 
-    monkeypatch.setattr(gs, "STRIKER_REST_S", 7.0)
-    # the kinematic body: on the dynamic NAO the walk stops 0.2 m behind the ball and the
-    # kick only nudges it (the striker's approach is tuned to the puppet's kick)
+    # the dynamic NAO walks at 0.2 m/s and stands before it kicks: 1 m takes some 6 s
+    monkeypatch.setattr(gs, "STRIKER_REST_S", 10.0 if body == "dynamic" else 7.0)
     st = Settings()
-    st.add_override('sim.body="kinematic"')
+    st.add_override(f'sim.body="{body}"')
     s = KeeperSession(load_world(st))
     gc = Settings().load(GameControllerParams, "gamecontroller")
     link = SimGameLink(
@@ -143,12 +144,14 @@ def test_our_striker_walks_to_the_ball_and_scores_in_the_simulator(monkeypatch):
         s.link = link
         shot = plan_shot("our_shootout_kick", s.world.field, np.random.default_rng(0), 3)
         r = s.run(shot, render=False)
+        fallen = s.sim.imu_fallen()  # the IMU's verdict (the puppet has none)
     finally:
         s.close()
     kinds = [m for _, m in r.motions]
     # the keeper stands until its first request acts (the decision latency), then:
     assert kinds[kinds.index("walk") :][:3] == ["walk", "kick", "stand"]
     assert set(kinds[: kinds.index("walk")]) <= {"stand"}
+    assert "get_up" not in kinds and not fallen  # the striker stays on its feet
     _, bx, by = r.ball_track[-1]
     f = s.world.field
     assert bx > f.half_length and abs(by) < f.goal_post_y  # in the opponent's goal
