@@ -1,18 +1,19 @@
-"""Design the kick by search: a seeded cross-entropy search over the keyframes of a right-foot
-kick in joint space, each candidate played under physics on the dynamic NAO from the striker's
-approach (`goalie.bench.motions.kick_from_approach`: the walk to the kick pose behind the ball,
-the walk standing, then the kick) with the bench's seeded small disturbances; the best is
-written as the motion file.
+"""Design the kick by search: a seeded cross-entropy search over a right-foot kick, each
+candidate played under physics on the dynamic NAO from the striker's approach
+(`goalie.bench.motions.kick_from_approach`: the walk to the kick pose behind the ball, the walk
+standing, then the kick) with the bench's seeded small disturbances; the best is written as the
+motion file (joint keyframes).
 
-    nice -n 10 python scripts/kick_search.py --generations 14 --seed 1000000
+    python scripts/kick_search.py --generations 20 --population 16 --elite 4 --runs 4 --seed 1000000
 
-writes src/goalie/motion/data/joint/kick.toml. The kick: the legs to a stance with the weight
-on the left leg (hip and ankle rolls), the right leg drawn back, swung through the ball, back,
-stand. Fitness per run: the ball's rolling speed (capped at `SPEED_CAP_MPS`) less a penalty per
-radian of direction error, if the body stays on its feet (else nothing). Tuning seeds 1000000+;
-`goalie bench motions --only kick --runs 100 --seed 0` then measures it.
-
-"""
+writes src/goalie/motion/data/joint/kick.toml (and the parameters beside `--out` as .json, which
+`--init` starts a further search from). The kick: both legs to a stance with the weight on the
+left leg (hip and ankle rolls), the right ankle lifted, drawn back, swung through a hit point to
+a follow-through point (Cartesian points turned into joint angles by the leg's inverse
+kinematics), back, stand. Fitness per run: the ball's rolling speed (capped at
+`SPEED_CAP_MPS`) scaled down by its direction error (nothing at `DIRECTION_ZERO_RAD`), if the
+body stays on its feet (else nothing). Tuning seeds 1000000+; `goalie bench motions --only kick
+--runs 100 --seed 0` then measures it."""
 
 from __future__ import annotations
 
