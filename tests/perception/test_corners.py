@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import cv2
@@ -9,7 +10,7 @@ import numpy as np
 
 from goalie.config import Settings
 from goalie.perception.corner_candidates import square_runs, square_runs_numpy
-from goalie.perception.corners import detect_corners
+from goalie.perception.corners import classify, classify_px, detect_corners
 from goalie.perception.ipm import IpmView
 from goalie.perception.params import VisionParams
 from goalie.perception.shadows import mask_ball_shadow, mask_posts
@@ -74,6 +75,63 @@ def test_compiled_square_runs_equal_the_numpy_reference() -> None:
             half, min_run, max_run = int(rng.integers(3, 15)), 1, int(rng.integers(3, 12))
             args = (white, valid, float(cx), float(cy), half, min_run, max_run)
             assert square_runs(*args) == square_runs_numpy(*args)
+
+
+def _rotated_view(heading: float) -> IpmView:
+    """A view at a heading, offset from the robot: a general affine ground mapping."""
+    ch, sh = math.cos(heading), math.sin(heading)
+    rot = np.array([[ch, -sh, 0.3], [sh, ch, -0.2], [0.0, 0.0, 1.0]])
+    return dataclasses.replace(_view(), ground_from_ipm=rot @ _view().ground_from_ipm)
+
+
+def _crossings(
+    rng: np.random.Generator, centre: np.ndarray
+) -> tuple[list[tuple[float, float]], list[tuple[float, float]]]:
+    """Outer and inner square crossings (IPM pixels) of 1-5 arms of an L, T or X, bent and
+    noisy, some arms missing on the inner square."""
+    n = int(rng.integers(1, 6))
+    base = rng.uniform(-math.pi, math.pi)
+    steps = rng.choice([math.pi / 2, math.pi], n) + rng.normal(0.0, 0.25, n)
+    angs = base + np.cumsum(steps)
+    outer = [
+        (centre[0] + 10 * math.cos(a) + rng.normal(0, 0.5), centre[1] + 10 * math.sin(a))
+        for a in angs
+    ]
+    inner = [
+        (centre[0] + 5 * math.cos(a + rng.normal(0, 0.2)), centre[1] + 5 * math.sin(a))
+        for a in angs
+        if rng.random() < 0.85
+    ]
+    return outer, inner
+
+
+def test_compiled_classify_equals_classify_on_the_ground() -> None:
+    """Random arms of L, T and X junctions (and of none): the compiled classification of the
+    IPM crossings gives `classify`'s type, position and orientation of the crossings mapped
+    to the ground (an X's orientation modulo pi / 2), to rounding."""
+    rng = np.random.default_rng(21)
+    kinds: dict[str, int] = {}
+    for _ in range(400):
+        view = _rotated_view(float(rng.uniform(-math.pi, math.pi)))
+        c_px = rng.uniform(40, 160, 2)
+        centre = view.to_robot(c_px[None, :])[0]
+        outer, inner = _crossings(rng, c_px)
+        tol, tol_x = 0.35, 0.7
+        pts_o = view.to_robot(np.array(outer))
+        pts_i = view.to_robot(np.array(inner)) if inner else centre + 0.5 * (pts_o - centre)
+        want = classify(centre, list(pts_o), list(pts_i), tol, tol_x)
+        got = classify_px(view, centre, outer, inner, tol, tol_x)
+        assert (got is None) == (want is None)
+        if want is None or got is None:
+            kinds["none"] = kinds.get("none", 0) + 1
+            continue
+        assert got[0] == want[0]
+        np.testing.assert_allclose(got[1], want[1], atol=1e-9)
+        period = math.pi / 2 if want[0] == "X" else 2 * math.pi
+        d = (got[2] - want[2]) % period
+        assert min(d, period - d) < 1e-9
+        kinds[want[0]] = kinds.get(want[0], 0) + 1
+    assert all(kinds.get(k, 0) >= 10 for k in ("L", "T", "X", "none")), kinds
 
 
 def test_l_t_x_and_not_the_centre_mark() -> None:

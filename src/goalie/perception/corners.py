@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from goalie.geometry.field import IntersectionType
+from goalie.perception import kernels
 from goalie.perception.corner_candidates import (
     Squares,
     angle_diff,
@@ -129,6 +130,35 @@ def classify(
         else l2
     )
     return "X", x, _angle(straight[1])
+
+
+KINDS: tuple[IntersectionType, ...] = ("L", "T", "X")
+"""`kernels.classify_junction`'s codes 1, 2, 3."""
+
+
+def classify_px(
+    view: IpmView,
+    centre: Array,
+    outer_px: list[tuple[float, float]],
+    inner_px: list[tuple[float, float]] | None,
+    tol: float,
+    tol_x: float,
+) -> tuple[IntersectionType, Array, float] | None:
+    """`classify` of crossings given as IPM pixels (col, row), in one compiled pass
+    (`kernels.classify_junction`); `inner_px` None or empty: the arms run through the
+    candidate itself (halfway from `centre` to the outer crossings). The same junctions as
+    `classify` of the crossings mapped to the ground, to rounding; an X's orientation (defined
+    modulo pi / 2) may differ by pi."""
+    outer = np.asarray(outer_px, np.float64).reshape(-1, 2)
+    from_centre = not inner_px
+    inner = outer if from_centre else np.asarray(inner_px, np.float64).reshape(-1, 2)
+    out = np.empty(3)
+    code = kernels.classify_junction(
+        view.ground_from_ipm, centre, outer, inner, from_centre, tol, tol_x, out
+    )
+    if code == 0:
+        return None
+    return KINDS[code - 1], out[:2].copy(), float(out[2])
 
 
 def arm_directions(kind: str, ori: float) -> list[float]:
@@ -270,7 +300,10 @@ def detect_corners(
         # A candidate at a junction already found is the same junction.
         if any((cx - k.ipm_px[0]) ** 2 + (cy - k.ipm_px[1]) ** 2 <= merge_px**2 for k in out):
             continue
-        centre = view.to_robot(np.array([[cx, cy]]))[0]
+        g = view.ground_from_ipm
+        centre = np.array(
+            [g[0, 0] * cx + g[0, 1] * cy + g[0, 2], g[1, 0] * cx + g[1, 1] * cy + g[1, 2]]
+        )
         sq = Squares(white, valid, cx, cy, min_run, max_run)
         c = _classify_squares(sq, valid, view, p, centre, white, posts_xy)
         if c is None and halves:
@@ -307,9 +340,14 @@ def _classify_nested(
     arms, used = nested_arms(sq, halves, p.nested_min_valid)
     if len(arms) < 2 or used == 0:
         return None
-    outer = view.to_robot(np.array([a[0] for a in arms]))
-    inner = view.to_robot(np.array([a[1] for a in arms]))
-    r = classify(centre, list(outer), list(inner), p.angle_tolerance_rad, p.x_angle_tolerance_rad)
+    r = classify_px(
+        view,
+        centre,
+        [a[0] for a in arms],
+        [a[1] for a in arms],
+        p.angle_tolerance_rad,
+        p.x_angle_tolerance_rad,
+    )
     if r is None:
         return None
     kind, pos, ori = _t_behind_post(*r, posts_xy, p.post_t_distance_m)
@@ -344,13 +382,9 @@ def _classify_squares(
         if outer is None or len(outer) < 2:
             continue
         inner = sq.get(half_in, p.square_min_valid)
-        pts_o = view.to_robot(np.array(outer))
         # Without clean crossings on the inner square (all paint near a thick junction),
         # the arms run through the candidate itself.
-        pts_i = view.to_robot(np.array(inner)) if inner else centre + 0.5 * (pts_o - centre)
-        r = classify(
-            centre, list(pts_o), list(pts_i), p.angle_tolerance_rad, p.x_angle_tolerance_rad
-        )
+        r = classify_px(view, centre, outer, inner, p.angle_tolerance_rad, p.x_angle_tolerance_rad)
         if r is None:
             continue
         kind, pos, ori = _t_behind_post(*r, posts_xy, p.post_t_distance_m)
