@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import warnings
 
 import cv2
 import numpy as np
@@ -15,7 +16,7 @@ from goalie.geometry.camera import CameraModel
 from goalie.geometry.transforms import Transform3
 from goalie.perception.field_boundary import extract_field
 from goalie.perception.params import VisionParams
-from goalie.perception.posts import detect_posts
+from goalie.perception.posts import _box_means, _box_means_numpy, detect_posts, seen_median
 from tests.cameras import camera_looking_at
 
 W, H = 640, 480
@@ -162,3 +163,42 @@ def test_box_means_are_the_boxes_exact_means() -> None:
         if nonempty[k]:
             want = img[c:d, a:b].reshape(-1, 3).astype(np.float64).mean(axis=0)
             assert np.allclose(means[k], want, rtol=0, atol=1e-9)
+
+
+def test_seen_median_equals_numpys_nanmedian() -> None:
+    """Odd, even and no seen entries, repeated values: `np.nanmedian` to the bit."""
+    rng = np.random.default_rng(3)
+    n_empty = 0
+    for t in range(300):
+        n = int(rng.integers(1, 30))
+        values = rng.uniform(0.0, 255.0, (n, 9, 3))
+        if t % 2:
+            values = np.round(values / 8.0) * 8.0  # ties
+        seen = rng.random((n, 9)) < rng.uniform(0.0, 1.0)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            want = np.nanmedian(np.where(seen[..., None], values, np.nan), axis=1)
+        got = seen_median(values, seen)
+        assert np.array_equal(got, want, equal_nan=True)
+        n_empty += int((~seen.any(axis=1)).sum())
+    assert n_empty > 0
+
+
+def test_compiled_box_means_equal_the_numpy_box_means() -> None:
+    """Boxes inside, across the edge of and outside the image, some empty: the same means to
+    the bit and the same empty boxes."""
+    rng = np.random.default_rng(8)
+    image = rng.integers(0, 256, (120, 160, 3), dtype=np.uint8)
+    n_empty = 0
+    for _ in range(100):
+        shape = (int(rng.integers(1, 6)), 9, 25)
+        x0 = rng.uniform(-20.0, 170.0, shape)
+        y0 = rng.uniform(-20.0, 130.0, shape)
+        x1 = x0 + rng.uniform(-1.0, 12.0, shape)
+        y1 = y0 + rng.uniform(-1.0, 12.0, shape)
+        got, ok = _box_means(image, x0, x1, y0, y1)
+        want, ok_want = _box_means_numpy(image, x0, x1, y0, y1)
+        assert np.array_equal(ok, ok_want)
+        assert np.array_equal(got, want)
+        n_empty += int((~ok).sum())
+    assert n_empty > 0

@@ -328,3 +328,24 @@ def classify_junction(
     out[1] = y
     out[2] = np.arctan2(s[3], s[2])
     return 3
+
+
+@njit
+def box_means(
+    ii: NDArray[np.int32] | F64,
+    a: NDArray[np.int64],
+    b: NDArray[np.int64],
+    c: NDArray[np.int64],
+    d: NDArray[np.int64],
+    out: F64,
+) -> None:
+    """`posts._box_means`' sums: the mean colour of each box (columns [a, b), rows [c, d),
+    indices into the integral image `ii` (H + 1, W + 1, 3) of the window that holds them)
+    into `out` (N, 3); a box of no area is divided by 1, as there."""
+    for i in range(a.shape[0]):
+        ai, bi, ci, di = a[i], b[i], c[i], d[i]
+        area = (bi - ai) * (di - ci)
+        div = area if area > 1 else 1
+        for ch in range(3):
+            s = ii[di, bi, ch] - ii[ci, bi, ch] - ii[di, ai, ch] + ii[ci, ai, ch]
+            out[i, ch] = s / div
