@@ -16,7 +16,7 @@ from hypothesis.extra.numpy import array_shapes
 
 from goalie.bench.vision_dataset import evaluate_dataset, iou, split_half
 from goalie.perception.ball import detect_balls_without_pose
-from goalie.perception.ball_proposals import ball_proposals
+from goalie.perception.ball_proposals import ball_proposals, suppress, suppress_numpy
 from goalie.perception.ball_verifier import (
     N_FEATURES,
     PATCH,
@@ -301,3 +301,19 @@ def test_dataset_bench_scores_labelled_images_apart(tmp_path, settings, random_s
             assert b["fp"] == 2 * bl["fp"] + 1
             return
     pytest.fail("the detector found none of the near balls")
+
+
+def test_compiled_suppression_equals_the_numpy_suppression():
+    """Clustered and spread peaks, few and many kept: the same peaks kept in the same order."""
+    rng = np.random.default_rng(4)
+    sizes = set()
+    for _ in range(200):
+        m = int(rng.integers(0, 60))
+        centres = rng.uniform(0.0, 200.0, (int(rng.integers(1, 6)), 2))
+        pts = centres[rng.integers(0, len(centres), m)] + rng.normal(0.0, 8.0, (m, 2))
+        radius, n_keep = float(rng.uniform(1.0, 20.0)), int(rng.integers(1, 15))
+        got = suppress(pts[:, 0], pts[:, 1], radius, n_keep)
+        want = suppress_numpy(pts[:, 0], pts[:, 1], radius, n_keep)
+        assert got.tolist() == want.tolist()
+        sizes.add(len(got))
+    assert 0 in sizes and max(sizes) >= 10

@@ -212,3 +212,48 @@ def test_stage_times_add_up_and_leave_the_percepts_alone(random_scenes, vision):
     assert timed == plain
     assert {"field", "balls", "posts", "ipm", "corners"} <= set(stages.seconds)
     assert all(t >= 0.0 for t in stages.seconds.values())
+
+
+def _upper_lower(target_x: float, lower_target_x: float):
+    """An upper camera (640x480) 0.5 m up looking at a ground point and a 320x240 lower camera
+    below it looking nearer."""
+    import dataclasses
+
+    from goalie.geometry.camera import CameraIntrinsics
+    from tests.cameras import camera_looking_at
+
+    upper = camera_looking_at((target_x, 0.0), 0.5)
+    low = camera_looking_at((lower_target_x, 0.0), 0.45)
+    k = CameraIntrinsics(width=320, height=240, fx=275.0, fy=275.0, cx=159.5, cy=119.5)
+    return upper, dataclasses.replace(low, intrinsics=k)
+
+
+def _extraction(rows_px: float):
+    from goalie.perception.field_boundary import FieldExtraction
+
+    z = np.zeros((120, 160), np.uint8)
+    return FieldExtraction(
+        np.full(640, rows_px), np.zeros((0, 2)), z, z, np.zeros((120, 160, 3), np.uint8), 4
+    )
+
+
+def test_lower_view_in_field_only_where_the_upper_boundary_shows_it():
+    """The lower camera's far edge projected into the upper image: below the upper boundary,
+    the lower camera sees carpet only; above it, beyond the upper image, or a lower camera
+    looking above the horizon: not known, its own boundary is extracted."""
+    from goalie.perception.pipeline import lower_view_in_field
+
+    upper, lower = _upper_lower(2.0, 0.6)
+    g, ok = lower.pixel_to_ground(np.array([[159.5, 0.0]]))
+    assert ok[0]
+    v_far = float(upper.project(np.array([[g[0, 0], g[0, 1], 0.0]]))[0][0, 1])
+    assert 0.0 < v_far < 480.0
+    assert lower_view_in_field(_extraction(v_far - 20.0), upper, lower)
+    assert not lower_view_in_field(_extraction(v_far - 2.0), upper, lower)  # within the margin
+    assert not lower_view_in_field(_extraction(v_far + 20.0), upper, lower)
+    # The upper camera looking far: the lower view's far edge lies below the upper image.
+    far_upper, lower = _upper_lower(8.0, 0.3)
+    assert not lower_view_in_field(_extraction(0.0), far_upper, lower)
+    # A lower camera whose top row looks above the horizon.
+    upper, lower_up = _upper_lower(2.0, 30.0)
+    assert not lower_view_in_field(_extraction(0.0), upper, lower_up)

@@ -18,7 +18,8 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
-from goalie.perception.cvtypes import U8
+from goalie.perception import kernels
+from goalie.perception.cvtypes import U8, f64
 from goalie.perception.params import BallSearchParams
 
 F64 = NDArray[np.float64]
@@ -124,6 +125,37 @@ def _band(rows: _LevelRows, r_full: float) -> tuple[int, int] | None:
     return int(idx[0]), int(idx[-1]) + 1
 
 
+def suppress(us: F64, vs: F64, radius: float, n_keep: int) -> NDArray[np.int64]:
+    """Indices of the peaks (`us`, `vs`, strongest first) that greedy non-maximum
+    suppression keeps: each one farther than `radius` from every kept one, at most `n_keep`
+    (`kernels.greedy_suppression`)."""
+    kept = np.empty(min(max(n_keep, 1), len(us)), np.int64)  # the first is always kept
+    if len(kept) == 0:
+        return kept
+    n = kernels.greedy_suppression(
+        np.ascontiguousarray(us, np.float64),
+        np.ascontiguousarray(vs, np.float64),
+        radius,
+        n_keep,
+        kept,
+    )
+    return kept[:n]
+
+
+def suppress_numpy(us: F64, vs: F64, radius: float, n_keep: int) -> NDArray[np.int64]:
+    """`suppress` in numpy: the kept peaks' neighbours marked at once (the reference)."""
+    kept: list[int] = []
+    suppressed = np.zeros(len(us), bool)
+    for j in range(len(us)):
+        if suppressed[j]:
+            continue
+        kept.append(j)
+        if len(kept) >= n_keep:
+            break
+        suppressed |= np.hypot(us - us[j], vs - vs[j]) < radius
+    return np.array(kept, np.int64)
+
+
 def ball_proposals(
     image: U8,
     boundary_rows: F64 | None,
@@ -223,17 +255,11 @@ def ball_proposals(
             rr_all = re
         idx = np.flatnonzero(ok)
         order = idx[np.argsort(-vals[idx])][: 20 * n_keep]
-        ou, ov = us[order], vs[order]
         # Greedy suppression, strongest first: a peak within nms_fraction r of a kept one
-        # is dropped (the kept peaks' neighbours marked at once instead of a Python scan).
-        suppressed = np.zeros(len(order), bool)
-        for j, k in enumerate(order.tolist()):
-            if suppressed[j]:
-                continue
+        # is dropped (one compiled pass).
+        for j in suppress(f64(us[order]), vs[order], p.nms_fraction * r_full, n_keep).tolist():
+            k = int(order[j])
             keep.append((float(vals[k]), float(us[k]), float(vs[k]), float(rr_all[k])))
-            if len(keep) >= n_keep:
-                break
-            suppressed |= np.hypot(ou - ou[j], ov - ov[j]) < p.nms_fraction * r_full
         found += keep
     found.sort(key=lambda t: -t[0])
     return np.array(found, np.float64).reshape(-1, 4)

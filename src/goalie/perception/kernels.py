@@ -349,3 +349,27 @@ def box_means(
         for ch in range(3):
             s = ii[di, bi, ch] - ii[ci, bi, ch] - ii[di, ai, ch] + ii[ci, ai, ch]
             out[i, ch] = s / div
+
+
+@njit
+def greedy_suppression(
+    us: F64, vs: F64, radius: float, n_keep: int, kept: NDArray[np.int64]
+) -> int:
+    """The ball proposals' non-maximum suppression of peaks (`us`, `vs`) sorted strongest
+    first: each peak not within `radius` (Euclidean) of a kept one is kept, up to `n_keep`;
+    their indices into `kept[:n]`, n returned (`ball_proposals.suppress_numpy` is the
+    reference)."""
+    m = us.shape[0]
+    suppressed = np.zeros(m, np.bool_)
+    n = 0
+    for j in range(m):
+        if suppressed[j]:
+            continue
+        kept[n] = j
+        n += 1
+        if n >= n_keep:
+            break
+        for q in range(m):
+            if np.hypot(us[q] - us[j], vs[q] - vs[j]) < radius:
+                suppressed[q] = True
+    return n

@@ -60,6 +60,35 @@ from goalie.representations.sensor import CameraFrame, SensorFrame
 
 SAME_BALL_M = 0.25
 """Balls of the two cameras closer than this on the ground are one."""
+LOWER_IN_FIELD_MARGIN_PX = 8.0
+"""`lower_view_in_field`: the lower camera's far edge lies this far (upper-image pixels) below
+the upper camera's field boundary."""
+
+
+def lower_view_in_field(
+    upper: FieldExtraction, upper_cam: CameraModel, lower_cam: CameraModel
+) -> bool:
+    """Whether the upper camera's field boundary of the same moment shows the ground the lower
+    camera sees to be carpet: the far edge of the lower image (its top corners and middle, on
+    the ground) lies inside the upper image, `LOWER_IN_FIELD_MARGIN_PX` below the upper
+    boundary. The carpet is convex and holds the robot's feet, so the nearer ground the lower
+    camera sees lies on it too; its own field boundary then need not be extracted (the lower
+    camera's search is limited by nothing, as when too little grass is seen). False where the
+    upper camera does not show that edge (its top above the horizon, beyond the upper image)."""
+    k = lower_cam.intrinsics
+    far = np.array([[0.0, 0.0], [(k.width - 1) / 2.0, 0.0], [k.width - 1.0, 0.0]])
+    g, ok = lower_cam.pixel_to_ground(far)
+    if not ok.all():
+        return False
+    uv, front = upper_cam.project(np.column_stack([g, np.zeros(len(g))]))
+    if not front.all():
+        return False
+    ku = upper_cam.intrinsics
+    u, v = uv[:, 0], uv[:, 1]
+    if not (np.all(u >= 0.0) and np.all(u <= ku.width - 1.0) and np.all(v <= ku.height - 1.0)):
+        return False
+    cols = np.clip(np.round(u).astype(np.int64), 0, len(upper.rows) - 1)
+    return bool(np.all(v >= upper.rows[cols] + LOWER_IN_FIELD_MARGIN_PX))
 
 
 @dataclass(frozen=True)
@@ -150,6 +179,8 @@ class VisionPerception:
         self.reads_lower_camera = self.use_cnn and params.lower_camera
         """Whether the pipeline looks at the lower camera's image (else the simulator need not
         render it; the MLP path does not)."""
+        self.lower_field_reused = 0
+        """Lower-camera frames whose field boundary the upper camera's made unnecessary."""
         self.stage_times: StageTimes | None = None
         """When set, the time of each stage of every frame is added to it (benchmarks)."""
         self.pose_free = False
@@ -187,7 +218,8 @@ class VisionPerception:
         lf = frame.lower_camera
         if lf is None or not self.reads_lower_camera:
             return percepts
-        return self._with_lower(percepts, lf)
+        fe = self.last_debug.field if self.last_debug is not None else None
+        return self._with_lower(percepts, lf, None if fe is None else (fe, cf.camera))
 
     def _checked(self, cf: CameraFrame) -> tuple[U8 | None, str | None]:
         """The RGB image of a camera frame (YUYV converted once, here: the NAO's cameras
@@ -212,9 +244,15 @@ class VisionPerception:
             return None, "image_size_mismatch"
         return u8(image), None
 
-    def _with_lower(self, percepts: Percepts, lf: CameraFrame) -> Percepts:
+    def _with_lower(
+        self,
+        percepts: Percepts,
+        lf: CameraFrame,
+        upper: tuple[FieldExtraction, CameraModel] | None = None,
+    ) -> Percepts:
         """`percepts` with the balls the lower camera sees (one ball seen by both: the more
-        confident); a bad lower frame is counted and leaves `percepts` as they are."""
+        confident); a bad lower frame is counted and leaves `percepts` as they are. `upper`:
+        the upper camera's field extraction and camera of the same moment."""
         image, reason = self._checked(lf)
         lower: list[BallCandidate] = []
         if image is None:
@@ -223,7 +261,7 @@ class VisionPerception:
             reason = None  # counted once per frame by the upper camera
         else:
             try:
-                lower = self.lower_balls(image, lf.camera)
+                lower = self.lower_balls(image, lf.camera, upper)
             except (cv2.error, FloatingPointError, np.linalg.LinAlgError, ValueError):
                 reason = "lower_degenerate_geometry"
         if reason is not None:
@@ -266,9 +304,17 @@ class VisionPerception:
                 out.append(dataclasses.replace(b, position=(float(g[0, 0]), float(g[0, 1]))))
         return out
 
-    def lower_balls(self, image: U8, cam: CameraModel) -> list[BallCandidate]:
+    def lower_balls(
+        self,
+        image: U8,
+        cam: CameraModel,
+        upper: tuple[FieldExtraction, CameraModel] | None = None,
+    ) -> list[BallCandidate]:
         """Balls in a checked lower-camera image (the field boundary limits the search when
-        enough grass is seen; at the feet it may not be)."""
+        enough grass is seen; at the feet it may not be). With `upper` (the upper camera's
+        field extraction and camera of the same moment) showing all the lower camera sees to
+        be carpet (`lower_view_in_field`), the lower image's own boundary is not extracted
+        (counted in `self.lower_field_reused`)."""
         if self.cnn is None:
             return []
         p = self.params
@@ -277,7 +323,11 @@ class VisionPerception:
             st.start()
         h, w = image.shape[:2]
         half = u8(cv2.resize(image, (w // 2, h // 2), interpolation=cv2.INTER_AREA))
-        fe = extract_field(image, p.field, half, cam)
+        fe: FieldExtraction | None = None
+        if upper is not None and lower_view_in_field(upper[0], upper[1], cam):
+            self.lower_field_reused += 1
+        else:
+            fe = extract_field(image, p.field, half, cam)
         if st is not None:
             st.mark("lower_field")
         balls, _ = detect_balls_cnn(
