@@ -14,6 +14,9 @@ from goalie.perception.field_boundary import (
     boundary_rows,
     extract_field,
     fit_boundary,
+    median_of_counts,
+    running_median,
+    running_median_numpy,
 )
 from goalie.perception.kernels import line_scores
 from goalie.perception.params import VisionParams
@@ -201,3 +204,39 @@ def test_own_foot_filling_the_bottom_is_not_the_carpet(params: VisionParams) -> 
     assert fe is not None and fe.rows[u] < v - r
     dets = detect_balls_without_pose(img, fe.rows, params.ball_search, BallVerifier.load())
     assert any(np.hypot(d.centre_px[0] - u, d.centre_px[1] - v) < 0.35 * r for d in dets)
+
+
+def test_median_of_counts_equals_numpys_median() -> None:
+    """Pixel values and their half-integer distances to a median, odd and even counts, one
+    value: `np.median` to the bit."""
+    rng = np.random.default_rng(2)
+    for _ in range(300):
+        n = int(rng.integers(1, 400))
+        hue = rng.integers(0, int(rng.integers(1, 256)), n).astype(np.float64)
+        assert median_of_counts(hue) == float(np.median(hue))
+        d = np.abs(hue - float(np.median(hue)) - 0.5 * int(rng.integers(0, 2)))
+        assert median_of_counts(d, 2.0) == float(np.median(d))
+
+
+def test_compiled_running_median_equals_the_numpy_median() -> None:
+    """Column tops with steps, spikes and the image height, several window lengths."""
+    rng = np.random.default_rng(6)
+    for _ in range(100):
+        n = int(rng.integers(1, 200))
+        tops = np.clip(rng.integers(-5, 130, n), 0, 120).astype(np.int64)
+        k = int(rng.choice([1, 3, 5, 9, 11]))
+        assert np.array_equal(running_median(tops, k), running_median_numpy(tops, k))
+
+
+def test_refit_is_the_least_squares_line() -> None:
+    """The closed-form refit gives np.polyfit's line to rounding."""
+    from goalie.perception.field_boundary import _refit
+
+    rng = np.random.default_rng(9)
+    for _ in range(100):
+        cols = np.arange(160, dtype=np.float64)
+        tops = 0.3 * cols + 20.0 + rng.normal(0.0, 3.0, 160)
+        sel = rng.random(160) < 0.5
+        m, b = _refit((0.0, 0.0), cols, tops, sel)
+        want = np.polyfit(cols[sel], tops[sel], 1)
+        assert abs(m - want[0]) < 1e-12 and abs(b - want[1]) < 1e-9

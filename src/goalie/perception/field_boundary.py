@@ -9,6 +9,8 @@ polygon and the field mask below it."""
 
 from __future__ import annotations
 
+import functools
+import math
 from dataclasses import dataclass
 
 import cv2
@@ -16,6 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from goalie.geometry.camera import CameraModel
+from goalie.perception import kernels
 from goalie.perception.cvtypes import U8, u8
 from goalie.perception.kernels import line_scores
 from goalie.perception.params import FieldParams
@@ -44,6 +47,21 @@ def green_mask(hsv: U8, p: FieldParams) -> U8:
     return u8(cv2.inRange(hsv, lo, hi))
 
 
+def median_of_counts(values: NDArray[np.float64], scale: float = 1.0) -> float:
+    """`np.median(values)` of values that are whole multiples of 1 / `scale` between 0 and
+    511 / `scale` (pixel channels, their distances to a median), by counting: the same
+    figure (the middle value, or the mean of the two middle ones), without the partition
+    (the carpet's colour takes seven medians of thousands of pixels a frame)."""
+    n = len(values)
+    if n == 0:
+        return math.nan
+    counts = np.bincount(np.rint(values * scale).astype(np.int64), minlength=512)
+    cum = np.cumsum(counts)
+    lo = int(np.searchsorted(cum, (n - 1) // 2, side="right"))
+    hi = int(np.searchsorted(cum, n // 2, side="right"))
+    return (lo + hi) / 2 / scale
+
+
 def _split_modes(
     hue: NDArray[np.float64], val: NDArray[np.float64], p: FieldParams
 ) -> NDArray[np.bool_]:
@@ -61,9 +79,9 @@ def _split_modes(
     n_hi = int(np.count_nonzero(hi))
     if min(n_hi, len(hue) - n_hi) < p.carpet_mode_min_share * len(hue):
         return everything
-    if abs(float(np.median(hue[hi])) - float(np.median(hue[~hi]))) < p.carpet_mode_separation:
+    if abs(median_of_counts(hue[hi]) - median_of_counts(hue[~hi])) < p.carpet_mode_separation:
         return everything
-    return hi if float(np.median(val[hi])) < float(np.median(val[~hi])) else ~hi
+    return hi if median_of_counts(val[hi]) < median_of_counts(val[~hi]) else ~hi
 
 
 def carpet_mask(hsv: U8, green: U8, p: FieldParams) -> U8:
@@ -81,10 +99,11 @@ def carpet_mask(hsv: U8, green: U8, p: FieldParams) -> U8:
     sat = hsv[r0:, :, 1][g].astype(np.float64)
     keep = _split_modes(hue, hsv[r0:, :, 2][g].astype(np.float64), p)
     hue, sat = hue[keep], sat[keep]
-    hm = float(np.median(hue))
-    spread = 1.4826 * float(np.median(np.abs(hue - hm)))
+    hm = median_of_counts(hue)
+    # Distances to a median of whole numbers are multiples of a half.
+    spread = 1.4826 * median_of_counts(np.abs(hue - hm), 2.0)
     tol = float(np.clip(p.carpet_hue_spreads * spread, p.carpet_hue_tolerance_min, 90.0))
-    s_min = max(float(p.saturation_min), p.carpet_saturation_fraction * float(np.median(sat)))
+    s_min = max(float(p.saturation_min), p.carpet_saturation_fraction * median_of_counts(sat))
     h_all = hsv[:, :, 0].astype(np.int16)
     ok = (np.abs(h_all - hm) <= tol) & (hsv[:, :, 1] >= s_min) & (green > 0)
     return u8(ok.astype(np.uint8) * 255)
@@ -154,6 +173,15 @@ def _score(
     return np.asarray(fit - ABOVE_WEIGHT * above, np.float64)
 
 
+@functools.lru_cache(maxsize=64)
+def _pairs(n: int) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """`np.triu_indices(n, 1)`, built once per size."""
+    i, j = np.triu_indices(n, 1)
+    i.setflags(write=False)
+    j.setflags(write=False)
+    return i, j
+
+
 def _best_line(
     cols: NDArray[np.float64],
     tops: NDArray[np.float64],
@@ -171,7 +199,7 @@ def _best_line(
     if len(idx) < 2:
         return None
     pick = idx[np.round(np.linspace(0, len(idx) - 1, min(max_points, len(idx)))).astype(int)]
-    i, j = np.triu_indices(len(pick), 1)
+    i, j = _pairs(len(pick))
     x0, x1 = cols[pick[i]], cols[pick[j]]
     keep = x1 - x0 >= 3.0
     if not keep.any():
@@ -198,8 +226,28 @@ def _refit(
     """Least squares through the selected columns' tops (the line itself if too few)."""
     if np.count_nonzero(sel) < 3 or np.ptp(cols[sel]) < 2.0:
         return line
-    m, b = np.polyfit(cols[sel], tops[sel], 1)
-    return float(m), float(b)
+    x, y = cols[sel], tops[sel]
+    # Least squares in closed form about the means (np.polyfit's figures to rounding, at a
+    # tenth of its time).
+    xm, ym = float(x.mean()), float(y.mean())
+    dx = x - xm
+    m = float(dx @ (y - ym)) / float(dx @ dx)
+    return m, ym - m * xm
+
+
+def running_median(tops: NDArray[np.int64], k: int) -> NDArray[np.int64]:
+    """The median of each `k` (odd) consecutive column tops centred on each column, the
+    edges replicated (`kernels.running_median`; `running_median_numpy` is the reference)."""
+    padded = np.pad(tops, k // 2, mode="edge").astype(np.int64)
+    out = np.empty(len(tops), np.int64)
+    kernels.running_median(padded, k, out)
+    return out
+
+
+def running_median_numpy(tops: NDArray[np.int64], k: int) -> NDArray[np.int64]:
+    padded = np.pad(tops, k // 2, mode="edge")
+    win = np.lib.stride_tricks.sliding_window_view(padded, k)
+    return np.asarray(np.median(win, axis=1).astype(np.int64), np.int64)
 
 
 def fit_boundary(tops: NDArray[np.int64], height: int, tol: float, min_gain: int) -> list[Line]:
@@ -273,11 +321,7 @@ def extract_field(
     if p.median_columns > 1:
         # Isolated columns whose green reaches far up (green things beyond the field) are
         # removed before the fit.
-        k = p.median_columns | 1
-        padded = np.pad(tops, k // 2, mode="edge")
-        tops = np.median(np.lib.stride_tricks.sliding_window_view(padded, k), axis=1).astype(
-            np.int64
-        )
+        tops = running_median(tops, p.median_columns | 1)
     lines = fit_boundary(tops, sh, p.fit_tolerance_px / s, p.second_line_min_columns)
     if not lines:
         return None

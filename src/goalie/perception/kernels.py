@@ -373,3 +373,19 @@ def greedy_suppression(
             if np.hypot(us[q] - us[j], vs[q] - vs[j]) < radius:
                 suppressed[q] = True
     return n
+
+
+@njit
+def running_median(padded: NDArray[np.int64], k: int, out: NDArray[np.int64]) -> None:
+    """`out[c]` the median of `padded[c : c + k]` (k odd), by an insertion sort of each
+    window (`field_boundary.running_median_numpy` is the reference)."""
+    win = np.empty(k, np.int64)
+    for c in range(out.shape[0]):
+        for q in range(k):
+            x = padded[c + q]
+            j = q
+            while j > 0 and win[j - 1] > x:
+                win[j] = win[j - 1]
+                j -= 1
+            win[j] = x
+        out[c] = win[k // 2]
