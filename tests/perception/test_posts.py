@@ -196,9 +196,20 @@ def test_compiled_box_means_equal_the_numpy_box_means() -> None:
         y0 = rng.uniform(-20.0, 130.0, shape)
         x1 = x0 + rng.uniform(-1.0, 12.0, shape)
         y1 = y0 + rng.uniform(-1.0, 12.0, shape)
-        got, ok = _box_means(image, x0, x1, y0, y1)
-        want, ok_want = _box_means_numpy(image, x0, x1, y0, y1)
-        assert np.array_equal(ok, ok_want)
-        assert np.array_equal(got, want)
-        n_empty += int((~ok).sum())
+        for rows in ((y0, y1), (y0[..., :1], y1[..., :1])):  # rows per box or per height
+            got, ok = _box_means(image, x0, x1, *rows)
+            want, ok_want = _box_means_numpy(image, x0, x1, *rows)
+            assert np.array_equal(ok, ok_want)
+            assert np.array_equal(got, want)
+            n_empty += int((~ok).sum())
     assert n_empty > 0
+
+
+def test_compiled_profile_gradients_equal_numpys_norm() -> None:
+    from goalie.perception.kernels import profile_gradients
+
+    rng = np.random.default_rng(1)
+    prof = rng.uniform(0.0, 255.0, (50, 25, 3))
+    got = np.empty((50, 23))
+    profile_gradients(prof, got)
+    assert np.array_equal(got, np.linalg.norm(prof[:, 2:] - prof[:, :-2], axis=-1))

@@ -389,3 +389,41 @@ def running_median(padded: NDArray[np.int64], k: int, out: NDArray[np.int64]) ->
                 j -= 1
             win[j] = x
         out[c] = win[k // 2]
+
+
+@njit
+def box_bounds(
+    x0: F64,
+    x1: F64,
+    y0: F64,
+    y1: F64,
+    w: int,
+    h: int,
+    a: NDArray[np.int64],
+    b: NDArray[np.int64],
+    c: NDArray[np.int64],
+    d: NDArray[np.int64],
+) -> bool:
+    """`posts._box_means`' pixel bounds of each box: columns [floor x0, ceil x1) and rows
+    [floor y0, ceil y1), clipped to the w x h image; whether any box has a positive area."""
+    any_area = False
+    for i in range(x0.shape[0]):
+        a[i] = int(min(max(np.floor(x0[i]), 0.0), float(w)))
+        b[i] = int(min(max(np.ceil(x1[i]), 0.0), float(w)))
+        c[i] = int(min(max(np.floor(y0[i]), 0.0), float(h)))
+        d[i] = int(min(max(np.ceil(y1[i]), 0.0), float(h)))
+        if (b[i] - a[i]) * (d[i] - c[i]) > 0:
+            any_area = True
+    return any_area
+
+
+@njit
+def profile_gradients(prof: F64, out: F64) -> None:
+    """The colour step across each profile (N, S, 3): out[i, s] the Euclidean distance of
+    samples s + 2 and s (`np.linalg.norm` of their difference over the channels)."""
+    for i in range(prof.shape[0]):
+        for s in range(prof.shape[1] - 2):
+            e0 = prof[i, s + 2, 0] - prof[i, s, 0]
+            e1 = prof[i, s + 2, 1] - prof[i, s, 1]
+            e2 = prof[i, s + 2, 2] - prof[i, s, 2]
+            out[i, s] = np.sqrt(e0 * e0 + e1 * e1 + e2 * e2)

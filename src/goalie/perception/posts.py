@@ -61,13 +61,13 @@ def _box_means(
     that holds every box (not of the whole frame: the hypotheses cover a part of it), in
     int32 up to 2^31 (a 640 x 480 frame holds at most 78 M), else float64."""
     h, w = image.shape[:2]
-    a = np.clip(np.floor(x0), 0, w).astype(np.int64)
-    b = np.clip(np.ceil(x1), 0, w).astype(np.int64)
-    c = np.clip(np.floor(y0), 0, h).astype(np.int64)
-    d = np.clip(np.ceil(y1), 0, h).astype(np.int64)
-    area = (b - a) * (d - c)
-    if area.size == 0 or not (area > 0).any():
-        return np.zeros((*area.shape, 3)), area > 0
+    shape = np.broadcast_shapes(x0.shape, x1.shape, y0.shape, y1.shape)
+    x0f, x1f, y0f, y1f = (
+        np.ascontiguousarray(np.broadcast_to(q, shape)).ravel() for q in (x0, x1, y0, y1)
+    )
+    a, b, c, d = (np.empty(len(x0f), np.int64) for _ in range(4))
+    if len(x0f) == 0 or not kernels.box_bounds(x0f, x1f, y0f, y1f, w, h, a, b, c, d):
+        return np.zeros((*shape, 3)), ((b - a) * (d - c) > 0).reshape(shape)
     ca, cb, cc, cd = int(a.min()), int(b.max()), int(c.min()), int(d.max())
     window = image[cc:cd, ca:cb]
     ii: Integral = (
@@ -75,14 +75,11 @@ def _box_means(
         if window.shape[0] * window.shape[1] * 255 < 2**31
         else np.asarray(cv2.integral(window, sdepth=cv2.CV_64F), np.float64)
     )
-    shape = area.shape
-    out = np.empty((area.size, 3))
-    # One compiled pass over the boxes (four gathers of (boxes, 3) arrays in numpy;
-    # `_box_means_numpy` is the reference).
-    kernels.box_means(
-        ii, (a - ca).ravel(), (b - ca).ravel(), (c - cc).ravel(), (d - cc).ravel(), out
-    )
-    return out.reshape(*shape, 3), area > 0
+    out = np.empty((len(a), 3))
+    # Compiled passes over the boxes (a dozen passes and four gathers of (boxes, 3) arrays
+    # in numpy; `_box_means_numpy` is the reference).
+    kernels.box_means(ii, a - ca, b - ca, c - cc, d - cc, out)
+    return out.reshape(*shape, 3), ((b - a) * (d - c) > 0).reshape(shape)
 
 
 def _box_means_numpy(
@@ -175,11 +172,12 @@ def _check_posts(
     dx = (steps[1] - steps[0]) * hw
     xa = u[..., None] + steps * hw[..., None]
     y0, y1 = (v - hb)[..., None], (v + hb)[..., None]
-    prof, ok_p = _box_means(
-        image, xa - 0.5 * dx[..., None], xa + 0.5 * dx[..., None], y0 + 0 * xa, y1 + 0 * xa
-    )
+    prof, ok_p = _box_means(image, xa - 0.5 * dx[..., None], xa + 0.5 * dx[..., None], y0, y1)
     seen &= ok_p.all(axis=-1)
-    grad = np.linalg.norm(prof[..., 2:, :] - prof[..., :-2, :], axis=-1)  # at steps[1:-1]
+    grad = np.empty((*prof.shape[:-2], PROFILE_STEPS - 2))  # at steps[1:-1]
+    kernels.profile_gradients(
+        prof.reshape(-1, PROFILE_STEPS, 3), grad.reshape(-1, PROFILE_STEPS - 2)
+    )
     mid = steps[1:-1]
     gl = np.where((mid >= -1.8) & (mid <= -0.4), grad, -1.0)
     gr = np.where((mid >= 0.4) & (mid <= 1.8), grad, -1.0)
