@@ -12,6 +12,8 @@ from goalie.perception.field_boundary import (
     ABOVE_WEIGHT,
     _score,
     boundary_rows,
+    column_tops,
+    column_tops_numpy,
     extract_field,
     fit_boundary,
     median_of_counts,
@@ -240,3 +242,22 @@ def test_refit_is_the_least_squares_line() -> None:
         m, b = _refit((0.0, 0.0), cols, tops, sel)
         want = np.polyfit(cols[sel], tops[sel], 1)
         assert abs(m - want[0]) < 1e-12 and abs(b - want[1]) < 1e-9
+
+
+def test_compiled_column_tops_equal_the_numpy_scan() -> None:
+    """Random carpet masks with gaps, bottoms that are not carpet and empty columns, with and
+    without gap closing: the same tops."""
+    rng = np.random.default_rng(12)
+    n_foot = 0
+    for _ in range(150):
+        h, w = int(rng.integers(5, 70)), int(rng.integers(1, 60))
+        green = np.zeros((h, w), np.uint8)
+        top = rng.integers(0, h + 1, w)
+        green[np.arange(h)[:, None] >= top[None, :]] = 255
+        green[rng.random((h, w)) < rng.uniform(0.0, 0.3)] = 0  # holes, lines
+        green[h - int(rng.integers(0, max(1, h // 2))) :, rng.random(w) < 0.3] = 0  # a foot
+        for gap in (0, 1, 3, 6):
+            got, want = column_tops(green, gap), column_tops_numpy(green, gap)
+            assert np.array_equal(got, want)
+            n_foot += int((green[-1] == 0).sum())
+    assert n_foot > 0

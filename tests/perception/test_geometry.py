@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from goalie.perception.ball import expected_radius_at, expected_radius_px
+from goalie.perception.ball import expected_radius_at, expected_radius_px, expected_radius_rows
 from goalie.perception.ipm import ipm_view
 from goalie.perception.params import IpmParams
 
@@ -62,6 +62,22 @@ def test_scalar_expected_radius_equals_the_array_one(random_scenes, field):
         assert np.allclose(got[ok], want[ok], rtol=1e-12, atol=0.0)
         n_nan += int((~ok).sum())
     assert n_nan > 0  # some views see the horizon
+
+
+def test_expected_radius_rows_equal_the_array_form(random_scenes, field):
+    """Per row at the middle column: `expected_radius_px`'s radius, NaN at and above the
+    horizon alike."""
+    n_nan = 0
+    for s in random_scenes[:5]:
+        k = s.camera.intrinsics
+        uv = np.column_stack([np.full(k.height, (k.width - 1) / 2.0), np.arange(k.height)])
+        want = expected_radius_px(s.camera, uv.astype(float), field.ball_radius)
+        got = expected_radius_rows(s.camera, field.ball_radius)
+        assert np.array_equal(np.isnan(got), np.isnan(want))
+        ok = ~np.isnan(want)
+        assert np.allclose(got[ok], want[ok], rtol=1e-12, atol=0.0)
+        n_nan += int((~ok).sum())
+    assert n_nan > 0
 
 
 def test_column_tops_bridge_lines():

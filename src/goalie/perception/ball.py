@@ -76,11 +76,26 @@ def expected_radius_at(camera: CameraModel, u: float, v: float, radius_m: float)
 
 def expected_radius_rows(camera: CameraModel, radius_m: float) -> NDArray[np.float64]:
     """Per image row, the radius (pixels) of a ball seen at the middle column of that row; NaN
-    at and above the horizon (the pose-guided search's scale per row)."""
+    at and above the horizon (the pose-guided search's scale per row). `expected_radius_at`'s
+    arithmetic over the rows (`expected_radius_px`'s figures to rounding, in a fraction of
+    its array passes)."""
     k = camera.intrinsics
-    rows = np.arange(k.height, dtype=np.float64)
-    uv = np.column_stack([np.full(k.height, (k.width - 1) / 2.0), rows])
-    return expected_radius_px(camera, uv, radius_m)
+    dx = ((k.width - 1) / 2.0 - k.cx) / k.fx
+    dy = (np.arange(k.height, dtype=np.float64) - k.cy) / k.fy
+    n = np.sqrt(dx * dx + dy * dy + 1.0)
+    r = camera.robot_from_camera.rotation
+    rz = (float(r[2, 0]) * dx + float(r[2, 1]) * dy + float(r[2, 2])) / n
+    cz = float(camera.position[2])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (radius_m - cz) / rz
+    ok = np.isfinite(t) & (t > 0)
+    gx = (float(r[0, 0]) * dx + float(r[0, 1]) * dy + float(r[0, 2])) / n * t
+    gy = (float(r[1, 0]) * dx + float(r[1, 1]) * dy + float(r[1, 2])) / n * t
+    d2 = gx * gx + gy * gy + (cz - radius_m) ** 2
+    with np.errstate(invalid="ignore"):
+        out = k.fy * radius_m / np.sqrt(np.maximum(d2 - radius_m**2, 1e-9))
+    out[~ok] = np.nan
+    return np.asarray(out, np.float64)
 
 
 def candidate_mask(half_rgb: U8, half_hsv: U8, field_half: U8, p: BallParams) -> U8:

@@ -109,19 +109,35 @@ def carpet_mask(hsv: U8, green: U8, p: FieldParams) -> U8:
     return u8(ok.astype(np.uint8) * 255)
 
 
+def _closed_columns(green: U8, gap: int) -> NDArray[np.bool_]:
+    """`green` set, its vertical gaps of up to `gap` rows closed (lines, the ball, a foot):
+    the image's bottom edge counts as green so that a thick line at the bottom does not stop
+    the scan."""
+    h = green.shape[0]
+    g = green > 0
+    if gap > 0:
+        k = np.ones((2 * gap + 1, 1), np.uint8)
+        padded = np.vstack([g.astype(np.uint8), np.ones((2 * gap + 1, g.shape[1]), np.uint8)])
+        g = cv2.morphologyEx(padded, cv2.MORPH_CLOSE, k)[:h] > 0
+    return np.asarray(g, np.bool_)
+
+
 def column_tops(green: U8, gap: int) -> NDArray[np.int64]:
     """Per column, the top row of the green run that starts at the bottom of the image, allowing
     gaps of up to `gap` non-green rows (so lines and the ball do not stop the scan). A column
     whose bottom rows are not green: the top of its lowest long green run; none, the image
     height."""
+    g = _closed_columns(green, gap)
+    tops = np.empty(g.shape[1], np.int64)
+    # One compiled pass over the columns (`column_tops_numpy` is the reference).
+    kernels.column_tops(np.ascontiguousarray(g), 2 * gap + 1, tops)
+    return tops
+
+
+def column_tops_numpy(green: U8, gap: int) -> NDArray[np.int64]:
+    """`column_tops` in numpy."""
     h = green.shape[0]
-    g = green > 0
-    if gap > 0:
-        # Close vertical gaps (lines, the ball, a foot): the image's bottom edge counts as green
-        # so that a thick line at the bottom does not stop the scan.
-        k = np.ones((2 * gap + 1, 1), np.uint8)
-        padded = np.vstack([g.astype(np.uint8), np.ones((2 * gap + 1, g.shape[1]), np.uint8)])
-        g = cv2.morphologyEx(padded, cv2.MORPH_CLOSE, k)[:h] > 0
+    g = _closed_columns(green, gap)
     run = np.cumprod(g[::-1], axis=0)
     tops = np.asarray(h - run.sum(axis=0), dtype=np.int64)
     # A column whose bottom is not carpet (the robot's own foot filling a lower camera's image,

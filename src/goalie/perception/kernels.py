@@ -427,3 +427,30 @@ def profile_gradients(prof: F64, out: F64) -> None:
             e1 = prof[i, s + 2, 1] - prof[i, s, 1]
             e2 = prof[i, s + 2, 2] - prof[i, s, 2]
             out[i, s] = np.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
+
+
+@njit
+def column_tops(g: NDArray[np.bool_], min_run: int, out: NDArray[np.int64]) -> None:
+    """`field_boundary.column_tops_numpy` after its gap closing: per column of `g`, the top
+    row of the run that reaches the bottom; a column whose bottom row is not set, the top of
+    its lowest run of at least `min_run` rows, else the height."""
+    h, w = g.shape
+    for c in range(w):
+        n = 0
+        while n < h and g[h - 1 - n, c]:
+            n += 1
+        top = h - n
+        if n == 0:
+            # From the bottom up, the first run long enough (the lowest).
+            r = h - 1
+            while r >= 0:
+                if not g[r, c]:
+                    r -= 1
+                    continue
+                end = r + 1
+                while r >= 0 and g[r, c]:
+                    r -= 1
+                if end - (r + 1) >= min_run:
+                    top = r + 1
+                    break
+        out[c] = top
