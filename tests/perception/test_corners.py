@@ -9,7 +9,11 @@ import cv2
 import numpy as np
 
 from goalie.config import Settings
-from goalie.perception.corner_candidates import square_runs, square_runs_numpy
+from goalie.perception.corner_candidates import (
+    polygon_corner_candidates,
+    square_runs,
+    square_runs_numpy,
+)
 from goalie.perception.corners import classify, classify_px, detect_corners
 from goalie.perception.ipm import IpmView
 from goalie.perception.params import VisionParams
@@ -197,3 +201,21 @@ def test_ball_shadow_covers_the_hidden_ground_only() -> None:
     assert not seen(2.0, 0.0) and not seen(2.3, 0.0)
     # Seen: in front of the ball and beside it.
     assert seen(1.9, 0.0) and seen(2.0, 0.12) and seen(2.0, -0.12)
+
+
+def test_polygon_candidates_with_a_limit_are_the_first_of_all() -> None:
+    """Line masks of several contours: the limited search gives the first vertices of the
+    full one."""
+    rng = np.random.default_rng(13)
+    n_cut = 0
+    for _ in range(40):
+        white = np.zeros((120, 120), np.uint8)
+        for _ in range(int(rng.integers(1, 8))):
+            x, y = (int(q) for q in rng.integers(0, 100, 2))
+            cv2.rectangle(white, (x, y), (x + int(rng.integers(5, 40)), y + 20), 255, 2)
+        full = polygon_corner_candidates(white, 1.5)
+        for limit in (0, 3, 12, 100):
+            got = polygon_corner_candidates(white, 1.5, limit)
+            assert got == full[:limit]
+            n_cut += len(full) > limit
+    assert n_cut > 20

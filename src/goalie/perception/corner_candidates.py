@@ -52,12 +52,17 @@ def defect_candidates(mask: U8, depth_px: float) -> list[tuple[float, float]]:
     return out
 
 
-def polygon_corner_candidates(mask: U8, epsilon_px: float) -> list[tuple[float, float]]:
+def polygon_corner_candidates(
+    mask: U8, epsilon_px: float, limit: int | None = None
+) -> list[tuple[float, float]]:
     """Vertices with a turn of 45-135 degrees of the simplified contours (outer and holes) of
-    `mask`, largest contours first."""
+    `mask`, largest contours first; with `limit`, the first `limit` of them (the smaller
+    contours are then not simplified at all)."""
     contours, _ = cv2.findContours(mask, cv2.RETR_LIST, cv2.CHAIN_APPROX_SIMPLE)
     out: list[tuple[float, float]] = []
     for c in sorted(contours, key=lambda q: -len(q)):
+        if limit is not None and len(out) >= limit:
+            return out[:limit]
         if len(c) < 4:
             continue
         poly = np.asarray(cv2.approxPolyDP(c, epsilon_px, True), np.float64).reshape(-1, 2)
@@ -74,7 +79,7 @@ def polygon_corner_candidates(mask: U8, epsilon_px: float) -> list[tuple[float, 
         )
         sel = (turn > math.pi / 4) & (turn < 3 * math.pi / 4)
         out += [(float(x), float(y)) for x, y in poly[sel]]
-    return out
+    return out if limit is None else out[:limit]
 
 
 def merge_points(points: list[tuple[float, float]], radius: float) -> list[tuple[float, float]]:

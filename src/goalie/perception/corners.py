@@ -286,7 +286,7 @@ def detect_corners(
         # Convexity defects miss junctions whose sides are cut by the view or enclosed by
         # lines; right-angled vertices of the white mask's polygons (outer and hole contours)
         # add candidates, and the square test decides as for the others.
-        cands += polygon_corner_candidates(white, 0.03 / s)[: p.extra_candidates]
+        cands += polygon_corner_candidates(white, 0.03 / s, p.extra_candidates)
     # Candidates are merged only when very close: an average over a wide radius can land off
     # the junction, where the squares then fail.
     cands = merge_points(cands, p.candidate_merge_m / s)
