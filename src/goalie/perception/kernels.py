@@ -28,29 +28,35 @@ def line_scores(
     """`field_boundary._score` of each line row = m[k] c + b[k] over the columns c of `tops`
     (with `use_other`, of the upper envelope max(line, other)) into `out[k]`: the columns the
     line explains (a seen column's top within `tol`, a censored one under a line at or above
-    `tol`) minus `above_weight` times those whose top lies above the line by more than `tol`."""
+    `tol`) minus `above_weight` times those whose top lies above the line by more than `tol`.
+    A column is seen or censored, not both (as `fit_boundary` makes them)."""
     n = tops.shape[0]
+    # Branch-free over the columns (seen and censored as 0/1 counts) so that the compiler
+    # vectorises the inner loops: 2-3 times faster than testing each column.
+    sv = np.empty(n, np.int64)
+    zv = np.empty(n, np.int64)
+    for c in range(n):
+        sv[c] = 1 if seen[c] else 0
+        zv[c] = 1 if censored[c] else 0
     for k in range(m.shape[0]):
         mk = m[k]
         bk = b[k]
         fit = 0
         above = 0
-        for c in range(n):
-            s = seen[c]
-            z = censored[c]
-            if not (s or z):
-                continue
-            pred = mk * c + bk
-            if use_other and other[c] > pred:
-                pred = other[c]
-            t = tops[c]
-            if s:
-                if abs(t - pred) <= tol:
-                    fit += 1
-            elif pred <= tol:
-                fit += 1
-            if t < pred - tol:
-                above += 1
+        if use_other:
+            for c in range(n):
+                p0 = mk * c + bk
+                o = other[c]
+                pred = o if o > p0 else p0
+                t = tops[c]
+                fit += sv[c] * (abs(t - pred) <= tol) + zv[c] * (pred <= tol)
+                above += (sv[c] + zv[c]) * (t < pred - tol)
+        else:
+            for c in range(n):
+                pred = mk * c + bk
+                t = tops[c]
+                fit += sv[c] * (abs(t - pred) <= tol) + zv[c] * (pred <= tol)
+                above += (sv[c] + zv[c]) * (t < pred - tol)
         out[k] = fit - above_weight * above
 
 
