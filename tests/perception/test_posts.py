@@ -205,11 +205,30 @@ def test_compiled_box_means_equal_the_numpy_box_means() -> None:
     assert n_empty > 0
 
 
-def test_compiled_profile_gradients_equal_numpys_norm() -> None:
-    from goalie.perception.kernels import profile_gradients
+def test_compiled_post_edges_equal_the_numpy_test() -> None:
+    """Profiles of bars of several widths and contrasts on ground, noisy, some flat and some
+    unseen: the same edges and the same verdicts, passes and failures both."""
+    from goalie.perception.posts import PROFILE_STEPS, _post_edges, _post_edges_numpy
 
     rng = np.random.default_rng(1)
-    prof = rng.uniform(0.0, 255.0, (50, 25, 3))
-    got = np.empty((50, 23))
-    profile_gradients(prof, got)
-    assert np.array_equal(got, np.linalg.norm(prof[:, 2:] - prof[:, :-2], axis=-1))
+    steps = np.linspace(-3.0, 3.0, PROFILE_STEPS)
+    mid = steps[1:-1]
+    n_pass = n_fail = 0
+    for _ in range(60):
+        n = int(rng.integers(1, 30))
+        ground = rng.uniform(0.0, 255.0, (n, 9, 1, 3))
+        bar = ground + rng.normal(0.0, 80.0, (n, 9, 1, 3))
+        half_width = rng.uniform(0.3, 2.0, (n, 9, 1))
+        inside = (np.abs(steps)[None, None, :] <= half_width)[..., None]
+        prof = np.where(inside, bar, ground) + rng.normal(
+            0.0, rng.uniform(0.0, 20.0), (n, 9, PROFILE_STEPS, 3)
+        )
+        prof = np.round(prof * 4.0) / 4.0  # ties between steps
+        seen = rng.random((n, 9)) < 0.9
+        got = _post_edges(prof, seen, mid, 30.0)
+        want = _post_edges_numpy(prof, seen, mid, 30.0)
+        for g, w in zip(got, want, strict=True):
+            assert np.array_equal(g, w)
+        n_pass += int(got[0].sum())
+        n_fail += int((~got[0] & seen).sum())
+    assert n_pass > 50 and n_fail > 50

@@ -424,18 +424,6 @@ def box_bounds(
 
 
 @njit
-def profile_gradients(prof: F64, out: F64) -> None:
-    """The colour step across each profile (N, S, 3): out[i, s] the Euclidean distance of
-    samples s + 2 and s (`np.linalg.norm` of their difference over the channels)."""
-    for i in range(prof.shape[0]):
-        for s in range(prof.shape[1] - 2):
-            e0 = prof[i, s + 2, 0] - prof[i, s, 0]
-            e1 = prof[i, s + 2, 1] - prof[i, s, 1]
-            e2 = prof[i, s + 2, 2] - prof[i, s, 2]
-            out[i, s] = np.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
-
-
-@njit
 def column_tops(g: NDArray[np.bool_], min_run: int, out: NDArray[np.int64]) -> None:
     """`field_boundary.column_tops_numpy` after its gap closing: per column of `g`, the top
     row of the run that reaches the bottom; a column whose bottom row is not set, the top of
@@ -460,3 +448,66 @@ def column_tops(g: NDArray[np.bool_], min_run: int, out: NDArray[np.int64]) -> N
                     top = r + 1
                     break
         out[c] = top
+
+
+@njit
+def post_edges(
+    prof: F64,
+    seen: NDArray[np.bool_],
+    mid: F64,
+    min_contrast: float,
+    passed: NDArray[np.bool_],
+    jl: NDArray[np.int64],
+    jr: NDArray[np.int64],
+) -> None:
+    """`posts._check_posts`' test of each colour profile (N, S, 3) across a post hypothesis at
+    one height (`seen` (N,) where the image shows it; `mid` the S - 2 offsets of the colour
+    steps, in half-widths): the strongest step left (`jl`) and right (`jr`) of the axis, and
+    whether the bar passed (`posts._post_edges_numpy` is the reference)."""
+    s_n = prof.shape[1]
+    grad = np.empty(s_n - 2)
+    half = s_n // 2
+    for i in range(prof.shape[0]):
+        for s in range(s_n - 2):
+            e0 = prof[i, s + 2, 0] - prof[i, s, 0]
+            e1 = prof[i, s + 2, 1] - prof[i, s, 1]
+            e2 = prof[i, s + 2, 2] - prof[i, s, 2]
+            grad[s] = np.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
+        # First maxima, as np.argmax (-1 outside each side's range).
+        bl = -np.inf
+        br = -np.inf
+        il = 0
+        ir = 0
+        for s in range(s_n - 2):
+            gl = grad[s] if -1.8 <= mid[s] <= -0.4 else -1.0
+            gr = grad[s] if 0.4 <= mid[s] <= 1.8 else -1.0
+            if gl > bl:
+                bl, il = gl, s
+            if gr > br:
+                br, ir = gr, s
+        jl[i] = il
+        jr[i] = ir
+        width = mid[ir] - mid[il]
+        ol = max(il - 2, 0)
+        orr = min(ir + 4, s_n - 1)
+        d0 = prof[i, ol, 0] - prof[i, half, 0]
+        d1 = prof[i, ol, 1] - prof[i, half, 1]
+        d2 = prof[i, ol, 2] - prof[i, half, 2]
+        far_l = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        d0 = prof[i, orr, 0] - prof[i, half, 0]
+        d1 = prof[i, orr, 1] - prof[i, half, 1]
+        d2 = prof[i, orr, 2] - prof[i, half, 2]
+        far_r = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        far = min(far_l, far_r)
+        inner = 0.0
+        for s in range(il + 3, ir - 2):
+            if grad[s] > inner:
+                inner = grad[s]
+        edge = min(bl, br)
+        passed[i] = (
+            seen[i]
+            and edge >= min_contrast
+            and 1.2 <= width <= 2.9
+            and far >= min_contrast
+            and inner <= 0.6 * edge
+        )

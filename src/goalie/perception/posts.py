@@ -174,11 +174,52 @@ def _check_posts(
     y0, y1 = (v - hb)[..., None], (v + hb)[..., None]
     prof, ok_p = _box_means(image, xa - 0.5 * dx[..., None], xa + 0.5 * dx[..., None], y0, y1)
     seen &= ok_p.all(axis=-1)
-    grad = np.empty((*prof.shape[:-2], PROFILE_STEPS - 2))  # at steps[1:-1]
-    kernels.profile_gradients(
-        prof.reshape(-1, PROFILE_STEPS, 3), grad.reshape(-1, PROFILE_STEPS - 2)
-    )
-    mid = steps[1:-1]
+    mid = steps[1:-1]  # where the colour steps are (between neighbouring samples)
+    passed, jl, jr = _post_edges(prof, seen, mid, p.min_contrast)
+    centre = prof[..., PROFILE_STEPS // 2, :]
+    n_seen = seen.sum(axis=1)
+    col = np.where(seen[..., None], centre, np.nan)
+    med = seen_median(centre, seen)
+    dev = np.linalg.norm(col - med[:, None, :], axis=-1)
+    spread = np.max(np.where(seen, dev, 0.0), axis=1)
+    top_z = np.max(np.where(seen, zs[None, :], 0.0), axis=1)
+    low_z = np.min(np.where(seen, zs[None, :], np.inf), axis=1)
+    ok = (n_seen >= 3) & (spread <= p.max_colour_spread)
+    ok &= top_z - low_z >= p.min_visible_height_m - 1e-9
+    score = np.where(ok, passed.sum(axis=1) / np.maximum(n_seen, 1), 0.0)
+    mids = 0.5 * (mid[jl] + mid[jr]) * hw
+    first = np.argmax(passed, axis=1)
+    offset = np.where(passed.any(axis=1), mids[np.arange(n), first], 0.0)
+    return _Checks(score, np.nan_to_num(med), top_z, passed, seen, offset)
+
+
+def _post_edges(
+    prof: NDArray[np.float64],
+    seen: NDArray[np.bool_],
+    mid: NDArray[np.float64],
+    min_contrast: float,
+) -> tuple[NDArray[np.bool_], NDArray[np.int64], NDArray[np.int64]]:
+    """Per colour profile (..., PROFILE_STEPS, 3) across a hypothesis at one height: whether
+    the bar passed (an edge of `min_contrast` on each side of the axis, a post's width apart,
+    ground beyond them that differs from the bar, smooth colour between them) and the
+    indices into `mid` of the left and right edges; one compiled pass
+    (`kernels.post_edges`; `_post_edges_numpy` is the reference)."""
+    shape = seen.shape
+    flat = np.ascontiguousarray(prof.reshape(-1, PROFILE_STEPS, 3))
+    passed = np.empty(len(flat), np.bool_)
+    jl, jr = np.empty(len(flat), np.int64), np.empty(len(flat), np.int64)
+    kernels.post_edges(flat, np.ascontiguousarray(seen.ravel()), mid, min_contrast, passed, jl, jr)
+    return passed.reshape(shape), jl.reshape(shape), jr.reshape(shape)
+
+
+def _post_edges_numpy(
+    prof: NDArray[np.float64],
+    seen: NDArray[np.bool_],
+    mid: NDArray[np.float64],
+    min_contrast: float,
+) -> tuple[NDArray[np.bool_], NDArray[np.int64], NDArray[np.int64]]:
+    """`_post_edges` in numpy."""
+    grad = np.linalg.norm(prof[..., 2:, :] - prof[..., :-2, :], axis=-1)  # at mid
     gl = np.where((mid >= -1.8) & (mid <= -0.4), grad, -1.0)
     gr = np.where((mid >= 0.4) & (mid <= 1.8), grad, -1.0)
     jl, jr = np.argmax(gl, axis=-1), np.argmax(gr, axis=-1)
@@ -197,25 +238,12 @@ def _check_posts(
     far = np.minimum(
         np.linalg.norm(out_l - centre, axis=-1), np.linalg.norm(out_r - centre, axis=-1)
     )
-    between = (k[None, None, :] >= (jl + 3)[..., None]) & (k[None, None, :] <= (jr - 3)[..., None])
+    between = (k >= (jl + 3)[..., None]) & (k <= (jr - 3)[..., None])
     inner = np.max(np.where(between, grad, 0.0), axis=-1)
     edge = np.minimum(el, er)
-    passed = seen & (edge >= p.min_contrast) & (width >= 1.2) & (width <= 2.9)
-    passed &= (far >= p.min_contrast) & (inner <= 0.6 * edge)
-    n_seen = seen.sum(axis=1)
-    col = np.where(seen[..., None], centre, np.nan)
-    med = seen_median(centre, seen)
-    dev = np.linalg.norm(col - med[:, None, :], axis=-1)
-    spread = np.max(np.where(seen, dev, 0.0), axis=1)
-    top_z = np.max(np.where(seen, zs[None, :], 0.0), axis=1)
-    low_z = np.min(np.where(seen, zs[None, :], np.inf), axis=1)
-    ok = (n_seen >= 3) & (spread <= p.max_colour_spread)
-    ok &= top_z - low_z >= p.min_visible_height_m - 1e-9
-    score = np.where(ok, passed.sum(axis=1) / np.maximum(n_seen, 1), 0.0)
-    mids = 0.5 * (mid[jl] + mid[jr]) * hw
-    first = np.argmax(passed, axis=1)
-    offset = np.where(passed.any(axis=1), mids[np.arange(n), first], 0.0)
-    return _Checks(score, np.nan_to_num(med), top_z, passed, seen, offset)
+    passed = seen & (edge >= min_contrast) & (width >= 1.2) & (width <= 2.9)
+    passed &= (far >= min_contrast) & (inner <= 0.6 * edge)
+    return passed, jl, jr
 
 
 def _crossbar(
