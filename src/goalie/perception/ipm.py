@@ -81,13 +81,21 @@ def camera_heading(camera: CameraModel) -> float:
     return math.atan2(float(z[1]), float(z[0]))
 
 
+@functools.lru_cache(maxsize=8)
+def _grid(width: int, height: int) -> Array:
+    """9 x 9 pixels spread over the image, corners included (built once per image size)."""
+    us = np.linspace(0, width - 1, 9)
+    vs = np.linspace(0, height - 1, 9)
+    g = np.array([(u, v) for v in vs for u in us], float)
+    g.setflags(write=False)
+    return g
+
+
 def ipm_view(camera: CameraModel, p: IpmParams) -> IpmView | None:
     """The IPM image covering the ground the camera sees up to `max_distance_m`; None when the
     camera sees no ground."""
     k = camera.intrinsics
-    us = np.linspace(0, k.width - 1, 9)
-    vs = np.linspace(0, k.height - 1, 9)
-    grid = np.array([(u, v) for v in vs for u in us], float)
+    grid = _grid(k.width, k.height)
     rays = camera.unproject(grid)
     c = camera.position
     down = rays[:, 2] < -1e-6
