@@ -246,7 +246,7 @@ def dark_blob_spots(
     out: list[tuple[float, float, float]] = []
     for u, v, re, _area in _ball_sized_blobs(image, half_hsv, field_half, camera, radius_m, p):
         if boundary_rows is not None:
-            col = int(np.clip(round(u), 0, len(boundary_rows) - 1))
+            col = min(max(round(u), 0), len(boundary_rows) - 1)
             if v < boundary_rows[col] - re:
                 continue
         ref = refine(image, float(u), float(v), float(re), p, fp)
@@ -283,7 +283,7 @@ def detect_balls(
         if area < 0.03 * math.pi * (re / 2.0) ** 2:
             continue
         if boundary_rows is not None:
-            col = int(np.clip(round(u), 0, len(boundary_rows) - 1))
+            col = min(max(round(u), 0), len(boundary_rows) - 1)
             if v < boundary_rows[col] - re:
                 continue
         ref = refine(image, float(u), float(v), float(re), p, fp)
@@ -294,7 +294,7 @@ def detect_balls(
         if not math.isfinite(re2):
             continue
         if boundary_rows is not None:
-            col = int(np.clip(round(cu), 0, len(boundary_rows) - 1))
+            col = min(max(round(cu), 0), len(boundary_rows) - 1)
             if cv_ < boundary_rows[col] - re2:
                 continue
         ratio = cr / re2

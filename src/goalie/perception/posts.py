@@ -307,10 +307,10 @@ def _jersey_fraction(
         return 0.0
     d = float(np.linalg.norm(pts[0] - camera.position))
     hw = camera.intrinsics.fx * post_radius_m / max(d, 1e-3)
-    u0 = int(np.clip(min(uv[:, 0]) - 6 * hw, 0, w))
-    u1 = int(np.clip(max(uv[:, 0]) + 6 * hw, 0, w))
-    v0 = int(np.clip(min(uv[:, 1]), 0, h))
-    v1 = int(np.clip(max(uv[:, 1]), 0, h))
+    u0 = int(min(max(float(uv[:, 0].min()) - 6 * hw, 0.0), w))
+    u1 = int(min(max(float(uv[:, 0].max()) + 6 * hw, 0.0), w))
+    v0 = int(min(max(float(uv[:, 1].min()), 0.0), h))
+    v1 = int(min(max(float(uv[:, 1].max()), 0.0), h))
     if u1 - u0 < 2 or v1 - v0 < 2:
         return 0.0
     hsv = cv2.cvtColor(np.ascontiguousarray(image[v0:v1, u0:u1]), cv2.COLOR_RGB2HSV)
