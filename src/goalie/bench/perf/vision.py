@@ -7,7 +7,9 @@ upper frame (the floor any colour-based pipeline pays), measured in the same loo
 single-threaded while measuring; all figures are the thread's CPU time (`time.thread_time`),
 not wall time (a shared machine's waits for a core inflate wall time). `vision_stage_*_ms`:
 the mean time per frame of each stage of `vision_ms` (field boundary, balls, posts, IPM image,
-corners; the lower camera's field boundary and balls), to set beside `cvtcolor_ms`."""
+corners; the lower camera's field boundary and balls), to set beside `cvtcolor_ms`; one frame
+is processed before any is timed. `vision_lower_field_reused`: the fraction of the frames whose
+lower-camera field boundary the upper camera's made unnecessary."""
 
 from __future__ import annotations
 
@@ -61,6 +63,10 @@ def measure(settings: Settings) -> dict[str, float]:
                 fallen=False,
                 lower_camera=CameraFrame(lower, lcam, 0.0, name="lower"),
             )
+            if not both:
+                # One frame first: the compiled kernels load from their cache on first call.
+                vp.step(frame)
+                vp.process(image, cam, 0.0)
             for _ in range(6):
                 vp.pose_free = False
                 vp.stage_times = stages
@@ -91,6 +97,8 @@ def measure(settings: Settings) -> dict[str, float]:
         "cvtcolor_ms": 1e3 * floor,
         "vision_over_cvtcolor": statistics.median(both) / floor,
     }
+    if vp.reads_lower_camera:
+        out["vision_lower_field_reused"] = vp.lower_field_reused / max(1, len(both) + 1)
     for stage, seconds in stages.seconds.items():
         # Mean over the frames of `vision_ms` (a stage some frames skip counts 0 there).
         out[f"vision_stage_{stage}_ms"] = 1e3 * seconds / len(both)
