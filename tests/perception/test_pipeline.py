@@ -3,12 +3,16 @@ the benchmark `goalie bench vision` measures the same on more frames)."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
+import pytest
 
 from goalie.bench.vision_eval import RenderedScores, score_frame
 from goalie.geometry.frames import FieldXY, Pose2D
+from goalie.perception.params import VisionParams
+from goalie.perception.pipeline import VisionPerception
 from goalie.representations.sensor import CameraFrame, JointAngles, SensorFrame
 
 
@@ -82,8 +86,14 @@ def test_goal_area_corners_types(renderer, vision):
     assert hits >= len(truth) - 1
 
 
-def test_random_views_meet_tolerances(random_scenes, vision):
-    """40 random views: looser than the benchmark targets because the sample is small."""
+@pytest.mark.parametrize("detector", ["mlp", "cnn"])
+def test_random_views_meet_tolerances(random_scenes, settings, field, detector):
+    """40 random views of the clean world: looser than the benchmark targets because the
+    sample is small. The ball network, trained on the realistic world's frames (noise, blur,
+    colour casts), misses more balls in the clean world's noise-free images (`bench vision
+    --world clean`: recall 0.83 against the MLP's 0.996): its recall bar here is lower."""
+    params = dataclasses.replace(settings.load(VisionParams, "vision"), ball_detector=detector)
+    vision = VisionPerception(params, field)
     scores = RenderedScores()
     for s in random_scenes:
         p = vision.step(_frame(s))
@@ -92,7 +102,7 @@ def test_random_views_meet_tolerances(random_scenes, vision):
         score_frame(scores, s.truth, p, rows, s.camera)
     r = scores.to_json()
     ball, corners, fb = r["ball"], r["corners"], r["field_boundary"]
-    assert ball["precision"] >= 0.9 and ball["recall"] >= 0.9
+    assert ball["precision"] >= 0.9 and ball["recall"] >= (0.9 if detector == "mlp" else 0.75)
     assert ball["median_px"] <= 2.0
     assert corners["precision"] >= 0.85 and corners["recall"] >= 0.55
     assert corners["type_accuracy"] >= 0.85
@@ -241,7 +251,7 @@ def test_lower_view_in_field_only_where_the_upper_boundary_shows_it():
     """The lower camera's far edge projected into the upper image: below the upper boundary,
     the lower camera sees carpet only; above it, beyond the upper image, or a lower camera
     looking above the horizon: not known, its own boundary is extracted."""
-    from goalie.perception.pipeline import lower_view_in_field
+    from goalie.perception.field_boundary import lower_view_in_field
 
     upper, lower = _upper_lower(2.0, 0.6)
     g, ok = lower.pixel_to_ground(np.array([[159.5, 0.0]]))

@@ -257,18 +257,22 @@ def test_episode_delivers_late_yuyv_frames_from_both_cameras(session):
 
     sim = session.sim
     shot = ShotSpec(FieldXY(-2.5, 0.3), FieldXY(-4.5, 0.0), 1.5, 1.0, 11)
-    # The vision reads the upper image only: the lower one is not rendered for it ...
-    only_upper = _first_frames(session, shot, 6)[5]
+    default = _first_frames(session, shot, 6)[5]
     vision = session.agent.perception  # rendered episodes run the vision
-    assert vision.NAME == "vision" and vision.reads_lower_camera is False
-    assert only_upper.camera is not None and only_upper.lower_camera is None
-    # ... and a perception that reads it gets both, the upper image unchanged (each sensor's
-    # noise has its own random stream).
-    vision.reads_lower_camera = True
+    assert vision.NAME == "vision"
+    reads = vision.reads_lower_camera  # the default detector reads both cameras
+    assert reads and default.lower_camera is not None
+    # A vision that reads the upper image only: the lower one is not rendered for it ...
+    vision.reads_lower_camera = False
     try:
+        only_upper = _first_frames(session, shot, 6)[5]
+        assert only_upper.camera is not None and only_upper.lower_camera is None
+        # ... and a perception that reads it gets both, the upper image unchanged (each
+        # sensor's noise has its own random stream).
+        vision.reads_lower_camera = True
         f = _first_frames(session, shot, 6)[5]
     finally:
-        del vision.reads_lower_camera
+        vision.reads_lower_camera = reads
     assert f.camera is not None and f.lower_camera is not None
     assert f.camera.encoding == "yuyv" and f.lower_camera.image.shape == (240, 320, 2)
     assert np.array_equal(f.camera.image, only_upper.camera.image)

@@ -12,7 +12,7 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
-from goalie.perception import kernels
+from goalie.perception import corner_kernels
 from goalie.perception.cvtypes import U8, u8
 from goalie.perception.params import CornerParams
 
@@ -143,7 +143,7 @@ def square_runs(
     region, and the midpoints (col, row) of the white runs on it (None when the square leaves
     the image, is all white or all dark, or a run is longer than `max_run`). A run next to the
     unseen part of the square may be cut: it is not listed. (One compiled pass,
-    `kernels.square_runs`: the corner search reads dozens of squares per frame;
+    `corner_kernels.square_runs`: the corner search reads dozens of squares per frame;
     `square_runs_numpy` is the reference.)"""
     h, w = white.shape
     rx, ry = round(cx), round(cy)
@@ -151,7 +151,9 @@ def square_runs(
         return 0.0, None
     px, py, _ = _perimeter(half)
     buf = np.empty((len(px), 2), np.float64)
-    status, frac, n = kernels.square_runs(white, valid, rx, ry, px, py, min_run, max_run, buf)
+    status, frac, n = corner_kernels.square_runs(
+        white, valid, rx, ry, px, py, min_run, max_run, buf
+    )
     if status == 0:
         return 0.0, None
     if status == 1:

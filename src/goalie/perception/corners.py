@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from goalie.geometry.field import IntersectionType
-from goalie.perception import kernels
+from goalie.perception import corner_kernels
 from goalie.perception.corner_candidates import (
     Squares,
     angle_diff,
@@ -133,7 +133,7 @@ def classify(
 
 
 KINDS: tuple[IntersectionType, ...] = ("L", "T", "X")
-"""`kernels.classify_junction`'s codes 1, 2, 3."""
+"""`corner_kernels.classify_junction`'s codes 1, 2, 3."""
 
 
 def classify_px(
@@ -145,7 +145,7 @@ def classify_px(
     tol_x: float,
 ) -> tuple[IntersectionType, Array, float] | None:
     """`classify` of crossings given as IPM pixels (col, row), in one compiled pass
-    (`kernels.classify_junction`); `inner_px` None or empty: the arms run through the
+    (`corner_kernels.classify_junction`); `inner_px` None or empty: the arms run through the
     candidate itself (halfway from `centre` to the outer crossings). The same junctions as
     `classify` of the crossings mapped to the ground, to rounding; an X's orientation (defined
     modulo pi / 2) may differ by pi."""
@@ -153,7 +153,7 @@ def classify_px(
     from_centre = not inner_px
     inner = outer if from_centre else np.asarray(inner_px, np.float64).reshape(-1, 2)
     out = np.empty(3)
-    code = kernels.classify_junction(
+    code = corner_kernels.classify_junction(
         view.ground_from_ipm, centre, outer, inner, from_centre, tol, tol_x, out
     )
     if code == 0:

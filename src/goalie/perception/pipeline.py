@@ -42,7 +42,7 @@ from goalie.perception.ball_cnn import (
 )
 from goalie.perception.corners import Corner, detect_corners
 from goalie.perception.cvtypes import U8, u8
-from goalie.perception.field_boundary import FieldExtraction, extract_field
+from goalie.perception.field_boundary import FieldExtraction, extract_field, lower_view_in_field
 from goalie.perception.image_format import yuyv_to_rgb
 from goalie.perception.ipm import IpmView, ipm_view
 from goalie.perception.params import VisionParams
@@ -60,35 +60,6 @@ from goalie.representations.sensor import CameraFrame, SensorFrame
 
 SAME_BALL_M = 0.25
 """Balls of the two cameras closer than this on the ground are one."""
-LOWER_IN_FIELD_MARGIN_PX = 8.0
-"""`lower_view_in_field`: the lower camera's far edge lies this far (upper-image pixels) below
-the upper camera's field boundary."""
-
-
-def lower_view_in_field(
-    upper: FieldExtraction, upper_cam: CameraModel, lower_cam: CameraModel
-) -> bool:
-    """Whether the upper camera's field boundary of the same moment shows the ground the lower
-    camera sees to be carpet: the far edge of the lower image (its top corners and middle, on
-    the ground) lies inside the upper image, `LOWER_IN_FIELD_MARGIN_PX` below the upper
-    boundary. The carpet is convex and holds the robot's feet, so the nearer ground the lower
-    camera sees lies on it too; its own field boundary then need not be extracted (the lower
-    camera's search is limited by nothing, as when too little grass is seen). False where the
-    upper camera does not show that edge (its top above the horizon, beyond the upper image)."""
-    k = lower_cam.intrinsics
-    far = np.array([[0.0, 0.0], [(k.width - 1) / 2.0, 0.0], [k.width - 1.0, 0.0]])
-    g, ok = lower_cam.pixel_to_ground(far)
-    if not ok.all():
-        return False
-    uv, front = upper_cam.project(np.column_stack([g, np.zeros(len(g))]))
-    if not front.all():
-        return False
-    ku = upper_cam.intrinsics
-    u, v = uv[:, 0], uv[:, 1]
-    if not (np.all(u >= 0.0) and np.all(u <= ku.width - 1.0) and np.all(v <= ku.height - 1.0)):
-        return False
-    cols = np.clip(np.round(u).astype(np.int64), 0, len(upper.rows) - 1)
-    return bool(np.all(v >= upper.rows[cols] + LOWER_IN_FIELD_MARGIN_PX))
 
 
 @dataclass(frozen=True)
