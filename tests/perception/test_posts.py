@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import warnings
 
 import cv2
 import numpy as np
@@ -15,7 +16,7 @@ from goalie.geometry.camera import CameraModel
 from goalie.geometry.transforms import Transform3
 from goalie.perception.field_boundary import extract_field
 from goalie.perception.params import VisionParams
-from goalie.perception.posts import detect_posts
+from goalie.perception.posts import _box_means, _box_means_numpy, detect_posts, seen_median
 from tests.cameras import camera_looking_at
 
 W, H = 640, 480
@@ -162,3 +163,72 @@ def test_box_means_are_the_boxes_exact_means() -> None:
         if nonempty[k]:
             want = img[c:d, a:b].reshape(-1, 3).astype(np.float64).mean(axis=0)
             assert np.allclose(means[k], want, rtol=0, atol=1e-9)
+
+
+def test_seen_median_equals_numpys_nanmedian() -> None:
+    """Odd, even and no seen entries, repeated values: `np.nanmedian` to the bit."""
+    rng = np.random.default_rng(3)
+    n_empty = 0
+    for t in range(300):
+        n = int(rng.integers(1, 30))
+        values = rng.uniform(0.0, 255.0, (n, 9, 3))
+        if t % 2:
+            values = np.round(values / 8.0) * 8.0  # ties
+        seen = rng.random((n, 9)) < rng.uniform(0.0, 1.0)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            want = np.nanmedian(np.where(seen[..., None], values, np.nan), axis=1)
+        got = seen_median(values, seen)
+        assert np.array_equal(got, want, equal_nan=True)
+        n_empty += int((~seen.any(axis=1)).sum())
+    assert n_empty > 0
+
+
+def test_compiled_box_means_equal_the_numpy_box_means() -> None:
+    """Boxes inside, across the edge of and outside the image, some empty: the same means to
+    the bit and the same empty boxes."""
+    rng = np.random.default_rng(8)
+    image = rng.integers(0, 256, (120, 160, 3), dtype=np.uint8)
+    n_empty = 0
+    for _ in range(100):
+        shape = (int(rng.integers(1, 6)), 9, 25)
+        x0 = rng.uniform(-20.0, 170.0, shape)
+        y0 = rng.uniform(-20.0, 130.0, shape)
+        x1 = x0 + rng.uniform(-1.0, 12.0, shape)
+        y1 = y0 + rng.uniform(-1.0, 12.0, shape)
+        for rows in ((y0, y1), (y0[..., :1], y1[..., :1])):  # rows per box or per height
+            got, ok = _box_means(image, x0, x1, *rows)
+            want, ok_want = _box_means_numpy(image, x0, x1, *rows)
+            assert np.array_equal(ok, ok_want)
+            assert np.array_equal(got, want)
+            n_empty += int((~ok).sum())
+    assert n_empty > 0
+
+
+def test_compiled_post_edges_equal_the_numpy_test() -> None:
+    """Profiles of bars of several widths and contrasts on ground, noisy, some flat and some
+    unseen: the same edges and the same verdicts, passes and failures both."""
+    from goalie.perception.posts import PROFILE_STEPS, _post_edges, _post_edges_numpy
+
+    rng = np.random.default_rng(1)
+    steps = np.linspace(-3.0, 3.0, PROFILE_STEPS)
+    mid = steps[1:-1]
+    n_pass = n_fail = 0
+    for _ in range(60):
+        n = int(rng.integers(1, 30))
+        ground = rng.uniform(0.0, 255.0, (n, 9, 1, 3))
+        bar = ground + rng.normal(0.0, 80.0, (n, 9, 1, 3))
+        half_width = rng.uniform(0.3, 2.0, (n, 9, 1))
+        inside = (np.abs(steps)[None, None, :] <= half_width)[..., None]
+        prof = np.where(inside, bar, ground) + rng.normal(
+            0.0, rng.uniform(0.0, 20.0), (n, 9, PROFILE_STEPS, 3)
+        )
+        prof = np.round(prof * 4.0) / 4.0  # ties between steps
+        seen = rng.random((n, 9)) < 0.9
+        got = _post_edges(prof, seen, mid, 30.0)
+        want = _post_edges_numpy(prof, seen, mid, 30.0)
+        for g, w in zip(got, want, strict=True):
+            assert np.array_equal(g, w)
+        n_pass += int(got[0].sum())
+        n_fail += int((~got[0] & seen).sum())
+    assert n_pass > 50 and n_fail > 50

@@ -76,11 +76,26 @@ def expected_radius_at(camera: CameraModel, u: float, v: float, radius_m: float)
 
 def expected_radius_rows(camera: CameraModel, radius_m: float) -> NDArray[np.float64]:
     """Per image row, the radius (pixels) of a ball seen at the middle column of that row; NaN
-    at and above the horizon (the pose-guided search's scale per row)."""
+    at and above the horizon (the pose-guided search's scale per row). `expected_radius_at`'s
+    arithmetic over the rows (`expected_radius_px`'s figures to rounding, in a fraction of
+    its array passes)."""
     k = camera.intrinsics
-    rows = np.arange(k.height, dtype=np.float64)
-    uv = np.column_stack([np.full(k.height, (k.width - 1) / 2.0), rows])
-    return expected_radius_px(camera, uv, radius_m)
+    dx = ((k.width - 1) / 2.0 - k.cx) / k.fx
+    dy = (np.arange(k.height, dtype=np.float64) - k.cy) / k.fy
+    n = np.sqrt(dx * dx + dy * dy + 1.0)
+    r = camera.robot_from_camera.rotation
+    rz = (float(r[2, 0]) * dx + float(r[2, 1]) * dy + float(r[2, 2])) / n
+    cz = float(camera.position[2])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (radius_m - cz) / rz
+    ok = np.isfinite(t) & (t > 0)
+    gx = (float(r[0, 0]) * dx + float(r[0, 1]) * dy + float(r[0, 2])) / n * t
+    gy = (float(r[1, 0]) * dx + float(r[1, 1]) * dy + float(r[1, 2])) / n * t
+    d2 = gx * gx + gy * gy + (cz - radius_m) ** 2
+    with np.errstate(invalid="ignore"):
+        out = k.fy * radius_m / np.sqrt(np.maximum(d2 - radius_m**2, 1e-9))
+    out[~ok] = np.nan
+    return np.asarray(out, np.float64)
 
 
 def candidate_mask(half_rgb: U8, half_hsv: U8, field_half: U8, p: BallParams) -> U8:
@@ -231,7 +246,7 @@ def dark_blob_spots(
     out: list[tuple[float, float, float]] = []
     for u, v, re, _area in _ball_sized_blobs(image, half_hsv, field_half, camera, radius_m, p):
         if boundary_rows is not None:
-            col = int(np.clip(round(u), 0, len(boundary_rows) - 1))
+            col = min(max(round(u), 0), len(boundary_rows) - 1)
             if v < boundary_rows[col] - re:
                 continue
         ref = refine(image, float(u), float(v), float(re), p, fp)
@@ -268,7 +283,7 @@ def detect_balls(
         if area < 0.03 * math.pi * (re / 2.0) ** 2:
             continue
         if boundary_rows is not None:
-            col = int(np.clip(round(u), 0, len(boundary_rows) - 1))
+            col = min(max(round(u), 0), len(boundary_rows) - 1)
             if v < boundary_rows[col] - re:
                 continue
         ref = refine(image, float(u), float(v), float(re), p, fp)
@@ -279,7 +294,7 @@ def detect_balls(
         if not math.isfinite(re2):
             continue
         if boundary_rows is not None:
-            col = int(np.clip(round(cu), 0, len(boundary_rows) - 1))
+            col = min(max(round(cu), 0), len(boundary_rows) - 1)
             if cv_ < boundary_rows[col] - re2:
                 continue
         ratio = cr / re2

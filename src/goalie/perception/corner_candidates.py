@@ -12,7 +12,7 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
-from goalie.perception import kernels
+from goalie.perception import corner_kernels
 from goalie.perception.cvtypes import U8, u8
 from goalie.perception.params import CornerParams
 
@@ -52,12 +52,17 @@ def defect_candidates(mask: U8, depth_px: float) -> list[tuple[float, float]]:
     return out
 
 
-def polygon_corner_candidates(mask: U8, epsilon_px: float) -> list[tuple[float, float]]:
+def polygon_corner_candidates(
+    mask: U8, epsilon_px: float, limit: int | None = None
+) -> list[tuple[float, float]]:
     """Vertices with a turn of 45-135 degrees of the simplified contours (outer and holes) of
-    `mask`, largest contours first."""
+    `mask`, largest contours first; with `limit`, the first `limit` of them (the smaller
+    contours are then not simplified at all)."""
     contours, _ = cv2.findContours(mask, cv2.RETR_LIST, cv2.CHAIN_APPROX_SIMPLE)
     out: list[tuple[float, float]] = []
     for c in sorted(contours, key=lambda q: -len(q)):
+        if limit is not None and len(out) >= limit:
+            return out[:limit]
         if len(c) < 4:
             continue
         poly = np.asarray(cv2.approxPolyDP(c, epsilon_px, True), np.float64).reshape(-1, 2)
@@ -74,7 +79,7 @@ def polygon_corner_candidates(mask: U8, epsilon_px: float) -> list[tuple[float, 
         )
         sel = (turn > math.pi / 4) & (turn < 3 * math.pi / 4)
         out += [(float(x), float(y)) for x, y in poly[sel]]
-    return out
+    return out if limit is None else out[:limit]
 
 
 def merge_points(points: list[tuple[float, float]], radius: float) -> list[tuple[float, float]]:
@@ -138,7 +143,7 @@ def square_runs(
     region, and the midpoints (col, row) of the white runs on it (None when the square leaves
     the image, is all white or all dark, or a run is longer than `max_run`). A run next to the
     unseen part of the square may be cut: it is not listed. (One compiled pass,
-    `kernels.square_runs`: the corner search reads dozens of squares per frame;
+    `corner_kernels.square_runs`: the corner search reads dozens of squares per frame;
     `square_runs_numpy` is the reference.)"""
     h, w = white.shape
     rx, ry = round(cx), round(cy)
@@ -146,7 +151,9 @@ def square_runs(
         return 0.0, None
     px, py, _ = _perimeter(half)
     buf = np.empty((len(px), 2), np.float64)
-    status, frac, n = kernels.square_runs(white, valid, rx, ry, px, py, min_run, max_run, buf)
+    status, frac, n = corner_kernels.square_runs(
+        white, valid, rx, ry, px, py, min_run, max_run, buf
+    )
     if status == 0:
         return 0.0, None
     if status == 1:

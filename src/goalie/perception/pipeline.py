@@ -42,7 +42,7 @@ from goalie.perception.ball_cnn import (
 )
 from goalie.perception.corners import Corner, detect_corners
 from goalie.perception.cvtypes import U8, u8
-from goalie.perception.field_boundary import FieldExtraction, extract_field
+from goalie.perception.field_boundary import FieldExtraction, extract_field, lower_view_in_field
 from goalie.perception.image_format import yuyv_to_rgb
 from goalie.perception.ipm import IpmView, ipm_view
 from goalie.perception.params import VisionParams
@@ -150,6 +150,8 @@ class VisionPerception:
         self.reads_lower_camera = self.use_cnn and params.lower_camera
         """Whether the pipeline looks at the lower camera's image (else the simulator need not
         render it; the MLP path does not)."""
+        self.lower_field_reused = 0
+        """Lower-camera frames whose field boundary the upper camera's made unnecessary."""
         self.stage_times: StageTimes | None = None
         """When set, the time of each stage of every frame is added to it (benchmarks)."""
         self.pose_free = False
@@ -187,7 +189,8 @@ class VisionPerception:
         lf = frame.lower_camera
         if lf is None or not self.reads_lower_camera:
             return percepts
-        return self._with_lower(percepts, lf)
+        fe = self.last_debug.field if self.last_debug is not None else None
+        return self._with_lower(percepts, lf, None if fe is None else (fe, cf.camera))
 
     def _checked(self, cf: CameraFrame) -> tuple[U8 | None, str | None]:
         """The RGB image of a camera frame (YUYV converted once, here: the NAO's cameras
@@ -212,9 +215,15 @@ class VisionPerception:
             return None, "image_size_mismatch"
         return u8(image), None
 
-    def _with_lower(self, percepts: Percepts, lf: CameraFrame) -> Percepts:
+    def _with_lower(
+        self,
+        percepts: Percepts,
+        lf: CameraFrame,
+        upper: tuple[FieldExtraction, CameraModel] | None = None,
+    ) -> Percepts:
         """`percepts` with the balls the lower camera sees (one ball seen by both: the more
-        confident); a bad lower frame is counted and leaves `percepts` as they are."""
+        confident); a bad lower frame is counted and leaves `percepts` as they are. `upper`:
+        the upper camera's field extraction and camera of the same moment."""
         image, reason = self._checked(lf)
         lower: list[BallCandidate] = []
         if image is None:
@@ -223,7 +232,7 @@ class VisionPerception:
             reason = None  # counted once per frame by the upper camera
         else:
             try:
-                lower = self.lower_balls(image, lf.camera)
+                lower = self.lower_balls(image, lf.camera, upper)
             except (cv2.error, FloatingPointError, np.linalg.LinAlgError, ValueError):
                 reason = "lower_degenerate_geometry"
         if reason is not None:
@@ -266,9 +275,17 @@ class VisionPerception:
                 out.append(dataclasses.replace(b, position=(float(g[0, 0]), float(g[0, 1]))))
         return out
 
-    def lower_balls(self, image: U8, cam: CameraModel) -> list[BallCandidate]:
+    def lower_balls(
+        self,
+        image: U8,
+        cam: CameraModel,
+        upper: tuple[FieldExtraction, CameraModel] | None = None,
+    ) -> list[BallCandidate]:
         """Balls in a checked lower-camera image (the field boundary limits the search when
-        enough grass is seen; at the feet it may not be)."""
+        enough grass is seen; at the feet it may not be). With `upper` (the upper camera's
+        field extraction and camera of the same moment) showing all the lower camera sees to
+        be carpet (`lower_view_in_field`), the lower image's own boundary is not extracted
+        (counted in `self.lower_field_reused`)."""
         if self.cnn is None:
             return []
         p = self.params
@@ -277,7 +294,11 @@ class VisionPerception:
             st.start()
         h, w = image.shape[:2]
         half = u8(cv2.resize(image, (w // 2, h // 2), interpolation=cv2.INTER_AREA))
-        fe = extract_field(image, p.field, half, cam)
+        fe: FieldExtraction | None = None
+        if upper is not None and lower_view_in_field(upper[0], upper[1], cam):
+            self.lower_field_reused += 1
+        else:
+            fe = extract_field(image, p.field, half, cam)
         if st is not None:
             st.mark("lower_field")
         balls, _ = detect_balls_cnn(

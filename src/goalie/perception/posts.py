@@ -18,7 +18,6 @@ post (the goal's width away) or, for a lone post, from the crossbar's direction 
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass
 
 import cv2
@@ -26,6 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from goalie.geometry.camera import CameraModel
+from goalie.perception import kernels
 from goalie.perception.cvtypes import U8
 from goalie.perception.field_boundary import FieldExtraction, column_tops
 from goalie.perception.params import PostParams
@@ -61,13 +61,13 @@ def _box_means(
     that holds every box (not of the whole frame: the hypotheses cover a part of it), in
     int32 up to 2^31 (a 640 x 480 frame holds at most 78 M), else float64."""
     h, w = image.shape[:2]
-    a = np.clip(np.floor(x0), 0, w).astype(np.int64)
-    b = np.clip(np.ceil(x1), 0, w).astype(np.int64)
-    c = np.clip(np.floor(y0), 0, h).astype(np.int64)
-    d = np.clip(np.ceil(y1), 0, h).astype(np.int64)
-    area = (b - a) * (d - c)
-    if area.size == 0 or not (area > 0).any():
-        return np.zeros((*area.shape, 3)), area > 0
+    shape = np.broadcast_shapes(x0.shape, x1.shape, y0.shape, y1.shape)
+    x0f, x1f, y0f, y1f = (
+        np.ascontiguousarray(np.broadcast_to(q, shape)).ravel() for q in (x0, x1, y0, y1)
+    )
+    a, b, c, d = (np.empty(len(x0f), np.int64) for _ in range(4))
+    if len(x0f) == 0 or not kernels.box_bounds(x0f, x1f, y0f, y1f, w, h, a, b, c, d):
+        return np.zeros((*shape, 3)), ((b - a) * (d - c) > 0).reshape(shape)
     ca, cb, cc, cd = int(a.min()), int(b.max()), int(c.min()), int(d.max())
     window = image[cc:cd, ca:cb]
     ii: Integral = (
@@ -75,6 +75,31 @@ def _box_means(
         if window.shape[0] * window.shape[1] * 255 < 2**31
         else np.asarray(cv2.integral(window, sdepth=cv2.CV_64F), np.float64)
     )
+    out = np.empty((len(a), 3))
+    # Compiled passes over the boxes (a dozen passes and four gathers of (boxes, 3) arrays
+    # in numpy; `_box_means_numpy` is the reference).
+    kernels.box_means(ii, a - ca, b - ca, c - cc, d - cc, out)
+    return out.reshape(*shape, 3), ((b - a) * (d - c) > 0).reshape(shape)
+
+
+def _box_means_numpy(
+    image: U8,
+    x0: NDArray[np.float64],
+    x1: NDArray[np.float64],
+    y0: NDArray[np.float64],
+    y1: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    """`_box_means` in numpy (the reference of its compiled sums)."""
+    h, w = image.shape[:2]
+    a = np.clip(np.floor(x0), 0, w).astype(np.int64)
+    b = np.clip(np.ceil(x1), 0, w).astype(np.int64)
+    c = np.clip(np.floor(y0), 0, h).astype(np.int64)
+    d = np.clip(np.ceil(y1), 0, h).astype(np.int64)
+    area = (b - a) * (d - c)
+    if area.size == 0 or not (area > 0).any():
+        return np.zeros((*area.shape, 3)), area > 0
+    ca, cc = int(a.min()), int(c.min())
+    ii = np.asarray(cv2.integral(image[cc : int(d.max()), ca : int(b.max())]), np.float64)
     a, b, c, d = a - ca, b - ca, c - cc, d - cc
     s = ii[d, b] - ii[c, b] - ii[d, a] + ii[c, a]
     return s / np.maximum(area, 1)[..., None], area > 0
@@ -98,6 +123,20 @@ class _Checks:
     offset_px: NDArray[np.float64]
     """(N,) the bar's middle between its edges minus the axis, pixels across, at the lowest
     height where it passed (0 where none)."""
+
+
+def seen_median(values: NDArray[np.float64], seen: NDArray[np.bool_]) -> NDArray[np.float64]:
+    """Per row of `values` (N, K, C), the median over the K entries where `seen` (N, K) of
+    each of the C channels; NaN where none is seen. `np.nanmedian` of the values with NaN
+    where not seen, to the bit (the mean of the two middle values of a sort), at a seventh of
+    its time on these small arrays."""
+    s = np.sort(np.where(seen[..., None], values, np.nan), axis=1)  # NaNs last
+    k = seen.sum(axis=1)
+    lo = np.maximum((k - 1) // 2, 0)[:, None, None]
+    hi = np.minimum(k // 2, max(values.shape[1] - 1, 0))[:, None, None]
+    med = (np.take_along_axis(s, lo, 1)[:, 0] + np.take_along_axis(s, hi, 1)[:, 0]) / 2
+    med[k == 0] = np.nan
+    return np.asarray(med, np.float64)
 
 
 def _check_posts(
@@ -133,12 +172,54 @@ def _check_posts(
     dx = (steps[1] - steps[0]) * hw
     xa = u[..., None] + steps * hw[..., None]
     y0, y1 = (v - hb)[..., None], (v + hb)[..., None]
-    prof, ok_p = _box_means(
-        image, xa - 0.5 * dx[..., None], xa + 0.5 * dx[..., None], y0 + 0 * xa, y1 + 0 * xa
-    )
+    prof, ok_p = _box_means(image, xa - 0.5 * dx[..., None], xa + 0.5 * dx[..., None], y0, y1)
     seen &= ok_p.all(axis=-1)
-    grad = np.linalg.norm(prof[..., 2:, :] - prof[..., :-2, :], axis=-1)  # at steps[1:-1]
-    mid = steps[1:-1]
+    mid = steps[1:-1]  # where the colour steps are (between neighbouring samples)
+    passed, jl, jr = _post_edges(prof, seen, mid, p.min_contrast)
+    centre = prof[..., PROFILE_STEPS // 2, :]
+    n_seen = seen.sum(axis=1)
+    col = np.where(seen[..., None], centre, np.nan)
+    med = seen_median(centre, seen)
+    dev = np.linalg.norm(col - med[:, None, :], axis=-1)
+    spread = np.max(np.where(seen, dev, 0.0), axis=1)
+    top_z = np.max(np.where(seen, zs[None, :], 0.0), axis=1)
+    low_z = np.min(np.where(seen, zs[None, :], np.inf), axis=1)
+    ok = (n_seen >= 3) & (spread <= p.max_colour_spread)
+    ok &= top_z - low_z >= p.min_visible_height_m - 1e-9
+    score = np.where(ok, passed.sum(axis=1) / np.maximum(n_seen, 1), 0.0)
+    mids = 0.5 * (mid[jl] + mid[jr]) * hw
+    first = np.argmax(passed, axis=1)
+    offset = np.where(passed.any(axis=1), mids[np.arange(n), first], 0.0)
+    return _Checks(score, np.nan_to_num(med), top_z, passed, seen, offset)
+
+
+def _post_edges(
+    prof: NDArray[np.float64],
+    seen: NDArray[np.bool_],
+    mid: NDArray[np.float64],
+    min_contrast: float,
+) -> tuple[NDArray[np.bool_], NDArray[np.int64], NDArray[np.int64]]:
+    """Per colour profile (..., PROFILE_STEPS, 3) across a hypothesis at one height: whether
+    the bar passed (an edge of `min_contrast` on each side of the axis, a post's width apart,
+    ground beyond them that differs from the bar, smooth colour between them) and the
+    indices into `mid` of the left and right edges; one compiled pass
+    (`kernels.post_edges`; `_post_edges_numpy` is the reference)."""
+    shape = seen.shape
+    flat = np.ascontiguousarray(prof.reshape(-1, PROFILE_STEPS, 3))
+    passed = np.empty(len(flat), np.bool_)
+    jl, jr = np.empty(len(flat), np.int64), np.empty(len(flat), np.int64)
+    kernels.post_edges(flat, np.ascontiguousarray(seen.ravel()), mid, min_contrast, passed, jl, jr)
+    return passed.reshape(shape), jl.reshape(shape), jr.reshape(shape)
+
+
+def _post_edges_numpy(
+    prof: NDArray[np.float64],
+    seen: NDArray[np.bool_],
+    mid: NDArray[np.float64],
+    min_contrast: float,
+) -> tuple[NDArray[np.bool_], NDArray[np.int64], NDArray[np.int64]]:
+    """`_post_edges` in numpy."""
+    grad = np.linalg.norm(prof[..., 2:, :] - prof[..., :-2, :], axis=-1)  # at mid
     gl = np.where((mid >= -1.8) & (mid <= -0.4), grad, -1.0)
     gr = np.where((mid >= 0.4) & (mid <= 1.8), grad, -1.0)
     jl, jr = np.argmax(gl, axis=-1), np.argmax(gr, axis=-1)
@@ -157,27 +238,12 @@ def _check_posts(
     far = np.minimum(
         np.linalg.norm(out_l - centre, axis=-1), np.linalg.norm(out_r - centre, axis=-1)
     )
-    between = (k[None, None, :] >= (jl + 3)[..., None]) & (k[None, None, :] <= (jr - 3)[..., None])
+    between = (k >= (jl + 3)[..., None]) & (k <= (jr - 3)[..., None])
     inner = np.max(np.where(between, grad, 0.0), axis=-1)
     edge = np.minimum(el, er)
-    passed = seen & (edge >= p.min_contrast) & (width >= 1.2) & (width <= 2.9)
-    passed &= (far >= p.min_contrast) & (inner <= 0.6 * edge)
-    n_seen = seen.sum(axis=1)
-    col = np.where(seen[..., None], centre, np.nan)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)  # an all-NaN row: nothing seen
-        med = np.nanmedian(col, axis=1)
-    dev = np.linalg.norm(col - med[:, None, :], axis=-1)
-    spread = np.max(np.where(seen, dev, 0.0), axis=1)
-    top_z = np.max(np.where(seen, zs[None, :], 0.0), axis=1)
-    low_z = np.min(np.where(seen, zs[None, :], np.inf), axis=1)
-    ok = (n_seen >= 3) & (spread <= p.max_colour_spread)
-    ok &= top_z - low_z >= p.min_visible_height_m - 1e-9
-    score = np.where(ok, passed.sum(axis=1) / np.maximum(n_seen, 1), 0.0)
-    mids = 0.5 * (mid[jl] + mid[jr]) * hw
-    first = np.argmax(passed, axis=1)
-    offset = np.where(passed.any(axis=1), mids[np.arange(n), first], 0.0)
-    return _Checks(score, np.nan_to_num(med), top_z, passed, seen, offset)
+    passed = seen & (edge >= min_contrast) & (width >= 1.2) & (width <= 2.9)
+    passed &= (far >= min_contrast) & (inner <= 0.6 * edge)
+    return passed, jl, jr
 
 
 def _crossbar(
@@ -241,10 +307,10 @@ def _jersey_fraction(
         return 0.0
     d = float(np.linalg.norm(pts[0] - camera.position))
     hw = camera.intrinsics.fx * post_radius_m / max(d, 1e-3)
-    u0 = int(np.clip(min(uv[:, 0]) - 6 * hw, 0, w))
-    u1 = int(np.clip(max(uv[:, 0]) + 6 * hw, 0, w))
-    v0 = int(np.clip(min(uv[:, 1]), 0, h))
-    v1 = int(np.clip(max(uv[:, 1]), 0, h))
+    u0 = int(min(max(float(uv[:, 0].min()) - 6 * hw, 0.0), w))
+    u1 = int(min(max(float(uv[:, 0].max()) + 6 * hw, 0.0), w))
+    v0 = int(min(max(float(uv[:, 1].min()), 0.0), h))
+    v1 = int(min(max(float(uv[:, 1].max()), 0.0), h))
     if u1 - u0 < 2 or v1 - v0 < 2:
         return 0.0
     hsv = cv2.cvtColor(np.ascontiguousarray(image[v0:v1, u0:u1]), cv2.COLOR_RGB2HSV)
