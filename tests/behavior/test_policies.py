@@ -752,3 +752,27 @@ def test_ours_shipped_first_estimate_is_not_inflated(settings, field):
     b = dict(pol.candidates)
     for k in ("dive_left", "plant", "squat"):
         assert a[k] == pytest.approx(b[k], abs=1e-9), (k, a, b)
+
+
+def test_ours_shipped_ground_cost_lets_the_dynamic_dive_through(settings, field):
+    # The dynamic body's dive lies 5.5 s on the ground: at 0.05 per second it cost 0.27 goals,
+    # and a ball 0.45 m out, 0.41 s away, g 0.84, got a sidestep no step could finish in time
+    # (keeper-analysis.md section 12).
+    i = make_inputs(settings, field, 1.0, 0.45, -2.5, 0.0, sigma_m=0.3)
+    pol = make_policy("ours", settings, field)
+    assert pol.decide(i).action == "dive_left"
+    old = type(pol)(dataclasses.replace(pol.params, ground_cost_per_s=0.05), field)
+    assert old.decide(i).action == "sidestep"
+
+
+def test_ours_shipped_deadline_allows_for_a_long_first_time(settings, field):
+    # 0.65 m out, 0.72 +- 0.16 s to the keeper: the arrival's lower bound at 2 stds leaves the
+    # dive too little time, so the shipped keeper commits; at 1 std with a 0.02 s floor (before)
+    # it waited, and a fast close shot's first estimates run 0.1-0.4 s long (section 12).
+    i = make_inputs(settings, field, 1.0, 0.65, -1.5, 0.0, sigma_m=0.2)
+    assert i.shot.time_to_keeper_std_s == pytest.approx(0.156, abs=0.01)
+    pol = make_policy("ours", settings, field)
+    d = pol.decide(i)
+    assert d.action == "dive_left" and "deadline" in d.reason, d.reason
+    old = type(pol)(dataclasses.replace(pol.params, deadline_z=1.0, min_time_std_s=0.02), field)
+    assert old.decide(i).action == "none"
