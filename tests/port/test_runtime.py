@@ -163,11 +163,18 @@ def _body_of(q: object) -> list[float]:
     return [float(v) for v in list(q)[2:]]  # type: ignore[call-overload]
 
 
-def _answers(side: MotionSide, sensors: bytes, n: int) -> list[object]:
+def _answers(
+    side: MotionSide,
+    sensors: bytes,
+    n: int,
+    ring: HistoryRing | None = None,
+    pipe: _NoPipe | None = None,
+) -> list[object]:
     """Run the motion loop for `n` sensor messages; its answers."""
     ours, lola = socket.socketpair(socket.AF_UNIX, socket.SOCK_STREAM)
-    ring = HistoryRing(mp.get_context("spawn"))
-    th = threading.Thread(target=side.motion_loop, args=(ours, ring, _NoPipe([])), daemon=True)
+    ring = ring if ring is not None else HistoryRing(mp.get_context("spawn"))
+    pipe = pipe if pipe is not None else _NoPipe([])
+    th = threading.Thread(target=side.motion_loop, args=(ours, ring, pipe), daemon=True)
     th.start()
     stream = LolaStream()
     lola.settimeout(2.0)
@@ -198,6 +205,25 @@ def test_the_puppet_gets_its_body_key_and_a_simulated_nao_only_its_placement() -
     a = decode_actuators(msgpack.packb(_answers(side, msg, 2)[-1]))
     assert a.sim_body is None and a.sim_episode == 4
     assert _body_of(a.position) == pytest.approx(_body_of(side.joints.stand), abs=1e-5)
+
+
+def test_a_naos_motion_status_and_odometry_follow_its_joint_layers_kick() -> None:
+    """On a NAO (not the puppet) the status cognition reads from the ring is the joint layer's:
+    'kick' for the whole joint kick (1.48 s), not the keyframe kick's 0.84 s, and odometry
+    without the keyframe kick's 8 cm step (a standing kick does not step)."""
+    side = MotionSide(Settings(), "unused", RuntimeParams(stale_s=60.0))
+    ring = HistoryRing(mp.get_context("spawn"), slots=512)
+    pipe = _NoPipe([("request", time.monotonic(), MotionRequest("kick"), HeadRequest(0, 0.3))])
+    kick_s = side.joints.motions["kick"].duration_s
+    n = round((kick_s + 0.2) / 0.012)  # LoLA cycles of 12 ms
+    _answers(side, encode_sensors(default_sensors()), n, ring, pipe)
+    got = ring.read()
+    assert len(got) == n
+    kicking = [st.active == "kick" and not st.done for _, st in got]
+    first_after = kicking.index(False)
+    assert first_after == pytest.approx(kick_s / 0.012, abs=1.5)  # within one cycle of its end
+    assert not any(kicking[first_after:])
+    assert all(m.odometry == Pose2D(0.0, 0.0, 0.0) for m, _ in got)
 
 
 def test_camera_at_from_the_joints_is_the_forward_kinematics_with_the_sampled_head() -> None:

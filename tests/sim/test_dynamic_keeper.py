@@ -88,3 +88,50 @@ def test_dynamic_keeper_starts_its_get_up_after_a_plant() -> None:
     assert 0.3 <= first * dt <= 0.6
     assert sim.controller.get_up_tries == 1
     ks.close()
+
+
+def test_dynamic_keepers_kick_status_and_odometry_follow_the_joint_kick() -> None:
+    """Under physics, walking then asked to kick: the keeper's motion status says 'kick' while
+    the joint layer waits for its walk to stand and then plays its kick (not the keyframe
+    kick's 0.84 s), and the odometry the keeper integrates follows where the feet really went
+    (no keyframe step of 8 cm forward)."""
+    from goalie.representations.behavior import HeadRequest, MotionRequest, WalkRequest
+
+    w, ks, sim, port = _dynamic_keeper_on_its_line()
+    p = w.sim_params
+    dt = p.motion_steps * p.physics_dt_s
+    eng = ks.agent.motion
+    head = HeadRequest(0.0, 0.3)
+
+    def tick() -> None:
+        port.apply(eng.tick(dt), eng)
+        sim.step(p.motion_steps)
+
+    eng.set_request(MotionRequest("walk", WalkRequest(0.12, 0.0, 0.0)), head)
+    for _ in range(round(1.0 / dt)):
+        tick()
+    ctl = sim.controller
+    assert ctl.walk.active
+    start = sim.base_pose
+    odo0 = port.odometry
+    eng.set_request(MotionRequest("kick"), head)
+    kick_ticks = 0
+    for _ in range(round(4.0 / dt)):
+        tick()
+        st = eng.status()
+        body_kicks = ctl.pending == "kick" or ctl.playing == "kick"
+        assert (st.active == "kick" and not st.done) == body_kicks
+        kick_ticks += int(st.active == "kick")
+        if kick_ticks and not body_kicks:
+            break
+    assert kick_ticks * dt > ctl.motions["kick"].duration_s + 0.05
+    up, _ = sim.torso_up_and_height()
+    assert up > 0.9  # on its feet after the kick
+    true = start.inverse().compose(sim.base_pose)
+    odo = odo0.inverse().compose(port.odometry)
+    # forward: the walk's last steps, within 3 cm of where the feet went (the keyframe kick's
+    # 8 cm step would put it past); the kick turns the body on its support foot (measured
+    # 0.2-0.4 rad, seeds alike), which no odometry of commanded motion sees
+    assert abs(odo.x - true.x) < 0.03 and odo.y == 0.0 and odo.theta == 0.0
+    assert eng.odometry == port.odometry  # no drift in this world: the same sum
+    ks.close()

@@ -13,7 +13,12 @@ Odometry is what the motion *commanded* (walk velocity integrated, keyframe base
 the get-up's move under the torso), as a real walking engine reports it. The noise is not added
 here: it belongs to the world, where the true motion differs from the commanded one. The
 simulator's port applies the walk slip (`sim.walk_slip`, relative per-step noise) to the true
-base motion only, so odometry error = true - commanded, as on a robot whose feet slip."""
+base motion only, so odometry error = true - commanded, as on a robot whose feet slip.
+
+A body that plays its own joint-space motions (the dynamic NAO's joint layer,
+`motion/joint_engine.py`) reports back each tick (`follow`): then `status` is the motion the body
+plays (a kick that waits for the walk to stand, then 1.48 s of joint-space kick, not the
+keyframe's 0.84 s) and the odometry is its walk's, as the robot's motion layer knows them."""
 
 from __future__ import annotations
 
@@ -101,6 +106,8 @@ class MotionEngine:
         self.robot = robot
         self.motions = motions if motions is not None else load_motions()
         self.stand_pose = standing_pose(robot, params.stand_knee_rad, params.arm_pitch_rad)
+        self._follows = False
+        """A body reports back (`follow`): `status` is the body's."""
         self.reset()
 
     def reset(self, head: tuple[float, float] = (0.0, 0.3)) -> None:
@@ -113,6 +120,7 @@ class MotionEngine:
         self._walk_goal = (0.0, 0.0, 0.0)
         self.v = [0.0, 0.0, 0.0]
         self.odometry = Pose2D(0.0, 0.0, 0.0)
+        self._odometry_before = self.odometry
         self.active = "stand"
         self.phase_s = 0.0
         self.pose = self.stand_pose
@@ -128,6 +136,7 @@ class MotionEngine:
         self._kf_t = 0.0
         self._kf_start_fallen = False
         self._started_kind = ""
+        self._body: MotionStatus | None = None
 
     def set_request(self, motion: MotionRequest, head: HeadRequest) -> None:
         self.request = motion
@@ -233,6 +242,7 @@ class MotionEngine:
     def tick(self, dt: float) -> BodyCommand:
         """Advance the motion by dt seconds."""
         kind = self.request.kind
+        self._odometry_before = self.odometry
         if kind != self._started_kind:
             self._started_kind = ""
         self._head(dt)
@@ -300,8 +310,24 @@ class MotionEngine:
         self.pose = self.stand_pose
         return self._command(delta, self.pose, None)
 
+    def follow(self, body: MotionStatus | None, walk_step: Pose2D) -> None:
+        """What the body did in the tick after the last `tick`: the motion it plays (None:
+        standing or walking as commanded; `JointController.status`) and its walk's odometry
+        (robot frame), which replaces the tick's commanded base motion in `odometry`. From
+        the first call on, `status` follows the body."""
+        self._follows = True
+        self._body = body
+        self.odometry = self._odometry_before
+        if walk_step.x or walk_step.y or walk_step.theta:
+            self.odometry = self.odometry.compose(walk_step)
+
     def status(self) -> MotionStatus:
         playing = self._kf is not None
+        if self._follows:
+            if self._body is not None:
+                return self._body
+            if playing or self.fallen:  # the body stands already (it ended first, or refused)
+                return MotionStatus("stand", 0.0, True, False)
         return MotionStatus(self.active, self.phase_s, not playing, self.fallen)
 
     @staticmethod

@@ -16,7 +16,12 @@ body's sensors into 25 joint targets and stiffnesses, as LoLA takes them.
   feed the IMU's torso pitch back to the ankles and hips (`balance`).
 - Standing and walking: the walk (`motion/walk.py`) at the speed the command's base motion gives.
 - A fall detected from the IMU outside a motion that falls: `fall_protect`.
-- The head follows the command's head angles unless the playing motion moves it."""
+- The head follows the command's head angles unless the playing motion moves it.
+
+What the layer does is reported back to the keeper (`status`: the motion the body really plays,
+from the layer's own state) with the walk's odometry (`walk_step`: what the walk commanded;
+a joint-space motion does not step), so the keeper's view follows the body, not the motion
+engine's keyframe timing."""
 
 from __future__ import annotations
 
@@ -28,12 +33,13 @@ from types import MappingProxyType
 import numpy as np
 from numpy.typing import NDArray
 
+from goalie.geometry.frames import Pose2D
 from goalie.geometry.nao_joints import LOLA_JOINT_INDEX, LOLA_JOINTS
 from goalie.geometry.nao_model import NaoModel
 from goalie.modeling.body_state import TiltEstimator, body_state
 from goalie.motion.joint_motion import JointMotion, JointMotionPlayer, load_joint_motions
 from goalie.motion.walk import Walk, WalkParams
-from goalie.representations.motion import BodyCommand
+from goalie.representations.motion import BodyCommand, MotionStatus
 from goalie.representations.sensor import FootPressure, ImuReading
 
 _HEAD = MappingProxyType({"head_yaw": "HeadYaw", "head_pitch": "HeadPitch"})
@@ -91,6 +97,12 @@ def balance(
 
 STAND_FIRST = frozenset({"kick"})
 """Motions that start from the walk's stand (feet together), not mid-step."""
+
+_KEEPER_KIND = MappingProxyType(
+    {"get_up_front": "get_up", "get_up_back": "get_up", "get_up_plant": "get_up"}
+)
+"""The keeper's motion names of joint-space motions named otherwise (the rest are the same)."""
+_STILL = Pose2D(0.0, 0.0, 0.0)
 
 _ANKLES = (LOLA_JOINT_INDEX["LAnklePitch"], LOLA_JOINT_INDEX["RAnklePitch"])
 _HIPS = (LOLA_JOINT_INDEX["LHipPitch"], LOLA_JOINT_INDEX["RHipPitch"])
@@ -158,6 +170,10 @@ class JointController:
         """The last motion that brought the body down."""
         self.pending = ""
         """A `STAND_FIRST` motion asked while walking: it starts when the walk stands."""
+        self.asked_s = 0.0
+        """Seconds since the pending motion or the get-up was asked."""
+        self.walk_step = _STILL
+        """The walk's odometry of the last tick (robot frame; zero unless the walk ran)."""
 
     def _start(self, name: str, measured: NDArray[np.float64]) -> None:
         m = self.motions[name]
@@ -177,6 +193,8 @@ class JointController:
         fsr: FootPressure | None,
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Targets (rad) and stiffness (0..1) for the next `dt_s`, LoLA order."""
+        self.walk_step = _STILL
+        self.asked_s += dt_s
         if imu is not None:
             roll, pitch = self.tilt.update(imu, dt_s)
             self.state = body_state(self.tilt.accel_lp, roll, pitch, self.tilt.p)
@@ -186,12 +204,13 @@ class JointController:
             if name == "get_up":
                 if not self.getting_up and not self.gave_up and self._can_get_up():
                     self.getting_up, self.get_up_tries, self._calm_s = True, 0, 0.0
+                    self.asked_s = 0.0
             elif self.getting_up:
                 pass  # nothing else starts from the ground
             elif name in self.motions and name not in ("stand", "walk"):
                 self.pending = ""
                 if name in STAND_FIRST and self.player is None and self.walk.active:
-                    self.pending = name
+                    self.pending, self.asked_s = name, 0.0
                     self.walk.request(0.0, 0.0, 0.0)
                 else:
                     self._start(name, measured)
@@ -211,6 +230,7 @@ class JointController:
             and (self.player is None or self.t >= self.player.duration_s)
         ):
             self.getting_up, self.get_up_tries, self._calm_s = True, 0, 0.0
+            self.asked_s = 0.0
         # between tries the body lies limp, or holds the end of the motion that brought it
         # down (a dive's low stiffness, the plant's block) until the gyro is calm
         if self.getting_up and (self.player is None or self.down):
@@ -247,10 +267,29 @@ class JointController:
         d = cmd.base_delta
         if dt_s > 0 and not self.pending:
             self.walk.request(d.x / dt_s, d.y / dt_s, d.theta / dt_s)
-        q, _ = self.walk.tick(dt_s, fsr, imu, self.stand)
+        q, (dx, dy, dth) = self.walk.tick(dt_s, fsr, imu, self.stand)
+        if dx or dy or dth:
+            self.walk_step = Pose2D(dx, dy, dth)
         for j, v in head:
             q[j] = v
         return q, self._walk_stiffness
+
+    def status(self) -> MotionStatus | None:
+        """The motion the body plays as the keeper names it (a get-up of any side: 'get_up'),
+        seconds since it started (a pending kick, a get-up: since asked), whether it is done
+        and whether the body lies; None while it stands or walks as commanded."""
+        if self.pending:
+            return MotionStatus(self.pending, self.asked_s, False, False)
+        p = self.player
+        if self.getting_up:
+            return MotionStatus("get_up", self.asked_s, False, True)
+        if p is not None:
+            kind = _KEEPER_KIND.get(self.playing, self.playing)
+            done = self.t >= p.duration_s
+            return MotionStatus(kind, self.t, done, self.down and done)
+        if self.down:  # lying, given up or with no way up
+            return MotionStatus(self._down_from or "fall_protect", self.t, True, True)
+        return None
 
     def _head_targets(self, cmd: BodyCommand) -> tuple[tuple[int, float], ...]:
         """The command's head angles as (LoLA index, rad), the last joint given per head joint

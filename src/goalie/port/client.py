@@ -201,7 +201,17 @@ def camera_at(
     return CameraModel(intrinsics, torso @ torso_from_camera(dims, s.head[0], s.head[1], upper))
 
 
-MOTION_NAMES = ("stand", "walk", "dive_left", "dive_right", "plant", "squat", "get_up", "kick")
+MOTION_NAMES = (
+    "stand",
+    "walk",
+    "dive_left",
+    "dive_right",
+    "plant",
+    "squat",
+    "get_up",
+    "kick",
+    "fall_protect",
+)
 """Motion names the ring can carry (the engine's, by index; unknown ones as 'stand')."""
 _NJ = 25
 _SLOT = 1 + 13 + 4 + _NJ + 3 + 3 + 2 + 8 + 1 + 1
@@ -433,6 +443,8 @@ class MotionSide:
                     cmd, CYCLE_S, np.asarray(s.position), imu_reading(s), foot_pressure(s)
                 )
                 positions, stiffness = targets.tolist(), tuple(stiff.tolist())
+                # the keeper sees what the joint layer plays and its walk's odometry
+                self.motion.follow(self.joints.status(), self.joints.walk_step)
                 if s.is_simulated:
                     episode = self.episode_done
             act = LolaActuators(tuple(positions), stiffness, sim_body=body, sim_episode=episode)

@@ -160,5 +160,8 @@ class DynamicSimulator(Simulator):
     def imu_fallen(self) -> bool | None:
         return is_fallen(self.controller.state)
 
+    def joint_layer(self) -> JointController:
+        return self.controller
+
     def body_motion(self) -> str:
         return self.controller.playing

@@ -29,6 +29,7 @@ from goalie.sim.shots import ShotSpec
 from goalie.sim.simulator import Simulator, SlipNoise
 
 if TYPE_CHECKING:
+    from goalie.motion.engine import MotionEngine
     from goalie.sim.nao_camera import NaoCameras
     from goalie.sim.realism import EpisodeWorld
 
@@ -160,15 +161,22 @@ class SimPort:
         low = camera_pose(self._body_model, enc, roll, pitch, robot.lower_camera)
         return CameraModel(sim.intrinsics, up), CameraModel(sim.lower_intrinsics, low)
 
-    def apply(self, cmd: BodyCommand) -> None:
-        d = cmd.base_delta
+    def apply(self, cmd: BodyCommand, engine: MotionEngine | None = None) -> None:
+        """Drive the body one motion tick. A body with its own joint layer (the dynamic NAO)
+        tells what it plays and its walk's odometry to the motion `engine` that made `cmd`
+        (`MotionEngine.follow`), and odometry is its walk's (a joint-space motion does not
+        step, whatever the command's base motion); else odometry is the command's."""
+        self.sim.apply(cmd, self.slip)
+        layer = self.sim.joint_layer()
+        d = cmd.base_delta if layer is None else layer.walk_step
+        if engine is not None and layer is not None:
+            engine.follow(layer.status(), d)
         if d.x or d.y or d.theta:
             if self.drift_rad_per_m or self.scale_error:
                 dist = math.hypot(d.x, d.y)
                 k = 1.0 + self.scale_error
                 d = Pose2D(d.x * k, d.y * k, d.theta + self.drift_rad_per_m * dist)
             self.odometry = self.odometry.compose(d)
-        self.sim.apply(cmd, self.slip)
 
     def fallen(self) -> bool:
         """The body is on the ground: torso tilted more than ~45 deg or its origin below 16 cm
@@ -349,7 +357,7 @@ def run_episode(
                 while pending and pending[0][0] <= sim.time + 0.5 * dt:
                     _, mreq, hreq = pending.popleft()
                     agent.motion.set_request(mreq, hreq)
-                port.apply(agent.motion_tick(motion_dt))
+                port.apply(agent.motion_tick(motion_dt), agent.motion)
                 name = agent.motion.active
                 if name != last_motion:
                     res.motions.append((sim.time, name))

@@ -27,6 +27,7 @@ from goalie.sim.realism import WorldParams
 from goalie.sim.world import build_mjcf
 
 if TYPE_CHECKING:
+    from goalie.motion.joint_engine import JointController
     from goalie.sim.realistic_scene import RealisticScene
 
 os.environ.setdefault("MUJOCO_GL", "osmesa")
@@ -176,6 +177,11 @@ class Simulator:
 
     def imu_fallen(self) -> bool | None:
         """Fallen as the body's own IMU tells it; None on the kinematic body (no IMU)."""
+        return None
+
+    def joint_layer(self) -> JointController | None:
+        """The body's own joint-space motion layer (the dynamic NAO's), whose state the robot
+        knows (what it plays, its walk's odometry); None on the kinematic body."""
         return None
 
     def body_motion(self) -> str:

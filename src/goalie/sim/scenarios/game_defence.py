@@ -197,7 +197,7 @@ class GameDefence:
         self._shooter(state)
         motion_dt = sp.motion_steps * sp.physics_dt_s
         for _ in range(sp.cycle_steps // sp.motion_steps):
-            self.port.apply(agent.motion_tick(motion_dt))
+            self.port.apply(agent.motion_tick(motion_dt), agent.motion)
             ev = sim.step(sp.motion_steps)
             active = agent.motion.status().active
             if active != self.last_motion:
