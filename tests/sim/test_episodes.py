@@ -69,6 +69,24 @@ def test_slow_shot_stops_short_is_a_miss(empty_sim):
     assert r.outcome == "miss"
 
 
+def test_our_kick_into_their_goal_is_scored_and_a_wide_one_missed(empty_sim, field):
+    """Our shoot-out kick at the opponent's goal (`ShotSpec.ours`): scored or missed, never
+    the keeper's goal/save/miss (a ball in their net is no save)."""
+    mark = field.penalty_mark(own=False)
+    aim = FieldXY(field.half_length + 0.2, 0.3)
+    r = run_episode(empty_sim, None, ShotSpec(mark, aim, 2.0, 0.2, 1, ours=True), render=False)
+    assert r.outcome == "scored"
+    assert 0.5 < r.decided_time_s - r.kick_time_s < 1.6  # about 1.3 m at ~1.7 m/s
+    wide = FieldXY(field.half_length, 1.6)
+    r = run_episode(empty_sim, None, ShotSpec(mark, wide, 2.0, 0.2, 2, ours=True), render=False)
+    assert r.outcome == "missed"
+    short = ShotSpec(mark, aim, 0.4, 0.2, 3, ours=True)
+    assert run_episode(empty_sim, None, short, render=False).outcome == "missed"
+    # the same wide kick at our goal: the keeper's miss, as before
+    theirs = ShotSpec(FieldXY(-mark.x, 0.0), FieldXY(-wide.x, -wide.y), 2.0, 0.2, 2)
+    assert run_episode(empty_sim, None, theirs, render=False).outcome == "miss"
+
+
 def test_shot_over_crossbar_height_is_no_goal(empty_sim, field):
     from goalie.sim.referee import Referee
 

@@ -145,6 +145,7 @@ def test_our_striker_walks_to_the_ball_and_scores_in_the_simulator(monkeypatch, 
         shot = plan_shot("our_shootout_kick", s.world.field, np.random.default_rng(0), 3)
         r = s.run(shot, render=False)
         fallen = s.sim.imu_fallen()  # the IMU's verdict (the puppet has none)
+        bx, by, _ = s.sim.ball_position().tolist()  # where the referee decided
     finally:
         s.close()
     kinds = [m for _, m in r.motions]
@@ -152,6 +153,6 @@ def test_our_striker_walks_to_the_ball_and_scores_in_the_simulator(monkeypatch, 
     assert kinds[kinds.index("walk") :][:3] == ["walk", "kick", "stand"]
     assert set(kinds[: kinds.index("walk")]) <= {"stand"}
     assert "get_up" not in kinds and not fallen  # the striker stays on its feet
-    _, bx, by = r.ball_track[-1]
     f = s.world.field
     assert bx > f.half_length and abs(by) < f.goal_post_y  # in the opponent's goal
+    assert r.outcome == "scored"  # our goal, not the keeper's "save"

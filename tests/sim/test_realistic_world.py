@@ -291,7 +291,14 @@ def test_odometry_drift_turns_the_odometry_while_walking_straight(session):
     assert port.drift_rad_per_m != 0.0
     post = session.agent.initial_posture()
     step = dataclasses.replace(post, base_delta=Pose2D(0.01, 0.0, 0.0))
+    # odometry is the command's base motion, or on the dynamic body its walk's steps
+    layer = session.sim.joint_layer()
+    walked = 0.0
     for _ in range(100):
         port.apply(step)
-    assert abs(port.odometry.theta - port.drift_rad_per_m * 1.0) < 1e-9
-    assert abs(math.hypot(port.odometry.x, port.odometry.y) - (1 + port.scale_error)) < 0.01
+        d = step.base_delta if layer is None else layer.walk_step
+        walked += math.hypot(d.x, d.y)
+    assert walked > 0.05
+    assert abs(port.odometry.theta - port.drift_rad_per_m * walked) < 1e-9
+    dist = math.hypot(port.odometry.x, port.odometry.y)
+    assert abs(dist - walked * (1 + port.scale_error)) < 0.01 * walked

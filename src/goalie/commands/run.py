@@ -179,7 +179,9 @@ def run(args: argparse.Namespace) -> int:
             shots += 1
             if kind == "our_shootout_kick":
                 _, bx, by = r.ball_track[-1]
-                log.info("shot %d: our shoot-out kick, ball at (%.2f, %.2f)", shots, bx, by)
+                log.info(
+                    "shot %d: our shoot-out kick %s, ball at (%.2f, %.2f)", shots, r.outcome, bx, by
+                )
             else:
                 played.append((shot, r))
                 log.info("shot %d (%s): %s (game %s)", shots, kind, r.outcome, link.game.state)

@@ -283,7 +283,9 @@ def run_episode(
         sim.reset(shot.origin, None, None)
     place_obstacle(sim.model, sim.data, shot.obstacle)
     port.begin_episode(shot, agent is not None)
-    ref = Referee(sim.field, p.ball_deceleration_m_s2, p.rest_speed_m_s, p.rest_time_s)
+    ref = Referee(
+        sim.field, p.ball_deceleration_m_s2, p.rest_speed_m_s, p.rest_time_s, attacking=shot.ours
+    )
     dt = p.physics_dt_s
     kick_step = round(shot.rest_s / dt)
     end_step = kick_step + round(p.time_after_kick_s / dt)

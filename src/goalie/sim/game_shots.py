@@ -109,7 +109,9 @@ def plan_shot(
     if kind == "our_shootout_kick":
         mark = field.penalty_mark(own=False)
         striker = Pose2D(mark.x - 1.0, 0.0, 0.0)
-        return ShotSpec(mark, FieldXY(mark.x + 1.0, 0.0), 0.0, STRIKER_REST_S, seed, striker)
+        return ShotSpec(
+            mark, FieldXY(mark.x + 1.0, 0.0), 0.0, STRIKER_REST_S, seed, striker, ours=True
+        )
     raise ValueError(f"unknown episode kind {kind!r}")
 
 

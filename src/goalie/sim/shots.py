@@ -27,7 +27,8 @@ class ShotSpec:
     keeper's pose at the start; pushes: small kicks before the shot, (seconds from the episode
     start, vx, vy in m/s), a dribble (the shot is then aimed from where the ball is at the
     kick); obstacle: field xy of a robot-sized obstacle the ball can deflect off (None: none);
-    penalty_shootout: the game is in a penalty shoot-out."""
+    penalty_shootout: the game is in a penalty shoot-out; ours: the kick is our striker's, at
+    the opponent's goal (the referee's outcome is then scored or missed)."""
 
     origin: FieldXY
     target: FieldXY
@@ -38,6 +39,7 @@ class ShotSpec:
     pushes: tuple[tuple[float, float, float], ...] = ()
     obstacle: tuple[float, float] | None = None
     penalty_shootout: bool = False
+    ours: bool = False
 
     def velocity_from(self, x: float, y: float) -> tuple[float, float]:
         """The shot's velocity aimed from (x, y) at the target (a dribbled ball's kick)."""
