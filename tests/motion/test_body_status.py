@@ -26,7 +26,7 @@ def _tick(eng: MotionEngine, ctl: JointController) -> MotionStatus:
     """One motion tick as the LoLA side runs it (a body held at its targets: no physics)."""
     cmd = eng.tick(DT)
     ctl.tick(cmd, DT, ctl.stand.copy(), None, None)
-    eng.follow(ctl.status(), ctl.walk_step)
+    eng.follow(ctl.status(), ctl.odometry_step)
     return eng.status()
 
 

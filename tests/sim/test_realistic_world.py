@@ -296,7 +296,8 @@ def test_odometry_drift_turns_the_odometry_while_walking_straight(session):
     walked = 0.0
     for _ in range(100):
         port.apply(step)
-        d = step.base_delta if layer is None else layer.walk_step
+        own = None if layer is None else layer.odometry_step
+        d = step.base_delta if own is None else own
         walked += math.hypot(d.x, d.y)
     assert walked > 0.05
     assert abs(port.odometry.theta - port.drift_rad_per_m * walked) < 1e-9

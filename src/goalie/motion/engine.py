@@ -18,7 +18,8 @@ base motion only, so odometry error = true - commanded, as on a robot whose feet
 A body that plays its own joint-space motions (the dynamic NAO's joint layer,
 `motion/joint_engine.py`) reports back each tick (`follow`): then `status` is the motion the body
 plays (a kick that waits for the walk to stand, then 1.48 s of joint-space kick, not the
-keyframe's 0.84 s) and the odometry is its walk's, as the robot's motion layer knows them."""
+keyframe's 0.84 s) and the odometry is its walk's (none in a kick: no keyframe step), as the
+robot's motion layer knows them."""
 
 from __future__ import annotations
 
@@ -310,16 +311,17 @@ class MotionEngine:
         self.pose = self.stand_pose
         return self._command(delta, self.pose, None)
 
-    def follow(self, body: MotionStatus | None, walk_step: Pose2D) -> None:
+    def follow(self, body: MotionStatus | None, step: Pose2D | None) -> None:
         """What the body did in the tick after the last `tick`: the motion it plays (None:
-        standing or walking as commanded; `JointController.status`) and its walk's odometry
-        (robot frame), which replaces the tick's commanded base motion in `odometry`. From
-        the first call on, `status` follows the body."""
+        standing or walking as commanded; `JointController.status`) and its odometry (robot
+        frame; None: the command's base motion stands), which replaces the tick's commanded base
+        motion in `odometry`. From the first call on, `status` follows the body."""
         self._follows = True
         self._body = body
-        self.odometry = self._odometry_before
-        if walk_step.x or walk_step.y or walk_step.theta:
-            self.odometry = self.odometry.compose(walk_step)
+        if step is not None:
+            self.odometry = self._odometry_before
+            if step.x or step.y or step.theta:
+                self.odometry = self.odometry.compose(step)
 
     def status(self) -> MotionStatus:
         playing = self._kf is not None

@@ -19,9 +19,9 @@ body's sensors into 25 joint targets and stiffnesses, as LoLA takes them.
 - The head follows the command's head angles unless the playing motion moves it.
 
 What the layer does is reported back to the keeper (`status`: the motion the body really plays,
-from the layer's own state) with the walk's odometry (`walk_step`: what the walk commanded;
-a joint-space motion does not step), so the keeper's view follows the body, not the motion
-engine's keyframe timing."""
+from the layer's own state) with its odometry (`odometry_step`: what the walk commanded, nothing
+during a motion that keeps the feet where they stand, as the kick), so the keeper's view follows
+the body, not the motion engine's keyframe timing and steps."""
 
 from __future__ import annotations
 
@@ -103,6 +103,11 @@ _KEEPER_KIND = MappingProxyType(
 )
 """The keeper's motion names of joint-space motions named otherwise (the rest are the same)."""
 _STILL = Pose2D(0.0, 0.0, 0.0)
+STEPLESS = frozenset({"kick", "squat", "stand"})
+"""Joint-space motions that keep the feet where they stand: their odometry is nothing. The others
+(a dive's fall, the plant, a get-up) move the robot frame as no joint layer knows; the motion
+engine's keyframes model it (a get-up's move under the torso), so their odometry is the
+command's."""
 
 _ANKLES = (LOLA_JOINT_INDEX["LAnklePitch"], LOLA_JOINT_INDEX["RAnklePitch"])
 _HIPS = (LOLA_JOINT_INDEX["LHipPitch"], LOLA_JOINT_INDEX["RHipPitch"])
@@ -172,8 +177,9 @@ class JointController:
         """A `STAND_FIRST` motion asked while walking: it starts when the walk stands."""
         self.asked_s = 0.0
         """Seconds since the pending motion or the get-up was asked."""
-        self.walk_step = _STILL
-        """The walk's odometry of the last tick (robot frame; zero unless the walk ran)."""
+        self.odometry_step: Pose2D | None = _STILL
+        """The odometry of the last tick (robot frame): the walk's step, nothing during a
+        `STEPLESS` motion; None during another motion or lying (then the command's)."""
 
     def _start(self, name: str, measured: NDArray[np.float64]) -> None:
         m = self.motions[name]
@@ -193,7 +199,7 @@ class JointController:
         fsr: FootPressure | None,
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Targets (rad) and stiffness (0..1) for the next `dt_s`, LoLA order."""
-        self.walk_step = _STILL
+        self.odometry_step = None
         self.asked_s += dt_s
         if imu is not None:
             roll, pitch = self.tilt.update(imu, dt_s)
@@ -251,6 +257,8 @@ class JointController:
             self._start("fall_protect", measured)
         head = self._head_targets(cmd)
         if self.player is not None:
+            if self.playing in STEPLESS:
+                self.odometry_step = _STILL
             q, s = self.player.at(self.t)
             if imu is not None and self.player.balancing(self.t):
                 q = balance(q, imu, self.balance_params)
@@ -268,8 +276,7 @@ class JointController:
         if dt_s > 0 and not self.pending:
             self.walk.request(d.x / dt_s, d.y / dt_s, d.theta / dt_s)
         q, (dx, dy, dth) = self.walk.tick(dt_s, fsr, imu, self.stand)
-        if dx or dy or dth:
-            self.walk_step = Pose2D(dx, dy, dth)
+        self.odometry_step = Pose2D(dx, dy, dth) if dx or dy or dth else _STILL
         for j, v in head:
             q[j] = v
         return q, self._walk_stiffness

@@ -443,8 +443,8 @@ class MotionSide:
                     cmd, CYCLE_S, np.asarray(s.position), imu_reading(s), foot_pressure(s)
                 )
                 positions, stiffness = targets.tolist(), tuple(stiff.tolist())
-                # the keeper sees what the joint layer plays and its walk's odometry
-                self.motion.follow(self.joints.status(), self.joints.walk_step)
+                # the keeper sees what the joint layer plays and its odometry
+                self.motion.follow(self.joints.status(), self.joints.odometry_step)
                 if s.is_simulated:
                     episode = self.episode_done
             act = LolaActuators(tuple(positions), stiffness, sim_body=body, sim_episode=episode)

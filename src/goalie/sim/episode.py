@@ -163,14 +163,15 @@ class SimPort:
 
     def apply(self, cmd: BodyCommand, engine: MotionEngine | None = None) -> None:
         """Drive the body one motion tick. A body with its own joint layer (the dynamic NAO)
-        tells what it plays and its walk's odometry to the motion `engine` that made `cmd`
-        (`MotionEngine.follow`), and odometry is its walk's (a joint-space motion does not
-        step, whatever the command's base motion); else odometry is the command's."""
+        tells what it plays and its odometry to the motion `engine` that made `cmd`
+        (`MotionEngine.follow`), and odometry is its own (the walk's steps; none in a kick,
+        whatever the command's base motion) where it has one; else the command's."""
         self.sim.apply(cmd, self.slip)
         layer = self.sim.joint_layer()
-        d = cmd.base_delta if layer is None else layer.walk_step
+        step = None if layer is None else layer.odometry_step
+        d = cmd.base_delta if step is None else step
         if engine is not None and layer is not None:
-            engine.follow(layer.status(), d)
+            engine.follow(layer.status(), step)
         if d.x or d.y or d.theta:
             if self.drift_rad_per_m or self.scale_error:
                 dist = math.hypot(d.x, d.y)
