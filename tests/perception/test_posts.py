@@ -3,6 +3,7 @@ stands, a robot's leg, a wall's edge and a window are not posts."""
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 import warnings
@@ -113,6 +114,32 @@ def test_a_robot_leg_and_a_wall_edge_are_not_posts(params: VisionParams) -> None
     _bar(img, cam, (4.0, 0.4), R, 0.0, 0.8, (205, 205, 200))
     found = _posts(_noisy(img), cam, params)
     assert len(found) == 1 and math.dist(found[0], (4.0, 0.4)) < 0.15
+
+
+def test_under_a_warm_light_a_post_is_found_and_a_robot_leg_is_not(params: VisionParams) -> None:
+    # A warm hall light tints the white post and the wall behind it orange alike (saturation
+    # about 130-150, hue about 15: a jersey's colour by the absolute test, which missed a post
+    # in the realistic world's warm light); the robot's red jersey is still far more saturated
+    # than its tinted grey leg.
+    cam = camera_looking_at((3.0, 0.0))
+    img = _scene(cam)
+    wall = np.all(img == (110, 104, 98), axis=-1)
+    img[wall] = (150, 105, 60)
+    _bar(img, cam, (4.0, 0.4), R, 0.0, 0.8, (215, 165, 105))
+    found = _posts(_noisy(img), cam, params)
+    assert len(found) == 1 and math.dist(found[0], (4.0, 0.4)) < 0.15
+    leg = _scene(cam)
+    leg[wall] = (150, 105, 60)
+    for y in (-0.55, -0.65):
+        _bar(leg, cam, (2.5, y), 0.035, 0.0, 0.3, (135, 105, 70))
+    _bar(leg, cam, (2.5, -0.6), 0.1, 0.3, 0.45, (190, 30, 30))
+    _bar(leg, cam, (2.5, -0.6), 0.1, 0.45, 0.57, (135, 105, 70))
+    assert _posts(_noisy(leg), cam, params) == []
+    # By the absolute test alone (no margin over the bar) the post is taken for a robot.
+    absolute = dataclasses.replace(
+        params, posts=dataclasses.replace(params.posts, jersey_saturation_over_bar=0.0)
+    )
+    assert _posts(_noisy(img), cam, absolute) == []
 
 
 def test_two_posts_a_goal_apart_get_their_sides(params: VisionParams) -> None:

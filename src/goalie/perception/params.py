@@ -132,6 +132,9 @@ class PostParams:
     """The checked heights seen in the image must span this much of the post."""
     max_jersey_fraction: float = range_field(between(0.0, 1.0))
     """Above this fraction of jersey-coloured pixels beside it, a bar is a robot's limb."""
+    jersey_saturation_over_bar: float = range_field(between(0.0, 255.0))
+    """A jersey pixel is this much more saturated (HSV, 0-255) than the bar itself: under a
+    warm hall light a white post, its net and the wall are all orange-tinted."""
 
 
 @dataclass(frozen=True)

@@ -295,11 +295,13 @@ def _jersey_fraction(
     camera: CameraModel,
     centre: NDArray[np.float64],
     post_radius_m: float,
+    colour: NDArray[np.float64],
     p: PostParams,
 ) -> float:
     """Fraction of strongly coloured pixels, neither green nor yellow posts' colour (a
     robot's jersey: team colours are saturated) within three post widths of a post at
-    `centre`, 0.1 to 0.6 m up."""
+    `centre`, 0.1 to 0.6 m up, and `jersey_saturation_over_bar` more saturated than the bar
+    (its RGB `colour`): a warm hall light tints a white post and all behind it alike."""
     h, w = image.shape[:2]
     pts = np.array([[centre[0], centre[1], 0.1], [centre[0], centre[1], 0.6]])
     uv, front = camera.project(pts)
@@ -315,7 +317,10 @@ def _jersey_fraction(
         return 0.0
     hsv = cv2.cvtColor(np.ascontiguousarray(image[v0:v1, u0:u1]), cv2.COLOR_RGB2HSV)
     hue, sat, val = hsv[..., 0], hsv[..., 1], hsv[..., 2]
-    jersey = (sat >= 130) & (val >= 50) & ((hue < 30) | (hue > 95))
+    bar = np.clip(np.round(colour), 0, 255).astype(np.uint8).reshape(1, 1, 3)
+    bar_sat = int(cv2.cvtColor(bar, cv2.COLOR_RGB2HSV)[0, 0, 1])
+    min_sat = max(130.0, bar_sat + p.jersey_saturation_over_bar)
+    jersey = (sat >= min_sat) & (val >= 50) & ((hue < 30) | (hue > 95))
     if p.colour == "yellow":
         jersey &= (hue < p.yellow_hue_min) | (hue > p.yellow_hue_max)
     return float(np.count_nonzero(jersey)) / jersey.size
@@ -376,7 +381,10 @@ def detect_posts(
         feet = [q for q in grp if vs[q] >= low - s]
         best = feet[len(feet) // 2]  # the middle of the post's foot
         centre, colour = centres[best], chk.colour[best]
-        if _jersey_fraction(image, camera, centre, post_radius_m, p) > p.max_jersey_fraction:
+        if (
+            _jersey_fraction(image, camera, centre, post_radius_m, colour, p)
+            > p.max_jersey_fraction
+        ):
             continue  # a robot's arm or leg: its jersey is beside it
         base = (float(us[best] + chk.offset_px[best]), float(vs[best]))
         gb, okb = camera.pixel_to_ground(np.array([base]))
