@@ -161,19 +161,17 @@ def test_a_post_lit_from_one_side_before_a_dark_net_is_found(params: VisionParam
     assert len(found) == 1 and math.dist(found[0], (4.0, 0.4)) < 0.15
 
 
-def test_a_base_above_a_nearer_foot_is_not_a_post() -> None:
+def test_a_base_beside_a_nearer_foot_is_not_a_post() -> None:
     from goalie.perception.posts import _nearer_foot_below
 
     # Carpet tops per reduced column (scale 4): a nearer post's foot at row 476 in columns
-    # 10-13 (pixels 40-56), the carpet reaching up to row 392 beside it.
+    # 10-13, the carpet reaching up to row 392 beside it.
     tops = np.full(30, 98, np.int64)
     tops[10:14] = 119
-    # A base at row 388 whose middle is over that foot: the bar seen is the nearer post's.
-    assert _nearer_foot_below(tops, 4, (48.0, 388.0), 8.0)
-    # A base where the carpet ends at it: a post; one whose middle has the nearer foot in a
-    # single column of three (a ball in front beside the foot): a post too.
+    # A base at row 388 beside that foot: the bar seen is the nearer post's side.
+    assert _nearer_foot_below(tops, 4, (58.0, 388.0), 8.0)
+    # The same base where the carpet beside it ends at the base: a post.
     assert not _nearer_foot_below(tops, 4, (90.0, 388.0), 8.0)
-    assert not _nearer_foot_below(tops, 4, (56.0, 388.0), 8.0)
 
 
 def test_two_posts_a_goal_apart_get_their_sides(params: VisionParams) -> None:

@@ -332,16 +332,14 @@ def _jersey_fraction(
 def _nearer_foot_below(
     tops: NDArray[np.int64], scale: int, base: tuple[float, float], half_width_px: float
 ) -> bool:
-    """Whether under the middle half of a post based at `base` (full-resolution pixels;
-    `half_width_px` its half width there) the carpet ends, at the median column, more than a
-    post's width below the base: a nearer post (or limb) stands there, whose side was taken
-    for a farther one's bar. (The median: a ball in front beside the foot does not count.)"""
-    c0 = max(int((base[0] - 0.5 * half_width_px) / scale), 0)
-    c1 = min(int((base[0] + 0.5 * half_width_px) / scale) + 1, len(tops))
+    """Whether the carpet ends more than a post's width below the base somewhere under a post
+    based at `base` (full-resolution pixels; `half_width_px` its half width there): a nearer
+    post (or limb) stands there, whose side was taken for a farther one's bar."""
+    c0 = max(int((base[0] - half_width_px) / scale), 0)
+    c1 = min(int((base[0] + half_width_px) / scale) + 1, len(tops))
     if c1 <= c0:
         return False
-    foot = float(np.median(tops[c0:c1])) * scale
-    return foot > base[1] + max(2.0 * half_width_px, 2.0 * scale)
+    return float(tops[c0:c1].max()) * scale > base[1] + max(2.0 * half_width_px, 2.0 * scale)
 
 
 def detect_posts(
