@@ -142,38 +142,6 @@ def test_under_a_warm_light_a_post_is_found_and_a_robot_leg_is_not(params: Visio
     assert _posts(_noisy(img), cam, absolute) == []
 
 
-def test_a_post_lit_from_one_side_before_a_dark_net_is_found(params: VisionParams) -> None:
-    # A hall light from the left: the post's brightness falls across it from 220 to 70, and
-    # its dark side meets a dark net (a weak edge). The shading's steps inside the bar are
-    # small beside its lit edge, though not beside the weak one (the test of before missed
-    # such posts in the realistic world).
-    cam = camera_looking_at((3.0, 0.0))
-    img = _scene(cam)
-    wall = np.all(img == (110, 104, 98), axis=-1)
-    img[wall] = (40, 40, 43)
-    _bar(img, cam, (4.0, 0.4), R, 0.0, 0.8, (255, 255, 255))
-    bar = np.all(img > 200, axis=-1)
-    cols = np.flatnonzero(bar.any(axis=0))
-    ramp = np.linspace(220.0, 70.0, len(cols))
-    for c, b in zip(cols, ramp, strict=True):
-        img[bar[:, c], c] = (b, b, b - 4)
-    found = _posts(_noisy(img), cam, params)
-    assert len(found) == 1 and math.dist(found[0], (4.0, 0.4)) < 0.15
-
-
-def test_a_base_beside_a_nearer_foot_is_not_a_post() -> None:
-    from goalie.perception.posts import _nearer_foot_below
-
-    # Carpet tops per reduced column (scale 4): a nearer post's foot at row 476 in columns
-    # 10-13, the carpet reaching up to row 392 beside it.
-    tops = np.full(30, 98, np.int64)
-    tops[10:14] = 119
-    # A base at row 388 beside that foot: the bar seen is the nearer post's side.
-    assert _nearer_foot_below(tops, 4, (58.0, 388.0), 8.0)
-    # The same base where the carpet beside it ends at the base: a post.
-    assert not _nearer_foot_below(tops, 4, (90.0, 388.0), 8.0)
-
-
 def test_two_posts_a_goal_apart_get_their_sides(params: VisionParams) -> None:
     cam = camera_looking_at((3.5, 0.0))
     img = _scene(cam)

@@ -273,5 +273,5 @@ def post_edges(
             and edge >= min_contrast
             and 1.2 <= width <= 2.9
             and far >= min_contrast
-            and inner <= 0.6 * max(bl, br)
+            and inner <= 0.6 * edge
         )

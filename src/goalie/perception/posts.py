@@ -9,14 +9,12 @@ cylinder). At each of 9 heights the colour profile across the axis must show (a)
 each side, the two a post's width apart (0.6-1.45 widths: blur and shading), (b) beyond both
 edges ground that differs from the bar (a net's thin stripe has the same mesh on both sides;
 walls and windows have no such edges), (c) smooth colour between the edges (a lit cylinder,
-not a robot's parts: no step inside above 0.6 of the stronger edge). The bar must keep one
-colour up to as high as the image shows it, be seen over `min_visible_height_m`, have no
-robot jersey (saturated, not green, more saturated than the bar) beside it, stand on its
-own foot (not beside a nearer one's), and for yellow posts have their hue; the colour of
-white posts is not used (under a hall's light they are often darker than the wall behind
-them, and tinted). Adjacent accepted columns are one post, based at the middle of its foot,
-centred between its edges. Side: from the other post (the goal's width away) or, for a lone
-post, from the crossbar's direction at its top."""
+not a robot's parts). The bar must keep one colour up to as high as the image shows it, be
+seen over `min_visible_height_m`, have no robot jersey (saturated, not green) beside it, and
+for yellow posts have their hue; the colour of white posts is not used (under a hall's light
+they are often darker than the wall behind them, and tinted). Adjacent accepted columns are
+one post, based at the middle of its foot, centred between its edges. Side: from the other
+post (the goal's width away) or, for a lone post, from the crossbar's direction at its top."""
 
 from __future__ import annotations
 
@@ -231,8 +229,7 @@ def _post_edges_numpy(
     centre = prof[..., PROFILE_STEPS // 2, :]
     # Beyond each edge the ground differs from the bar (a net's thin stripe has the same mesh
     # on both of its sides), and inside them the colour changes smoothly (a lit cylinder),
-    # not by steps (stripes, a robot's parts): against the stronger edge, since a hall light
-    # from one side shades the post's far half into a dark net (a weak edge there).
+    # not by steps (stripes, a robot's parts).
     k = np.arange(PROFILE_STEPS - 2)
     out_l = np.take_along_axis(prof, np.maximum(jl - 2, 0)[..., None, None], -2)[..., 0, :]
     out_r = np.take_along_axis(prof, np.minimum(jr + 4, PROFILE_STEPS - 1)[..., None, None], -2)[
@@ -245,7 +242,7 @@ def _post_edges_numpy(
     inner = np.max(np.where(between, grad, 0.0), axis=-1)
     edge = np.minimum(el, er)
     passed = seen & (edge >= min_contrast) & (width >= 1.2) & (width <= 2.9)
-    passed &= (far >= min_contrast) & (inner <= 0.6 * np.maximum(el, er))
+    passed &= (far >= min_contrast) & (inner <= 0.6 * edge)
     return passed, jl, jr
 
 
@@ -329,19 +326,6 @@ def _jersey_fraction(
     return float(np.count_nonzero(jersey)) / jersey.size
 
 
-def _nearer_foot_below(
-    tops: NDArray[np.int64], scale: int, base: tuple[float, float], half_width_px: float
-) -> bool:
-    """Whether the carpet ends more than a post's width below the base somewhere under a post
-    based at `base` (full-resolution pixels; `half_width_px` its half width there): a nearer
-    post (or limb) stands there, whose side was taken for a farther one's bar."""
-    c0 = max(int((base[0] - half_width_px) / scale), 0)
-    c1 = min(int((base[0] + half_width_px) / scale) + 1, len(tops))
-    if c1 <= c0:
-        return False
-    return float(tops[c0:c1].max()) * scale > base[1] + max(2.0 * half_width_px, 2.0 * scale)
-
-
 def detect_posts(
     image: U8,
     fe: FieldExtraction,
@@ -411,8 +395,6 @@ def detect_posts(
                 centre = gb[0] + db / dbn * post_radius_m
         if base[1] >= h - 2:
             continue  # the post leaves the image at the bottom: its base is not seen
-        if _nearer_foot_below(tops, s, base, camera.intrinsics.fx * post_radius_m / dn[best]):
-            continue  # the bar seen is a nearer one's (its foot lower): this base is not its
         found.append((base, centre, float(chk.score[best]), colour))
     sides = ["unknown"] * len(found)
     if (
