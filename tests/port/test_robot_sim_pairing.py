@@ -20,6 +20,9 @@ from goalie.port.lola import encode_sensors
 from goalie.port.robot_sim import RobotSim
 from goalie.sim.session import load_world
 
+BLOCKS = ("dive_left", "dive_right", "plant", "get_up")
+"""What the joint layer reports of a block the keeper asked for and the get-up after it."""
+
 
 @pytest.mark.slow
 def test_pair_runs_and_replays() -> None:
@@ -89,13 +92,17 @@ def test_the_dynamic_nao_is_driven_through_lola_by_its_joints_and_stays_up() -> 
         server.start()
         rt = KeeperRuntime(Settings(), sock, "auto", RuntimeParams())
         stats = rt.run(8.0)
-        up, height = rs.sim.torso_up_and_height()
         rs.stop = True
         server.join(timeout=10.0)
+        up, height = rs.sim.torso_up_and_height()
+        body = rs.sim.controller.status()
         rs.close()
         assert rs.robot_config[0].startswith("GOALIE-SIM-DYNAMIC")
         assert summary(stats)["lola_cycles"] > 50 and rs.stats.answered > 50
         assert rs.stats.ack_delay_s, "the keeper named the placement in its answers"
         assert set(rs.stats.rejected) <= {"stale_episode", "camera_client_dropped"}
-        # standing or walking (or up again after a dive): the torso upright at its height
-        assert up > 0.9 and height > 0.25
+        # standing or walking: the torso upright at its height; or down in a block the keeper
+        # asked for (robot-sim shoots within the 8 s, and a dive lies 1.2 s, then gets up for
+        # 3-5 s): never down otherwise (an unasked fall is `fall_protect`)
+        blocked = body is not None and body.active in BLOCKS
+        assert (up > 0.9 and height > 0.25) or blocked, (up, height, body)
