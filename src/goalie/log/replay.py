@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from goalie.geometry.camera import CameraIntrinsics, CameraModel
 from goalie.geometry.frames import Pose2D
@@ -86,6 +87,20 @@ def frame_record(frame: SensorFrame, motion: MotionStatus, episode: int) -> Fram
     )
 
 
+def _rgb(msg: dict[str, Any]) -> NDArray[np.uint8]:
+    """The RGB image of a logged YUYV RawImage message."""
+    from goalie.perception.image_format import yuyv_to_rgb
+
+    raw = base64.b64decode(msg["data"])
+    w, h = int(msg["width"]), int(msg["height"])
+    return yuyv_to_rgb(np.frombuffer(raw, np.uint8).reshape(h, w, 2))
+
+
+def _stamp_s(msg: dict[str, Any]) -> float:
+    ts = msg["timestamp"]
+    return float(ts["sec"]) + float(ts["nsec"]) * 1e-9
+
+
 def _camera(k: CameraIntrinsics, pose: tuple[float, ...]) -> CameraModel:
     r = np.array(pose[:9], dtype=np.float64).reshape(3, 3)
     return CameraModel(k, Transform3(r, np.array(pose[9:12], dtype=np.float64)))
@@ -102,6 +117,8 @@ class Cycle:
     ball: dict[str, Any] | None = None
     pose: dict[str, Any] | None = None
     image: dict[str, Any] | None = None
+    lower_image: dict[str, Any] | None = None
+    """The lower camera's image the cycle's vision was given (logged with the upper one)."""
 
 
 def cycles_of(messages: Iterator[LogMessage], stats: Counter[str]) -> Iterator[Any]:
@@ -114,6 +131,7 @@ def cycles_of(messages: Iterator[LogMessage], stats: Counter[str]) -> Iterator[A
         "/keeper/ball": "ball",
         "/keeper/pose": "pose",
         "/camera/upper/image": "image",
+        "/camera/lower/image": "lower_image",
     }
     for m in messages:
         if m.topic == "/meta":
@@ -195,7 +213,6 @@ def replay(
     from goalie.config import Settings
     from goalie.geometry.field import FieldDimensions, FieldGeometry
     from goalie.geometry.kinematics import NaoDimensions
-    from goalie.perception.image_format import yuyv_to_rgb
     from goalie.perception.pipeline import VisionPerception
 
     res = ReplayResult()
@@ -242,13 +259,15 @@ def replay(
             res.skipped[f"bad_record:{type(e).__name__}"] += 1
             continue
         cam = _camera(k_up, fr.camera_pose)
-        image = None
+        image = lower = None
+        low_cam = None if fr.lower_camera_pose is None else _camera(k_low, fr.lower_camera_pose)
         if c.image is not None:
             try:
-                raw = base64.b64decode(c.image["data"])
-                w, h = int(c.image["width"]), int(c.image["height"])
-                yuyv = np.frombuffer(raw, np.uint8).reshape(h, w, 2)
-                image = CameraFrame(yuyv_to_rgb(yuyv), cam, fr.time_s, "rgb", "upper")
+                image = CameraFrame(_rgb(c.image), cam, fr.time_s, "rgb", "upper")
+                if c.lower_image is not None and low_cam is not None:
+                    # the exposures' offset as logged, on the frame's clock
+                    t_low = fr.time_s + _stamp_s(c.lower_image) - _stamp_s(c.image)
+                    lower = CameraFrame(_rgb(c.lower_image), low_cam, t_low, "rgb", "lower")
             except (KeyError, ValueError, TypeError):
                 res.skipped["bad_image"] += 1
         frame = SensorFrame(
@@ -258,9 +277,8 @@ def replay(
             camera_model=cam,
             odometry=Pose2D(*fr.odometry),
             fallen=fr.fallen,
-            lower_camera_model=None
-            if fr.lower_camera_pose is None
-            else _camera(k_low, fr.lower_camera_pose),
+            lower_camera_model=low_cam,
+            lower_camera=lower,
             joint_positions_rad=fr.joint_positions_rad,
             imu=fr.imu,
             fsr=fr.fsr,

@@ -638,8 +638,10 @@ class CognitionSide:
         low = camera_at(self.robot, ms, False, self.k_lower, self.body_model)
         lf = self.lower.latest()
         lower = None
+        self._lower_used: Any = None
         if lf is not None and abs(lf.exposure_s - f.exposure_s) < 0.1:
             lower = CameraFrame(yuyv_to_rgb(lf.image), low, lf.exposure_s - self.t0, "rgb", "lower")
+            self._lower_used = lf  # the log keeps this one (a newer may arrive before it writes)
         s: Any = ms.sensors
         fsr = s.fsr
         return SensorFrame(
@@ -665,7 +667,7 @@ class CognitionSide:
         images: list[tuple[str, Any, float]] = []
         if image:
             images.append(("upper", f.image, f.exposure_s))
-            lf = self.lower.latest()
+            lf = getattr(self, "_lower_used", None)
             if lf is not None:
                 images.append(("lower", lf.image, lf.exposure_s))
         parts = self.agent.localization.particles[: self.p.log_particles]
