@@ -534,6 +534,8 @@ class CognitionSide:
         self.episode = -1
         self.t0 = cfg.t0
         self.status = MotionStatus("stand", 0.0, True, False)
+        self._lower_used: CapturedFrame | None = None
+        """The lower camera's frame the newest cycle's vision was given (the log keeps it)."""
         self.mcap: McapLog | None = None
         if cfg.log_dir is not None:
             from goalie.log.keeper_log import declare_keeper_channels
@@ -638,10 +640,10 @@ class CognitionSide:
         low = camera_at(self.robot, ms, False, self.k_lower, self.body_model)
         lf = self.lower.latest()
         lower = None
-        self._lower_used: Any = None
+        self._lower_used = None
         if lf is not None and abs(lf.exposure_s - f.exposure_s) < 0.1:
             lower = CameraFrame(yuyv_to_rgb(lf.image), low, lf.exposure_s - self.t0, "rgb", "lower")
-            self._lower_used = lf  # the log keeps this one (a newer may arrive before it writes)
+            self._lower_used = lf
         s: Any = ms.sensors
         fsr = s.fsr
         return SensorFrame(
@@ -667,7 +669,7 @@ class CognitionSide:
         images: list[tuple[str, Any, float]] = []
         if image:
             images.append(("upper", f.image, f.exposure_s))
-            lf = getattr(self, "_lower_used", None)
+            lf = self._lower_used  # not the newest: one may arrive before the log writes
             if lf is not None:
                 images.append(("lower", lf.image, lf.exposure_s))
         parts = self.agent.localization.particles[: self.p.log_particles]
