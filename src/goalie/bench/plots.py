@@ -16,7 +16,16 @@ from goalie.geometry.field import FieldGeometry
 
 Track = list[tuple[float, float, float]]
 
-OUTCOME_COLOURS = {"goal": "#d62728", "save": "#2ca02c", "miss": "#7f7f7f", "timeout": "#ff7f0e"}
+# Every referee outcome has a colour; "scored"/"missed" are our own kick at the far goal.
+OUTCOME_COLOURS = {
+    "goal": "#d62728",
+    "save": "#2ca02c",
+    "miss": "#7f7f7f",
+    "timeout": "#ff7f0e",
+    "scored": "#9467bd",
+    "missed": "#8c564b",
+}
+_ALWAYS_IN_LEGEND = ("goal", "save", "miss", "timeout")
 
 
 def draw_field(ax: Axes, field: FieldGeometry, own_half_only: bool = True) -> None:
@@ -62,6 +71,8 @@ def plot_trajectories(
         ax.plot(kx, ky, color="#1f3fbf", lw=0.8, alpha=0.5, zorder=4)
     for name, col in OUTCOME_COLOURS.items():
         n = sum(e[0] == name for e in episodes)
+        if n == 0 and name not in _ALWAYS_IN_LEGEND:
+            continue
         ax.plot([], [], color=col, lw=2, label=f"{name} ({n})")
     ax.plot([], [], color="#1f3fbf", lw=1, label="keeper path")
     ax.legend(loc="upper right", fontsize=8)
