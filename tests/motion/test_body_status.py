@@ -108,3 +108,19 @@ def test_a_get_up_is_the_status_while_the_joint_layer_gets_up() -> None:
     st = _tick(eng, ctl)
     assert ctl.getting_up
     assert st.active == "get_up" and not st.done and st.fallen
+
+
+def test_a_body_that_gave_up_getting_up_is_a_failed_get_up_not_the_dive_again() -> None:
+    """After its last failed try the body lies: the keeper sees the get-up done and the body
+    down, not the dive that brought it down starting anew (game-defence seed 0 counted that as
+    a dive without a ball in play)."""
+    eng, ctl = _pair()
+    ctl.down, ctl._down_from = True, "dive_left"
+    ctl.state = "fallen_front"  # no IMU in these ticks: the state stays
+    _ask(eng, "get_up")
+    assert _tick(eng, ctl).active == "get_up"
+    ctl.get_up_tries = ctl.get_up_params.max_tries  # every try failed
+    for _ in range(5):
+        st = _tick(eng, ctl)
+        assert ctl.gave_up
+        assert st.active == "get_up" and st.done and st.fallen

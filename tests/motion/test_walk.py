@@ -55,3 +55,24 @@ def test_walk_request_clipped_combined_and_nan_stops() -> None:
     assert (vx / p.max_forward_mps) ** 2 + (vy / p.max_sideways_mps) ** 2 == pytest.approx(1.0)
     w.request(math.nan, 0.1, 0.0)
     assert w.target == (0.0, 0.0, 0.0)
+
+
+def test_walk_speed_keeps_the_direction_of_a_request_beyond_the_top_speeds() -> None:
+    """A keeper far from its spot asks for metres per second: the walk goes the way it asked,
+    not bent to the side (clipped each alone, 0.2 m sideways per metre ahead became 0.66 and
+    the keeper walked along the goal line into the post, game-defence seed 1)."""
+    from goalie.motion.walk import WalkParams, walk_speed
+
+    p = WalkParams()
+    for vx, vy in ((6.66, 1.30), (-3.0, 0.5), (0.4, -2.0), (1.0, 1.0)):
+        gx, gy, gt = walk_speed(p, vx, vy, 0.39)
+        assert math.atan2(gy, gx) == pytest.approx(math.atan2(vy, vx), abs=1e-9)
+        r = (gx / p.max_forward_mps) ** 2 + (gy / p.max_sideways_mps) ** 2
+        assert r + (gt / p.max_turn_radps) ** 2 <= 1.0 + 1e-9
+        assert gx >= -0.6 * p.max_forward_mps - 1e-9 and abs(gy) <= p.max_sideways_mps + 1e-9
+        assert gt > 0.0  # the turn still turns
+    # each alone reaches its own top speed; backwards 0.6 of forward; within: as asked
+    assert walk_speed(p, 0.0, 5.0, 0.0) == pytest.approx((0.0, p.max_sideways_mps, 0.0))
+    assert walk_speed(p, 0.0, 0.0, -9.0) == pytest.approx((0.0, 0.0, -p.max_turn_radps))
+    assert walk_speed(p, -1.0, 0.0, 0.0) == pytest.approx((-0.6 * p.max_forward_mps, 0.0, 0.0))
+    assert walk_speed(p, 0.05, 0.02, 0.1) == pytest.approx((0.05, 0.02, 0.1))

@@ -40,7 +40,7 @@ from goalie.motion.keyframes import (
     standing_pose,
 )
 from goalie.motion.params import MotionParams as MotionParams  # re-exported: its old home
-from goalie.motion.walk import WalkParams
+from goalie.motion.walk import WalkParams, walk_speed
 from goalie.representations.behavior import HeadRequest, MotionRequest, WalkRequest
 from goalie.representations.motion import BodyCommand, MotionStatus
 
@@ -60,20 +60,10 @@ JOINT_WALK = WalkParams()
 
 
 def joint_walk_goal(vx: float, vy: float, vtheta: float) -> tuple[float, float, float]:
-    """The speeds the joint-space walk takes from a request (`Walk.request`'s limits: each
-    clipped to its top speed, backwards 0.6 of forward, then all three scaled into the
-    ellipsoid of the top speeds), m/s, m/s, rad/s."""
-    p = JOINT_WALK
-    vx = _clip(vx, -p.max_forward_mps * 0.6, p.max_forward_mps)
-    vy = _clip(vy, -p.max_sideways_mps, p.max_sideways_mps)
-    vt = _clip(vtheta, -p.max_turn_radps, p.max_turn_radps)
-    r = math.sqrt(
-        (vx / p.max_forward_mps) ** 2
-        + (vy / p.max_sideways_mps) ** 2
-        + (vt / p.max_turn_radps) ** 2
-    )
-    k = 1.0 / r if r > 1.0 else 1.0
-    return vx * k, vy * k, vt * k
+    """The speeds the joint-space walk takes from a request (`walk_speed`: the translation
+    scaled into its top speeds keeping its direction, the turn clipped, then all three scaled
+    into the ellipsoid of the top speeds), m/s, m/s, rad/s."""
+    return walk_speed(JOINT_WALK, vx, vy, vtheta)
 
 
 def resolve_walk_limits(params: MotionParams, settings: Any) -> MotionParams:

@@ -294,7 +294,9 @@ class JointController:
             kind = _KEEPER_KIND.get(self.playing, self.playing)
             done = self.t >= p.duration_s
             return MotionStatus(kind, self.t, done, self.down and done)
-        if self.down:  # lying, given up or with no way up
+        if self.gave_up:  # the get-up is over, the body lies (not the dive that brought it down)
+            return MotionStatus("get_up", self.asked_s, True, True)
+        if self.down:  # lying after the motion that brought it down
             return MotionStatus(self._down_from or "fall_protect", self.t, True, True)
         return None
 

@@ -52,6 +52,26 @@ class WalkParams:
     """Forward lean of the torso while walking."""
 
 
+def walk_speed(p: WalkParams, vx: float, vy: float, vtheta: float) -> tuple[float, float, float]:
+    """The speeds the walk takes from a request (m/s, m/s, rad/s): the translation scaled as a
+    whole into its top speeds (backwards 0.6 of forward), so it keeps its direction, the turn
+    clipped to its top speed, then all three scaled into the ellipsoid of the top speeds (each
+    alone can reach its own). Clipping vx and vy each on its own turned a request 0.2 m to the
+    side per metre ahead into 0.66 m: a keeper walking to its goal from the touchline met the
+    goal line early and walked into the post (game-defence seed 1)."""
+    fwd = p.max_forward_mps if vx >= 0.0 else 0.6 * p.max_forward_mps
+    k = min(1.0, fwd / abs(vx) if vx else 1.0, p.max_sideways_mps / abs(vy) if vy else 1.0)
+    vx, vy = vx * k, vy * k
+    vtheta = max(-p.max_turn_radps, min(p.max_turn_radps, vtheta))
+    r = math.sqrt(
+        (vx / p.max_forward_mps) ** 2
+        + (vy / p.max_sideways_mps) ** 2
+        + (vtheta / p.max_turn_radps) ** 2
+    )
+    e = 1.0 / r if r > 1.0 else 1.0
+    return vx * e, vy * e, vtheta * e
+
+
 def leg_ik(
     x: float, y: float, z: float, lean_rad: float = 0.0
 ) -> tuple[float, float, float, float, float]:
@@ -107,21 +127,11 @@ class Walk:
         self.steps = 0
 
     def request(self, vx: float, vy: float, vtheta: float) -> None:
-        """Walk at (vx, vy) m/s and vtheta rad/s (clipped); all zero: stop after the step."""
-        p = self.p
+        """Walk at (vx, vy) m/s and vtheta rad/s (limited by `walk_speed`); all zero: stop after
+        the step."""
         if not (math.isfinite(vx) and math.isfinite(vy) and math.isfinite(vtheta)):
             vx = vy = vtheta = 0.0  # bad input: stop
-        vx = max(-p.max_forward_mps * 0.6, min(p.max_forward_mps, vx))
-        vy = max(-p.max_sideways_mps, min(p.max_sideways_mps, vy))
-        vtheta = max(-p.max_turn_radps, min(p.max_turn_radps, vtheta))
-        # combined: inside the ellipsoid of the three limits (each alone can reach its own)
-        r = math.sqrt(
-            (vx / p.max_forward_mps) ** 2
-            + (vy / p.max_sideways_mps) ** 2
-            + (vtheta / p.max_turn_radps) ** 2
-        )
-        k = 1.0 / r if r > 1.0 else 1.0
-        self.target = (vx * k, vy * k, vtheta * k)
+        self.target = walk_speed(self.p, vx, vy, vtheta)
         if any(self.target):
             self.active = True
 
