@@ -8,7 +8,7 @@ from collections.abc import Callable
 
 from goalie.behavior import head as headctl
 from goalie.behavior.framework import Activation, Option
-from goalie.behavior.keeper.context import KeeperContext, clear_direction
+from goalie.behavior.keeper.context import CLEAR_APPROACH_M, KeeperContext, clear_direction
 from goalie.geometry.frames import FieldXY, Pose2D, wrap_angle
 from goalie.representations.behavior import HeadRequest, MotionRequest, WalkRequest
 
@@ -78,7 +78,7 @@ def act_defending(c: KeeperContext, a: Act) -> None:
 def act_moving_to_ball(c: KeeperContext, a: Act) -> None:
     b = c.ball.field_position
     h = clear_direction(c)
-    back = 0.35
+    back = CLEAR_APPROACH_M
     tgt = FieldXY(b.x - back * math.cos(h), b.y - back * math.sin(h))
     c.walk_to(Pose2D(tgt.x, tgt.y, h))
     c.track_ball()

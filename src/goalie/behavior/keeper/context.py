@@ -295,9 +295,58 @@ def keep_off_position(c: KeeperContext, distance_m: float) -> Pose2D:
     return Pose2D(xy.x, xy.y, facing(xy, ball))
 
 
+CLEAR_APPROACH_M = 0.35
+"""The keeper walks to this far behind the ball (along the kick) before it lines up."""
+GOAL_CLEARANCE_M = 0.25
+"""A kick's approach point keeps this far from the own goal's posts and nets (half the body
+with its arms, 0.15 m, the post's 0.05 m radius and a step's error)."""
+
+
 def clear_direction(c: KeeperContext, ball: FieldXY | None = None) -> float:
-    """Kick away from the own goal centre through the ball (at most 1 rad off the field's x)."""
+    """Kick away from the own goal centre through the ball (at most 1 rad off the field's x),
+    turned further to the side (up to 90 deg) where that would put the keeper against its
+    goal's frame to kick (`clear_of_goal`)."""
     g = c.field.own_goal_centre
     b = ball if ball is not None else c.ball.field_position
     a = math.atan2(b.y - g.y, b.x - g.x)
-    return max(-1.0, min(1.0, a))
+    return clear_of_goal(c.field, b, max(-1.0, min(1.0, a)))
+
+
+def _to_segment_m(p: FieldXY, a: FieldXY, b: FieldXY) -> float:
+    dx, dy = b.x - a.x, b.y - a.y
+    t = max(0.0, min(1.0, ((p.x - a.x) * dx + (p.y - a.y) * dy) / (dx * dx + dy * dy)))
+    return math.hypot(p.x - a.x - t * dx, p.y - a.y - t * dy)
+
+
+def clear_of_goal(field: FieldGeometry, ball: FieldXY, preferred_rad: float) -> float:
+    """The kick direction nearest `preferred_rad` (field frame; turned in 5 deg steps towards
+    the ball's side, away from the goal's middle, at most 90 deg off the field's x) whose
+    approach point `CLEAR_APPROACH_M` behind the ball keeps `GOAL_CLEARANCE_M` from the own
+    goal's posts and its side and back nets; `preferred_rad` if none does. A ball beside the
+    post was cleared from the goal line: the keeper walked into the post and the net and fell
+    in the kick (game-defence seed 4 at eb41817)."""
+    left, right = (p.base for p in field.goal_posts if p.own)
+    back = field.dims.goal_depth_m
+    lb, rb = FieldXY(left.x - back, left.y), FieldXY(right.x - back, right.y)
+    frame = ((left, lb), (right, rb), (lb, rb))
+
+    def clear(h: float) -> bool:
+        s = FieldXY(
+            ball.x - CLEAR_APPROACH_M * math.cos(h), ball.y - CLEAR_APPROACH_M * math.sin(h)
+        )
+        return all(_to_segment_m(s, a, b) >= GOAL_CLEARANCE_M for a, b in frame)
+
+    if clear(preferred_rad):
+        return preferred_rad
+    side = 1.0 if ball.y >= 0.0 else -1.0  # never across the goal's front
+    for k in range(1, 37):
+        h = preferred_rad + side * math.radians(5.0 * k)
+        if abs(h) <= math.pi / 2 and clear(h):
+            return h
+    return preferred_rad
+    side = 1.0 if ball.y >= 0.0 else -1.0  # never across the goal's front
+    for k in range(1, 37):
+        h = preferred_rad + side * math.radians(5.0 * k)
+        if abs(h) <= math.pi / 2 and clear(h):
+            return h
+    return preferred_rad
