@@ -109,6 +109,14 @@ def markdown_report(result: dict[str, Any]) -> str:
     ]
     lines += ["| " + " | ".join(r) + " |" for r in metric_rows(result)]
     names = list(result["policies"])
+    bounds = list(next(iter(result["policies"].values())).get("bound_ratios", {}))
+    if len(bounds) > 1:  # the ratio to each bound that ran (plain and causal hindsight, oracle)
+        lines += ["", "| policy | " + " | ".join(f"ratio to `{b}`" for b in bounds) + " |"]
+        lines.append("|---" * (len(bounds) + 1) + "|")
+        for n, m in result["policies"].items():
+            lines.append(
+                f"| {n} | " + " | ".join(_opt(m["bound_ratios"][b]) for b in bounds) + " |"
+            )
     paired = paired_cells(result)
     if paired is not None:
         lines += [
@@ -144,7 +152,8 @@ def plot_save_rates(result: dict[str, Any], path: Path) -> None:
     ci = np.array([result["policies"][n]["save_rate_ci"] for n in names])
     fig, ax = plt.subplots(figsize=(max(5, 1.1 * len(names) + 2), 4))
     x = np.arange(len(names))
-    err = np.vstack([np.array(rates) - ci[:, 0], ci[:, 1] - np.array(rates)])
+    # clipped: at a rate of 0 or 1 the interval's end can differ from it by rounding alone
+    err = np.clip(np.vstack([np.array(rates) - ci[:, 0], ci[:, 1] - np.array(rates)]), 0, None)
     colours = [
         "#2ca02c" if n == "ours" else "#7f7f7f" if n == "oracle" else "#1f77b4" for n in names
     ]

@@ -56,6 +56,9 @@ class EpisodeRecord:
 _SESSIONS: dict[tuple[Any, ...], Any] = {}
 HINDSIGHT = "hindsight"
 """The upper bound (bench/hindsight.py): not a policy the agent runs, a search per shot."""
+HINDSIGHT_CAUSAL = "hindsight_causal"
+"""The same search with no motion before a reacting keeper could act (bench/hindsight.py)."""
+HINDSIGHT_POLICIES = (HINDSIGHT, HINDSIGHT_CAUSAL)
 
 
 def _close_sessions() -> None:
@@ -76,7 +79,7 @@ def _session(task: EpisodeTask) -> Any:
     key = (task.settings, task.policy, task.tier)
     if key not in _SESSIONS:
         # hindsight re-simulates a standing keeper's episode (bench/hindsight.py)
-        policy = "stand" if task.policy == HINDSIGHT else task.policy
+        policy = "stand" if task.policy in HINDSIGHT_POLICIES else task.policy
         extra = [f'agent.policy="{policy}"'] if policy else []
         world = load_world(task.settings.build(extra))
         if task.policy is None:
@@ -102,10 +105,10 @@ def run_task(task: EpisodeTask) -> EpisodeRecord:
         r = run_episode(sim, None, task.shot, render=False)
         name = "none"
     else:
-        if task.policy == HINDSIGHT:
+        if task.policy in HINDSIGHT_POLICIES:
             from goalie.bench.hindsight import hindsight_episode
 
-            r = hindsight_episode(task.shot, s)
+            r = hindsight_episode(task.shot, s, causal=task.policy == HINDSIGHT_CAUSAL)
         else:
             r = s.run(task.shot, render=task.tier == "pixels")
         name = task.policy

@@ -80,8 +80,8 @@ def run_benchmark(
     return BenchmarkRun(result, shots, baseline, by_policy, wall, sim_s)
 
 
-BOUND_POLICIES = ("hindsight", "oracle")
-"""`oracle_ratio` is against the first of these that ran."""
+BOUND_POLICIES = ("hindsight", "hindsight_causal", "oracle")
+"""`oracle_ratio` is against the first of these that ran; `bound_ratios` against each."""
 
 
 def score_run(
@@ -95,17 +95,21 @@ def score_run(
     """The JSON document of a run: every policy's `score` against the baseline, the bound it
     is compared with, and the paired McNemar p-values (`policies.<a>.mcnemar_p.<b>`)."""
     on_target = [r.summary.outcome == "goal" for r in baseline]
-    bound = next((b for b in BOUND_POLICIES if b in by_policy), None)
-    bound_saves = None
-    if bound is not None:
-        bound_saves = int(score([r.summary for r in by_policy[bound]], on_target)["saves"])  # type: ignore[call-overload]
+    bounds = {
+        b: int(score([r.summary for r in by_policy[b]], on_target)["saves"])  # type: ignore[call-overload]
+        for b in BOUND_POLICIES
+        if b in by_policy
+    }
+    bound = next(iter(bounds), None)
     metrics: dict[str, Any] = {}
     for p, rs in by_policy.items():
         wrong = [
             wrong_side_dive(r.summary.motions, r.keeper_track, baseline[r.summary.index].ball_track)
             for r in rs
         ]
-        metrics[p] = score([r.summary for r in rs], on_target, bound_saves, wrong)
+        metrics[p] = score([r.summary for r in rs], on_target, bounds.get(bound or ""), wrong)
+        saves = int(metrics[p]["saves"])
+        metrics[p]["bound_ratios"] = {b: saves / s if s else None for b, s in bounds.items()}
     fails = {p: failures([r.summary for r in rs], on_target) for p, rs in by_policy.items()}
     for p, row in paired_p_values(fails).items():
         metrics[p]["mcnemar_p"] = row

@@ -62,6 +62,8 @@ def run(args: argparse.Namespace) -> int:
             progress=lambda r: prog.update(task, advance=1),
         )
     table = Table(title=f"suite {args.suite}, tier {args.tier}, n {args.n}, seed {args.seed}")
+    pol = result.result["policies"]
+    more_bounds = list(next(iter(pol.values()))["bound_ratios"])[1:]
     for col in (
         "policy",
         "threats",
@@ -75,9 +77,10 @@ def run(args: argparse.Namespace) -> int:
         "wrong side",
         "errors",
         "reaction [s]",
+        *(f"ratio to {b}" for b in more_bounds),
     ):
         table.add_column(col, justify="right")
-    for name, m in result.result["policies"].items():
+    for name, m in pol.items():
         table.add_row(
             name,
             str(m["threats"]),
@@ -91,6 +94,10 @@ def run(args: argparse.Namespace) -> int:
             str(m["wrong_side_dives"]),
             str(m["errors"]),
             "–" if m["mean_reaction_s"] is None else f"{m['mean_reaction_s']:.2f}",
+            *(
+                "–" if m["bound_ratios"][b] is None else f"{m['bound_ratios'][b]:.3f}"
+                for b in more_bounds
+            ),
         )
     Console().print(table)
     _print_significance(result.result, policies)
@@ -130,7 +137,7 @@ def check_policies(policies: list[str], settings: Any) -> None:
 
     field = load_world(settings).field
     for name in policies:
-        if name in ("hindsight",):
+        if name in ("hindsight", "hindsight_causal"):
             continue
         try:
             make_policy(name, settings, field)
@@ -170,7 +177,8 @@ def register(sub: Any, common: argparse.ArgumentParser) -> None:
         "--policy",
         default="ours,thesis,bhuman,hulks,naodevils,runswift,stand,oracle",
         help="comma-separated policies: built-in names, <peer>@own-body, hindsight (the upper "
-        "bound, features tier), or a team's own package.module:Class",
+        "bound, features tier), hindsight_causal (the bound of a keeper that reacts), or a "
+        "team's own package.module:Class",
     )
     p.add_argument("--workers", type=int, default=0, help="worker processes (default: all cores)")
     p.add_argument(
