@@ -2,10 +2,24 @@
 
 from __future__ import annotations
 
-from goalie.bench.hindsight import HindsightStats, _restore, _save, run_hindsight
-from goalie.bench.metrics import KEPT_OUT
+import dataclasses
+import math
+
+import pytest
+
+from goalie.bench.hindsight import (
+    MEASURABLE_SIGMAS,
+    HindsightStats,
+    ReactionLimits,
+    _restore,
+    _save,
+    run_hindsight,
+    shot_seen_time,
+)
+from goalie.bench.metrics import DEFENCE_MOTIONS, KEPT_OUT
 from goalie.bench.runner import EpisodeTask, SettingsSpec, _session
 from goalie.bench.suites import make_suite
+from goalie.sim.oracle import OracleParams
 from goalie.sim.session import load_world
 
 
@@ -74,3 +88,114 @@ def test_on_a_penalty_kick_no_motion_starts_before_the_kick():
         starts += [t - shot.rest_s for t, m in res.motions if m == motion and motion]
     assert starts, "some penalty needed a motion"
     assert min(starts) >= -1e-9
+
+
+def _limits() -> ReactionLimits:
+    w = load_world(SettingsSpec().build())
+    return ReactionLimits.from_params(w.sim_params, w.settings.load(OracleParams, "oracle"))
+
+
+def test_reaction_limits_come_from_the_config():
+    w = load_world(SettingsSpec().build())
+    sp, op = w.sim_params, w.settings.load(OracleParams, "oracle")
+    lim = ReactionLimits.from_params(sp, op)
+    period = sp.cycle_steps * sp.physics_dt_s
+    assert lim.frame_period_s == pytest.approx(1 / 30)
+    assert lim.percept_age_s == pytest.approx(op.latency_frames * period)
+    assert lim.earliest(1.1) == pytest.approx(1.1 + op.latency_frames * period + 0.04)
+    slow = ReactionLimits.from_params(dataclasses.replace(sp, decision_latency_s=0.1), op)
+    assert slow.earliest(1.1) - lim.earliest(1.1) == pytest.approx(0.06)
+
+
+def _track(speed_before: float, speed_after: float, kick_s: float = 1.0, dist_m: float = 1.0):
+    """A ball rolling towards a keeper at the origin along -x, frames every 1/30 s; returns
+    (ball track, keeper track)."""
+    ball, keeper, x = [], [], dist_m
+    for k in range(60):
+        t = k / 30
+        ball.append((t, x, 0.0))
+        keeper.append((t, 0.0, 0.0))
+        x -= (speed_after if t >= kick_s - 1e-5 else speed_before) / 30
+    return ball, keeper
+
+
+def test_the_shot_is_seen_in_the_first_frame_where_the_ball_moved_measurably():
+    lim = _limits()
+    sigma_1m = lim.ball_sigma_m + lim.ball_sigma_per_m * 1.0
+    # 2 m/s: 6.7 cm in the first frame after the kick, beyond 2 sigma at 1 m (6 cm)
+    assert MEASURABLE_SIGMAS * sigma_1m < 2.0 / 30
+    ball, keeper = _track(0.0, 2.0)
+    assert shot_seen_time(ball, keeper, 1.0, lim) == pytest.approx(1.0 + 1 / 30)
+    # 1 m/s: 3.3 cm after one frame is within the noise, 6.5 cm after two is not
+    ball, keeper = _track(0.0, 1.0)
+    assert shot_seen_time(ball, keeper, 1.0, lim) == pytest.approx(1.0 + 2 / 30)
+    # a ball already rolling (a dribble) is seen by its change of motion, not by its rolling
+    ball, keeper = _track(0.5, 0.5 + 2.0)
+    assert shot_seen_time(ball, keeper, 1.0, lim) == pytest.approx(1.0 + 1 / 30)
+    ball, keeper = _track(0.5, 0.5)
+    assert shot_seen_time(ball, keeper, 1.0, lim) == math.inf
+
+
+@pytest.fixture(scope="module")
+def bounds_run():
+    from goalie.bench.shots import run_benchmark
+
+    return run_benchmark(
+        SettingsSpec(), "hard", 8, 0, "features", ["ours", "hindsight", "hindsight_causal"]
+    )
+
+
+def test_the_causal_bound_starts_no_motion_before_its_earliest_time(bounds_run):
+    lim = _limits()
+    started = 0
+    for r in bounds_run.by_policy["hindsight_causal"]:
+        s = r.summary
+        # the record's tracks are those of the standing keeper's episode that was searched
+        earliest = lim.earliest(shot_seen_time(r.ball_track, r.keeper_track, s.kick_time_s, lim))
+        assert (
+            earliest
+            >= s.kick_time_s
+            + lim.frame_period_s
+            + lim.percept_age_s
+            + lim.decision_latency_s
+            - 1e-5
+        )
+        defence = [t for t, m in s.motions if m in DEFENCE_MOTIONS]
+        started += bool(defence)
+        assert all(t >= earliest - 1e-5 for t in defence)
+    assert started >= 2  # it did search and move on some shots
+
+
+def test_the_causal_bound_lies_between_ours_and_hindsight(bounds_run):
+    r = bounds_run.result
+    pol = r["policies"]
+    causal, plain, ours = (pol[p]["saves"] for p in ("hindsight_causal", "hindsight", "ours"))
+    assert ours <= causal <= plain
+    assert causal < plain  # the first 8 hard shots hold ones saved only by starting early
+    # oracle_ratio stays against the plain bound; bound_ratios gives both
+    assert r["bound"] == "hindsight"
+    assert pol["ours"]["oracle_ratio"] == ours / plain
+    assert pol["ours"]["bound_ratios"] == {
+        "hindsight": ours / plain,
+        "hindsight_causal": ours / causal,
+    }
+    assert pol["hindsight_causal"]["false_dives"] == 0
+
+
+def test_on_a_penalty_kick_the_causal_bound_waits_for_the_seen_ball():
+    w = load_world(SettingsSpec().build())
+    shots = make_suite("penalty", w.field, 4, 0, w.sim_params.ball_deceleration_m_s2)
+    s = _session(EpisodeTask(SettingsSpec(), "hindsight_causal", "features", shots[0], 0))
+    lim = _limits()
+    starts = []
+    for shot in shots:
+        res, motion = run_hindsight(s, shot, causal=True)
+        if motion:
+            t = res.motions[-1][0]
+            earliest = lim.earliest(
+                shot_seen_time(res.ball_track, res.keeper_track, res.kick_time_s, lim)
+            )
+            assert t >= earliest - 1e-5
+            starts.append(t - shot.rest_s)
+    assert starts, "some penalty needed a motion"
+    assert min(starts) >= 1 / 30 + lim.percept_age_s + lim.decision_latency_s - 1e-5

@@ -110,7 +110,7 @@ def shot_seen_time(
     velocity between the two frames before (zero for a resting ball; a dribbled ball rolls);
     measurable = more than `MEASURABLE_SIGMAS` x (ball_sigma_m + ball_sigma_per_m x the
     ball's distance to the keeper's base)."""
-    before = [k for k, (t, _, _) in enumerate(ball_track) if t <= kick_s + 1e-9]
+    before = [k for k, (t, _, _) in enumerate(ball_track) if t <= kick_s + 1e-6]
     if not before:
         return math.inf
     k0 = before[-1]
@@ -246,10 +246,12 @@ def run_hindsight(
         delay = lim.decision_latency_s
         seen = shot_seen_time(base.ball_track, base.keeper_track, base.kick_time_s, lim)
         earliest = lim.earliest(seen)
+    # Times are whole physics steps of MuJoCo's own (rounded) timestep: compare within half of one.
+    tol = 0.5 * session.sim.params.physics_dt_s
     cands = []
     for snap in search.snapshots:
         ts = snap.time_s + delay
-        if ts > min(t_arr, base.decided_time_s) or ts < earliest - 1e-9:
+        if ts > min(t_arr, base.decided_time_s) or ts < earliest - tol:
             continue
         for m in MOTIONS:
             ideal = t_arr - reaches.get(m, 0.5)
