@@ -45,8 +45,9 @@ def test_pair_runs_and_replays() -> None:
         rs.stop = True
         server.join(timeout=10.0)
         rs.close()
-        out = summary(stats)
+        out = summary(stats, rt.cognition_stats)
         assert out["lola_cycles"] > 50 and rs.stats.answered > 50
+        assert out["cognition_hz"] > 0.0 and out["cognition_cycles"] >= 1
         assert rs.stats.frames["upper"] > 0
         assert int(rt.cognition_stats.get("cognition_cycles", 0)) >= 1
         assert rt.cognition_stats.get("placements", 0) >= 1
@@ -95,14 +96,18 @@ def test_the_dynamic_nao_is_driven_through_lola_by_its_joints_and_stays_up() -> 
         rs.stop = True
         server.join(timeout=10.0)
         up, height = rs.sim.torso_up_and_height()
-        body = rs.sim.controller.status()
+        # the keeper's joint layer drives the body (robot-sim's own one runs only in process)
+        joints = rt.motion.joints
+        body = joints.status()
         rs.close()
         assert rs.robot_config[0].startswith("GOALIE-SIM-DYNAMIC")
-        assert summary(stats)["lola_cycles"] > 50 and rs.stats.answered > 50
+        out = summary(stats, rt.cognition_stats)
+        assert out["lola_cycles"] > 50 and rs.stats.answered > 50 and out["cognition_hz"] > 0.0
         assert rs.stats.ack_delay_s, "the keeper named the placement in its answers"
         assert set(rs.stats.rejected) <= {"stale_episode", "camera_client_dropped"}
         # standing or walking: the torso upright at its height; or down in a block the keeper
         # asked for (robot-sim shoots within the 8 s, and a dive lies 1.2 s, then gets up for
-        # 3-5 s): never down otherwise (an unasked fall is `fall_protect`)
+        # 3-5 s): never down otherwise, and no fall the fall detector saw
         blocked = body is not None and body.active in BLOCKS
-        assert (up > 0.9 and height > 0.25) or blocked, (up, height, body)
+        assert (up > 0.9 and height > 0.25) or blocked, (up, height, body, joints.state)
+        assert joints.protections == 0, (up, height, body, joints.state)

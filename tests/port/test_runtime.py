@@ -24,6 +24,7 @@ from goalie.port.client import (
     HistoryRing,
     MotionSample,
     MotionSide,
+    RunStats,
     RuntimeParams,
     camera_at,
     sample_at,
@@ -154,8 +155,39 @@ def test_motion_loop_answers_drops_bad_messages_and_ends_when_lola_closes() -> N
     assert side.motion.request.kind == "stand" and st.stood_stale == 1
     assert len(ring.read()) == 3
     st.t_start, st.t_end = 0.0, 1.0
-    out = summary(st)
+    out = summary(st, {})
     assert out["lola_cycles"] == 3 and out["motion_jitter_p99_ms"] >= 0.0
+
+
+def test_the_run_summary_has_the_motion_threads_and_cognitions_figures() -> None:
+    """`goalie run --backend lola --json`: LoLA's counts and jitter from the motion thread,
+    cognition's rate from its first frame on and the scoreboard over the run from cognition."""
+    st = RunStats(lola_cycles=1000, lola_late=4, t_start=10.0, t_end=22.0)
+    st.intervals_ms = [12.0] * 98 + [15.0, 9.0]
+    cognition = {
+        "cognition_cycles": 50,
+        "active_ms": 5000,  # its first frame came 7 s into the 12 s run
+        "startup_ms": 7000,
+        "camera_timeouts": 2,
+        "tally_first": (3, 1, 2),  # robot-sim's shots, saves, goals at the first frame
+        "tally": (13, 7, 5),
+    }
+    out = summary(st, cognition)
+    assert out["lola_cycles"] == 1000 and out["lola_late"] == 4
+    assert out["lola_in_time_fraction"] == pytest.approx(0.996)
+    assert out["motion_jitter_p99_ms"] == pytest.approx(3.0, abs=0.01)
+    assert out["motion_jitter_p50_ms"] == 0.0
+    assert out["cognition_hz"] == pytest.approx(10.0) and out["cognition_cycles"] == 50
+    assert out["cognition_startup_s"] == 7.0 and out["camera_timeouts"] == 2
+    assert (out["shots"], out["saves"], out["goals"]) == (10, 6, 3)
+    assert out["duration_s"] == pytest.approx(12.0)
+    # a cognition that never ran (or a robot's, with no scoreboard): zeros, not errors
+    none = summary(st, {})
+    assert none["cognition_hz"] == 0.0 and (none["shots"], none["saves"], none["goals"]) == (
+        0,
+        0,
+        0,
+    )
 
 
 def _body_of(q: object) -> list[float]:

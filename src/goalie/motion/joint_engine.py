@@ -197,13 +197,15 @@ class JointController:
         measured: NDArray[np.float64],
         imu: ImuReading | None,
         fsr: FootPressure | None,
+        imu_dt_s: float | None = None,
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """Targets (rad) and stiffness (0..1) for the next `dt_s`, LoLA order."""
+        """Targets (rad) and stiffness (0..1) for the next `dt_s`, LoLA order. `imu_dt_s`: the
+        time since the IMU's previous reading (default `dt_s`; shorter when the readings in
+        between went to `observe`)."""
         self.odometry_step = None
         self.asked_s += dt_s
         if imu is not None:
-            roll, pitch = self.tilt.update(imu, dt_s)
-            self.state = body_state(self.tilt.accel_lp, roll, pitch, self.tilt.p)
+            self._sense(imu, dt_s if imu_dt_s is None else imu_dt_s)
         name = cmd.motion
         if name != self.last_name:
             self.last_name = name
@@ -243,9 +245,7 @@ class JointController:
             waiting = self._get_up(dt_s, imu, measured)
             if waiting and self.player is None:
                 return measured, self._limp
-        falling = self.state == "falling" or self.state.startswith("fallen")
-        # a fall is a fall when the IMU says so for a few ticks in a row (not one bad reading)
-        self._falling_ticks = self._falling_ticks + 1 if falling else 0
+        self._count_falling()
         if (
             self._falling_ticks >= 3
             and self.player is None
@@ -280,6 +280,22 @@ class JointController:
         for j, v in head:
             q[j] = v
         return q, self._walk_stiffness
+
+    def observe(self, imu: ImuReading, dt_s: float) -> None:
+        """An IMU reading the layer gives no targets for (a LoLA cycle a late motion thread did
+        not answer): the tilt estimate and the fall state follow every reading, so that a fall
+        is seen however few cycles are answered (the gyro integrated over all of them)."""
+        self._sense(imu, dt_s)
+        self._count_falling()
+
+    def _sense(self, imu: ImuReading, dt_s: float) -> None:
+        roll, pitch = self.tilt.update(imu, dt_s)
+        self.state = body_state(self.tilt.accel_lp, roll, pitch, self.tilt.p)
+
+    def _count_falling(self) -> None:
+        falling = self.state == "falling" or self.state.startswith("fallen")
+        # a fall is a fall when the IMU says so a few readings in a row (not one bad reading)
+        self._falling_ticks = self._falling_ticks + 1 if falling else 0
 
     def status(self) -> MotionStatus | None:
         """The motion the body plays as the keeper names it (a get-up of any side: 'get_up'),

@@ -61,7 +61,7 @@ from goalie.port.lola import (
 )
 from goalie.port.realtime import set_realtime
 from goalie.representations.behavior import HeadRequest, MotionRequest
-from goalie.representations.motion import MotionStatus
+from goalie.representations.motion import BodyCommand, MotionStatus
 from goalie.representations.sensor import (
     CameraFrame,
     FootPressure,
@@ -93,6 +93,10 @@ class RuntimeParams:
     """Cognition (a new process: imports, compiled kernels, cameras) must be up by then."""
     motion_rt_priority: int = 10
     """SCHED_FIFO priority of the motion thread (goalie.port.realtime; 0: normal scheduling)."""
+    catch_up_cycles: int = 4
+    """After LoLA cycles left unanswered (a late motion thread), the motion engine and the joint
+    layer advance by the cycles since the last answer, at most this many; past it the body held
+    its last targets meanwhile and its motions go on from where they stopped."""
 
 
 @dataclass(frozen=True)
@@ -125,18 +129,14 @@ class RunStats:
     skipped because a newer one was already waiting."""
     intervals_ms: list[float] = field(default_factory=list)
     latencies_ms: list[float] = field(default_factory=list)
-    cognition_cycles: int = 0
     cognition_missed: int = 0
     stood_stale: int = 0
-    camera_timeouts: int = 0
     rejected: Counter[str] = field(default_factory=Counter)
     events: Counter[str] = field(default_factory=Counter)
     t_start: float = 0.0
     t_end: float = 0.0
     realtime: str = "off"
     """The motion thread's scheduling (`goalie.port.realtime.set_realtime`)."""
-    first_tally: tuple[int, int, int] | None = None
-    tally: tuple[int, int, int] = (0, 0, 0)
 
 
 def _interp(a: float, b: float, f: float) -> float:
@@ -328,6 +328,14 @@ class MotionSide:
         self.cognition_ready = threading.Event()
         self.cognition_error: str | None = None
         self.cognition_stats: dict[str, Any] = {}
+        # the motion thread's own state between cycles
+        self._positions = puppet.default_positions()
+        self._stiffness: tuple[float, ...] = (1.0,) * len(self._positions)
+        self._last_t: float | None = None
+        self._req: tuple[float, MotionRequest, HeadRequest] | None = None
+        self._req_seen: tuple[float, MotionRequest, HeadRequest] | None = None
+        self._last_missed_at = 0.0
+        self._cmd: BodyCommand | None = None
 
     def connect(self) -> socket.socket:
         end = time.monotonic() + self.p.connect_timeout_s
@@ -346,16 +354,13 @@ class MotionSide:
                 time.sleep(0.01)
 
     def motion_loop(self, conn: socket.socket, ring: HistoryRing, pipe: Any) -> None:
+        """Until stopped or LoLA closes: each sensor message answered (`answer`), then its
+        readings recorded (`record`, after the answer: the cycle's latency first)."""
         st = self.stats
         st.realtime = set_realtime(self.p.motion_rt_priority)
         stream = LolaStream()
         dec = LolaDecoder()
         conn.setblocking(False)
-        positions = puppet.default_positions()
-        last_t: float | None = None
-        req: tuple[float, MotionRequest, HeadRequest] | None = None
-        req_seen: tuple[float, MotionRequest, HeadRequest] | None = None
-        last_missed_at = 0.0
         while not self.stop.is_set():
             r, _, _ = select.select([conn], [], [], 0.5)
             if not r:
@@ -380,74 +385,7 @@ class MotionSide:
             dec.rejected.clear()
             if not msgs:
                 continue  # nothing valid (or half a message): wait for the next one
-            st.lola_late += len(msgs) - 1  # only the newest is answered
-            s = msgs[-1]
-            if last_t is not None:
-                st.intervals_ms.append((t - last_t) * 1000.0)
-            last_t = t
-            # Cognition's messages: requests, placements (the motion engine starts over).
-            while pipe.poll():
-                try:
-                    msg = pipe.recv()
-                except (EOFError, OSError):
-                    st.events["cognition_gone"] += 1
-                    self.stop.set()
-                    break
-                if msg[0] == "request":
-                    req = (msg[1], msg[2], msg[3])
-                elif msg[0] == "reset" and msg[1] != self.episode_done:
-                    self.motion.reset()
-                    self.joints.reset()
-                    req = req_seen = None
-                    self.episode_done = msg[1]
-                elif msg[0] == "stats":
-                    self.cognition_stats = msg[1]
-                elif msg[0] == "ready":
-                    self.cognition_ready.set()
-                elif msg[0] == "error":
-                    self.cognition_error = msg[1]
-                    self.stop.set()
-            if req is not None:
-                age = t - req[0]
-                if age > self.p.stale_s:
-                    if self.motion.request.kind != "stand" or req is not req_seen:
-                        st.stood_stale += 1
-                        self.motion.set_request(MotionRequest(), self.motion.head_request)
-                    req_seen = req
-                else:
-                    if age > self.p.deadline_s and t - last_missed_at > self.p.deadline_s:
-                        st.cognition_missed += 1
-                        last_missed_at = t
-                    if req is not req_seen:
-                        self.motion.set_request(req[1], req[2])
-                        req_seen = req
-            cmd = self.motion.tick(CYCLE_S)
-            body = None
-            episode = None
-            puppet_body = s.is_puppet
-            if puppet_body:
-                positions = puppet.to_lola(cmd.joints, positions)
-                stiffness = (1.0,) * len(positions)
-                d = cmd.base_delta
-                body = (
-                    float(self.episode_done),
-                    d.x,
-                    d.y,
-                    d.theta,
-                    *cmd.torso_offset_m,
-                    cmd.torso_roll_rad,
-                    cmd.torso_pitch_rad,
-                )
-            else:
-                targets, stiff = self.joints.tick(
-                    cmd, CYCLE_S, np.asarray(s.position), imu_reading(s), foot_pressure(s)
-                )
-                positions, stiffness = targets.tolist(), tuple(stiff.tolist())
-                # the keeper sees what the joint layer plays and its odometry
-                self.motion.follow(self.joints.status(), self.joints.odometry_step)
-                if s.is_simulated:
-                    episode = self.episode_done
-            act = LolaActuators(tuple(positions), stiffness, sim_body=body, sim_episode=episode)
+            act = self.answer(msgs, t, pipe)
             try:
                 conn.sendall(encode_actuators(act))
             except BlockingIOError:
@@ -460,38 +398,137 @@ class MotionSide:
             st.latencies_ms.append(lat * 1000.0)
             if lat > CYCLE_S:
                 st.lola_late += 1
-            st.lola_cycles += 1
-            status = self.motion.status()
-            roll, pitch = s.angles
-            tilted = abs(roll) > FALLEN_TILT_RAD or abs(pitch) > FALLEN_TILT_RAD
-            if not puppet_body:
-                tilted = tilted or is_fallen(self.joints.state)
-            sample = MotionSample(
-                t,
-                self.episode_done,
-                (s.position[_HY], s.position[_HP]),
-                s.angles,
-                cmd.torso_offset_m,
-                self.motion.odometry,
-                status.fallen or tilted,
-                s,
-                not puppet_body,
+            self.record(t, msgs[-1], act, ring)
+
+    def answer(self, msgs: list[LolaSensors], t: float, pipe: Any) -> LolaActuators:
+        """The actuator answer to the newest of `msgs` (the sensor messages that came in
+        together, oldest first; received at CLOCK_MONOTONIC `t`): cognition's messages taken
+        from `pipe` without waiting, the motion engine and the body's joint layer ticked."""
+        st = self.stats
+        st.lola_late += len(msgs) - 1  # only the newest is answered
+        s = msgs[-1]
+        if self._last_t is not None:
+            st.intervals_ms.append((t - self._last_t) * 1000.0)
+        self._last_t = t
+        self._take_cognition(pipe, t)
+        # The cycles not answered passed for the body: the motions advance by them (up to
+        # `catch_up_cycles`), and the tilt and fall state follow each of their IMU readings.
+        # Ticked 12 ms an answer, a motion thread answering every third cycle walked at a third
+        # of the walk's timing and integrated a third of the gyro: the body tipped over sideways
+        # while the fall detector read a third of its roll.
+        if not s.is_puppet:
+            for m in msgs[:-1]:
+                self.joints.observe(imu_reading(m), CYCLE_S)
+        dt = min(len(msgs), self.p.catch_up_cycles) * CYCLE_S
+        cmd = self.motion.tick(dt)
+        body = None
+        episode = None
+        if s.is_puppet:
+            self._positions = puppet.to_lola(cmd.joints, self._positions)
+            self._stiffness = (1.0,) * len(self._positions)
+            d = cmd.base_delta
+            body = (
+                float(self.episode_done),
+                d.x,
+                d.y,
+                d.theta,
+                *cmd.torso_offset_m,
+                cmd.torso_roll_rad,
+                cmd.torso_pitch_rad,
             )
-            ring.write(sample, status)
-            if self.mcap is not None:
-                ns = int((t - self.t0) * 1e9)
-                self.mcap.put("/lola/sensors", ns, s)
-                self.mcap.put(
-                    "/lola/actuators",
-                    ns,
-                    {
-                        "position": list(positions),
-                        "stiffness": list(stiffness),
-                        "sim_body": body,
-                        "sim_episode": episode,
-                        "motion": status.active,
-                    },
-                )
+        else:
+            targets, stiff = self.joints.tick(
+                cmd, dt, np.asarray(s.position), imu_reading(s), foot_pressure(s), CYCLE_S
+            )
+            self._positions, self._stiffness = targets.tolist(), tuple(stiff.tolist())
+            # the keeper sees what the joint layer plays and its odometry
+            self.motion.follow(self.joints.status(), self.joints.odometry_step)
+            if s.is_simulated:
+                episode = self.episode_done
+        self._cmd = cmd
+        st.lola_cycles += 1
+        return LolaActuators(
+            tuple(self._positions), self._stiffness, sim_body=body, sim_episode=episode
+        )
+
+    def _take_cognition(self, pipe: Any, t: float) -> None:
+        """Cognition's messages (requests, placements: the motion engine starts over), then
+        the request the motion engine follows: the newest; past `deadline_s` a missed deadline
+        is counted and it goes on; past `stale_s` the body stands."""
+        st = self.stats
+        while pipe.poll():
+            try:
+                msg = pipe.recv()
+            except (EOFError, OSError):
+                st.events["cognition_gone"] += 1
+                self.stop.set()
+                break
+            if msg[0] == "request":
+                self._req = (msg[1], msg[2], msg[3])
+            elif msg[0] == "reset" and msg[1] != self.episode_done:
+                self.motion.reset()
+                self.joints.reset()
+                self._req = self._req_seen = None
+                self.episode_done = msg[1]
+            elif msg[0] == "stats":
+                self.cognition_stats = msg[1]
+            elif msg[0] == "ready":
+                self.cognition_ready.set()
+            elif msg[0] == "error":
+                self.cognition_error = msg[1]
+                self.stop.set()
+        req = self._req
+        if req is None:
+            return
+        age = t - req[0]
+        if age > self.p.stale_s:
+            if self.motion.request.kind != "stand" or req is not self._req_seen:
+                st.stood_stale += 1
+                self.motion.set_request(MotionRequest(), self.motion.head_request)
+            self._req_seen = req
+        else:
+            if age > self.p.deadline_s and t - self._last_missed_at > self.p.deadline_s:
+                st.cognition_missed += 1
+                self._last_missed_at = t
+            if req is not self._req_seen:
+                self.motion.set_request(req[1], req[2])
+                self._req_seen = req
+
+    def record(self, t: float, s: LolaSensors, act: LolaActuators, ring: HistoryRing) -> None:
+        """The answered cycle's readings into the ring, the answer with them into the log."""
+        cmd = self._cmd
+        assert cmd is not None
+        status = self.motion.status()
+        roll, pitch = s.angles
+        tilted = abs(roll) > FALLEN_TILT_RAD or abs(pitch) > FALLEN_TILT_RAD
+        if not s.is_puppet:
+            tilted = tilted or is_fallen(self.joints.state)
+        sample = MotionSample(
+            t,
+            self.episode_done,
+            (s.position[_HY], s.position[_HP]),
+            s.angles,
+            cmd.torso_offset_m,
+            self.motion.odometry,
+            status.fallen or tilted,
+            s,
+            not s.is_puppet,
+        )
+        ring.write(sample, status)
+        if self.mcap is not None:
+            ns = int((t - self.t0) * 1e9)
+            self.mcap.put("/lola/sensors", ns, s)
+            self.mcap.put(
+                "/lola/actuators",
+                ns,
+                {
+                    "position": list(act.position),
+                    "stiffness": list(act.stiffness),
+                    "sim_body": act.sim_body,
+                    "sim_episode": act.sim_episode,
+                    "motion": status.active,
+                },
+            )
 
 
 @dataclass(frozen=True)
@@ -805,13 +842,20 @@ class KeeperRuntime:
             self.stop.set()
 
 
-def summary(stats: RunStats) -> dict[str, Any]:
+def summary(stats: RunStats, cognition: dict[str, Any]) -> dict[str, Any]:
+    """The run's figures (`goalie run --backend lola --json`): the motion thread's `stats` and
+    the stats the cognition process sent at its end (`KeeperRuntime.cognition_stats`): its
+    cycles and rate (from its first frame: the process's start-up is not its rate), camera
+    timeouts and the scoreboard robot-sim stamps on its frames (shots, saves and goals during
+    the run; 0 on a robot)."""
     dur = max(1e-9, stats.t_end - stats.t_start)
     iv = np.array(stats.intervals_ms) if stats.intervals_ms else np.zeros(1)
     lat = np.array(stats.latencies_ms) if stats.latencies_ms else np.zeros(1)
     jitter = np.abs(iv - CYCLE_S * 1000.0)
-    first = stats.first_tally or (0, 0, 0)
-    shots, saves, goals = (stats.tally[i] - first[i] for i in range(3))
+    cycles = int(cognition.get("cognition_cycles", 0))
+    active_s = float(cognition.get("active_ms", 0)) / 1000.0
+    first, last = cognition.get("tally_first"), cognition.get("tally")
+    shots, saves, goals = (last[i] - first[i] for i in range(3)) if first and last else (0, 0, 0)
     return {
         "duration_s": dur,
         "lola_cycles": stats.lola_cycles,
@@ -822,11 +866,12 @@ def summary(stats: RunStats) -> dict[str, Any]:
         "motion_jitter_p99_ms": float(np.percentile(jitter, 99)),
         "motion_jitter_p50_ms": float(np.percentile(jitter, 50)),
         "answer_latency_p99_ms": float(np.percentile(lat, 99)),
-        "cognition_hz": stats.cognition_cycles / dur,
-        "cognition_cycles": stats.cognition_cycles,
+        "cognition_hz": cycles / active_s if active_s > 0 else 0.0,
+        "cognition_cycles": cycles,
+        "cognition_startup_s": float(cognition.get("startup_ms", 0)) / 1000.0,
         "cognition_missed": stats.cognition_missed,
         "stood_after_stale_request": stats.stood_stale,
-        "camera_timeouts": stats.camera_timeouts,
+        "camera_timeouts": int(cognition.get("camera_timeouts", 0)),
         "shots": shots,
         "saves": saves,
         "goals": goals,

@@ -97,6 +97,9 @@ class RobotSimStats:
     """Cycles whose actuator answer did not arrive before the cycle ended."""
     overruns: int = 0
     """Cycles the server itself started late (more than a cycle behind its schedule)."""
+    answers_between: int = 0
+    """Answers that came in after the cycle's wait had ended (it had taken an earlier, late
+    answer, or none came in time): applied before the next message."""
     frames: Counter[str] = field(default_factory=Counter)
     frames_skipped: int = 0
     """Frames not rendered: the camera process was still busy with the previous one."""
@@ -137,6 +140,7 @@ class RobotSimStats:
             "lola_answered_in_time": self.answered,
             "lola_late": self.late,
             "server_overruns": self.overruns,
+            "lola_answers_between_cycles": self.answers_between,
             "lola_realtime": self.realtime,
             "frames": dict(self.frames),
             "frames_skipped": self.frames_skipped,
@@ -390,6 +394,18 @@ class _Cameras:
             self.proc.join(timeout=1.0)
 
 
+class _NoCameras:
+    """No camera process (`RobotSim(cameras=False)`: a LoLA body alone, for tests)."""
+
+    error: str | None = None
+
+    def submit(self, *args: object) -> None:
+        pass
+
+    def stop(self) -> None:
+        pass
+
+
 class RobotSim:
     """The simulated NAO: LoLA server, cameras, shots."""
 
@@ -401,6 +417,7 @@ class RobotSim:
         camera_hz: float = 30.0,
         lower_camera_hz: float = 30.0,
         rt_priority: int = 0,
+        cameras: bool = True,
     ) -> None:
         self.world = world
         self.rt_priority = rt_priority
@@ -424,8 +441,12 @@ class RobotSim:
         self.server.bind(socket_path)
         self.server.listen(1)
         self.server.settimeout(0.2)
-        self.renderer = _Cameras(world, camera_socket_path(socket_path), self.stats, lower_every)
-        self.renderer.wait_ready(60.0)
+        self.renderer: _Cameras | _NoCameras = _NoCameras()
+        if cameras:
+            self.renderer = _Cameras(
+                world, camera_socket_path(socket_path), self.stats, lower_every
+            )
+            self.renderer.wait_ready(60.0)
         if self.renderer.error is not None:
             self.close()
             raise RuntimeError(self.renderer.error)
@@ -436,6 +457,7 @@ class RobotSim:
         self.stiffness = [1.0] * NUM_LOLA_JOINTS
         self._prev_vel = np.zeros(3)
         self._shots = self._shot_source()
+        self._lockstep_t = 0.0
         self.trace: list[tuple[float | int, ...]] | None = None
         """When a list (`--trace`), the truth per cycle: (episode, sim time s, monotonic send
         instant s, ball x y m, keeper base x y m theta rad, kicked), for comparing runs."""
@@ -710,6 +732,16 @@ class RobotSim:
                 return
             k += 1
             deadline = t0 + k * CYCLE_S
+            # An answer that came in since the last wait ended is applied now, before this
+            # cycle's message. Taken for this cycle's answer instead, it made every answer after
+            # a late one act a cycle late (the wait took the previous answer, the current one
+            # came during the physics), all of them counted in time.
+            between = self._await_answer(conn, stream, time.perf_counter())
+            if between is None:
+                self.stats.disconnects += 1
+                log.info("LoLA client disconnected")
+                return
+            self.stats.answers_between += int(between)
             try:
                 conn.sendall(msg)
             except BlockingIOError:
@@ -770,6 +802,22 @@ class RobotSim:
                 return True
             if left <= 0:
                 return False
+
+    def lockstep(self, answer: LolaActuators | None) -> LolaSensors:
+        """One LoLA cycle without the socket and the clock (tests): `answer` to the body (None:
+        none came, the body holds the last command), the physics a cycle on, the sensor message
+        of that instant. The first call starts the first shot."""
+        if self.episode < 0:
+            self._start_shot(next(self._shots))
+            self._lockstep_t = self.sim.time
+        if answer is not None:
+            self.apply(answer)
+        self._lockstep_t += CYCLE_S
+        episode = self.episode
+        self._advance(self._lockstep_t)
+        if self.episode != episode:
+            self._lockstep_t = self.sim.time
+        return self.sensors()
 
     def baseline(self) -> list[str]:
         """Each finished shot's outcome with no keeper on the field."""

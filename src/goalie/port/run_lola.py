@@ -68,19 +68,10 @@ def run_lola(args: argparse.Namespace) -> int:
     finally:
         for s, h in old.items():
             signal.signal(s, h)
-    out = summary(stats)
-    out["host_ref_ms"] = {"before": host_before, "after": host_reference_ms(1)}
     cog = rt.cognition_stats
+    out = summary(stats, cog)
+    out["host_ref_ms"] = {"before": host_before, "after": host_reference_ms(1)}
     secs = max(1e-9, out["duration_s"])
-    out["cognition_cycles"] = int(cog.get("cognition_cycles", 0))
-    # From cognition's first frame (the process's start-up is not its rate).
-    active = cog.get("active_ms", 0) / 1000.0
-    out["cognition_hz"] = out["cognition_cycles"] / active if active > 0 else 0.0
-    out["cognition_startup_s"] = cog.get("startup_ms", 0) / 1000.0
-    out["camera_timeouts"] = int(cog.get("camera_timeouts", 0))
-    first, last = cog.get("tally_first"), cog.get("tally")
-    if first and last:
-        out["shots"], out["saves"], out["goals"] = (last[i] - first[i] for i in range(3))
     out["cognition_events"] = {
         k: v for k, v in cog.items() if k not in ("cameras", "log", "tally", "tally_first")
     }
