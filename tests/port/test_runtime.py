@@ -171,6 +171,7 @@ def test_the_run_summary_has_the_motion_threads_and_cognitions_figures() -> None
         "camera_timeouts": 2,
         "tally_first": (3, 1, 2),  # robot-sim's shots, saves, goals at the first frame
         "tally": (13, 7, 5),
+        "decision_latency_s": {"p10": 0.12, "p50": 0.15, "p90": 0.21},
     }
     out = summary(st, cognition)
     assert out["lola_cycles"] == 1000 and out["lola_late"] == 4
@@ -181,6 +182,7 @@ def test_the_run_summary_has_the_motion_threads_and_cognitions_figures() -> None
     assert out["cognition_startup_s"] == 7.0 and out["camera_timeouts"] == 2
     assert (out["shots"], out["saves"], out["goals"]) == (10, 6, 3)
     assert out["duration_s"] == pytest.approx(12.0)
+    assert out["decision_latency_s"] == {"p10": 0.12, "p50": 0.15, "p90": 0.21}
     # a cognition that never ran (or a robot's, with no scoreboard): zeros, not errors
     none = summary(st, {})
     assert none["cognition_hz"] == 0.0 and (none["shots"], none["saves"], none["goals"]) == (

@@ -584,6 +584,8 @@ class CognitionSide:
         self.tally_first: tuple[int, int, int] | None = None
         self.tally: tuple[int, int, int] | None = None
         self.timing = DecisionTiming(CYCLE_S)
+        self.latencies_s: list[float] = []
+        """The decision latency each cycle's frame told the policy (`decision_latency_s`)."""
 
     def _placement(self, f: CapturedFrame) -> None:
         """A new simulator placement: reset the agent as the in-process simulator does at a
@@ -641,6 +643,7 @@ class CognitionSide:
             self.status = hist[-1][1]
             started = time.monotonic()
             frame = self._sensor_frame(f, ms, started)
+            self.latencies_s.append(frame.decision_latency_s)
             rec = self.agent.cycle(frame, motion=self.status)
             done = time.monotonic()
             self.pipe.send(("request", done, rec.behavior.motion, rec.behavior.head))
@@ -661,6 +664,9 @@ class CognitionSide:
         out["cameras"] = {"upper": dict(self.upper.stats), "lower": dict(self.lower.stats)}
         out["tally_first"] = self.tally_first
         out["tally"] = self.tally
+        if self.latencies_s:
+            q = np.percentile(self.latencies_s, [10, 50, 90])
+            out["decision_latency_s"] = {"p10": float(q[0]), "p50": float(q[1]), "p90": float(q[2])}
         if self.mcap is not None:
             self.mcap.close()
             out["log"] = {
@@ -869,6 +875,7 @@ def summary(stats: RunStats, cognition: dict[str, Any]) -> dict[str, Any]:
         "cognition_hz": cycles / active_s if active_s > 0 else 0.0,
         "cognition_cycles": cycles,
         "cognition_startup_s": float(cognition.get("startup_ms", 0)) / 1000.0,
+        "decision_latency_s": cognition.get("decision_latency_s"),
         "cognition_missed": stats.cognition_missed,
         "stood_after_stale_request": stats.stood_stale,
         "camera_timeouts": int(cognition.get("camera_timeouts", 0)),

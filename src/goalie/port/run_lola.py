@@ -73,7 +73,9 @@ def run_lola(args: argparse.Namespace) -> int:
     out["host_ref_ms"] = {"before": host_before, "after": host_reference_ms(1)}
     secs = max(1e-9, out["duration_s"])
     out["cognition_events"] = {
-        k: v for k, v in cog.items() if k not in ("cameras", "log", "tally", "tally_first")
+        k: v
+        for k, v in cog.items()
+        if k not in ("cameras", "log", "tally", "tally_first", "decision_latency_s")
     }
     cam_stats = cog.get("cameras", {})
     out["cameras"] = cam_stats

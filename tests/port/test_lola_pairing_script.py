@@ -1,0 +1,47 @@
+"""scripts/lola_pairing.py: its timing and pairing maths (the measurement itself runs
+robot-sim, the keeper and the simulator for minutes and is run by hand, docs/nao.md)."""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+from types import ModuleType
+
+import pytest
+
+SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "lola_pairing.py"
+
+
+@pytest.fixture(scope="module")
+def pairing() -> ModuleType:
+    spec = importlib.util.spec_from_file_location("lola_pairing", SCRIPT)
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules["lola_pairing"] = mod
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_the_in_process_run_takes_the_lola_runs_rate_and_latency(pairing: ModuleType) -> None:
+    run = {"cognition_hz": 10.7, "decision_latency_s": {"p10": 0.12, "p50": 0.153, "p90": 0.2}}
+    assert pairing.in_process_timing(run, "lola") == [
+        "sim.cycle_steps=28",  # 300 Hz physics / 10.7 Hz
+        "sim.decision_latency_s=0.153",
+    ]
+    assert pairing.in_process_timing(run, "default") == []
+    with pytest.raises(SystemExit):
+        pairing.in_process_timing({"cognition_hz": 0.0, "decision_latency_s": None}, "lola")
+
+
+def test_saves_are_the_benchmarks_and_the_pairing_counts_each_side(pairing: ModuleType) -> None:
+    on = [True, True, True, False, False]
+    lola = ["save", "goal", "miss", "goal", "miss"]  # a miss of a threat counts as kept out
+    sim = ["goal", "save", "save", "miss", "miss"]
+    a, b = pairing.saved(lola, on), pairing.saved(sim, on)
+    assert a == [True, False, True, False, False] and b == [False, True, True, False, False]
+    r = pairing.rate(a, on, lola)
+    # the off-target shot the keeper turned into a goal is a threat too (an own goal)
+    assert r["saves"] == 2 and r["threats"] == 4 and r["save_rate"] == pytest.approx(0.5)
+    lo, hi = r["save_rate_ci"]
+    assert lo < 0.5 < hi
