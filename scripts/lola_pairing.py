@@ -109,6 +109,14 @@ def rate(s: list[bool], on_target: list[bool], outcomes: list[str]) -> dict[str,
     }
 
 
+def _triple(q: dict[str, float] | None) -> str:
+    return "/".join(f"{q[k]:.3f}" for k in ("p10", "p50", "p90")) if q else "-"
+
+
+def _pair(h: dict[str, float] | None) -> str:
+    return f"{h['before']:.0f}/{h['after']:.0f}" if h else "-"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("--duration", type=float, default=600.0, help="the keeper's run, s (600)")
@@ -168,6 +176,7 @@ def main() -> None:
             "cognition_hz": run["cognition_hz"],
             "camera_frames": rsim["frames"],
             "decision_latency_s": run.get("decision_latency_s"),
+            "fall_protections": run.get("fall_protections"),
             "motion_realtime": run["motion_realtime"],
             "lola_realtime": rsim["lola_realtime"],
             "host_ref_ms": run.get("host_ref_ms"),
@@ -185,8 +194,10 @@ def main() -> None:
         f"({100 * lo['lola_in_time_fraction']:.3f} % in time; robot-sim: "
         f"{lo['robot_sim_late']} late of {lo['robot_sim_cycles']}, "
         f"{lo['robot_sim_overruns']} overruns); jitter p99 {lo['motion_jitter_p99_ms']:.2f} ms; "
-        f"cognition {lo['cognition_hz']:.1f} Hz; latency {lo['decision_latency_s']}; "
-        f"host_ref_ms {lo['host_ref_ms']}"
+        f"falls seen {lo['fall_protections']}; "
+        f"cognition {lo['cognition_hz']:.1f} Hz; decision latency p10/p50/p90 "
+        f"{_triple(lo['decision_latency_s'])} s; host_ref_ms before/after "
+        f"{_pair(lo['host_ref_ms'])}"
     )
     for name, r in (("LoLA", lo), ("in process", si)):
         ci = r["save_rate_ci"]

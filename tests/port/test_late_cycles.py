@@ -116,6 +116,7 @@ def test_the_fall_detector_sees_a_fall_at_any_answer_rate() -> None:
     assert min(up for up, _ in trace) < 0.5  # it falls
     first = next(i for i, (_, playing) in enumerate(trace) if playing == "fall_protect")
     assert trace[first][0] > 0.6 and side.joints.protections == 1
+    assert side.stats.fall_protections == 1  # in the run's JSON
 
 
 def test_readings_not_answered_still_reach_the_tilt_estimate_and_time_runs_by_cycles() -> None:
@@ -146,6 +147,8 @@ def test_readings_not_answered_still_reach_the_tilt_estimate_and_time_runs_by_cy
     four = side_after([[base] * 4])
     assert long_gap.joints.walk.phase == pytest.approx(four.joints.walk.phase, abs=1e-12)
     assert math.isfinite(long_gap.joints.tilt.roll)
+    with pytest.raises(ValueError, match="catch_up_cycles"):
+        RuntimeParams(catch_up_cycles=0)
 
 
 def test_robot_sim_applies_an_answer_that_came_between_cycles_before_the_next_message() -> None:

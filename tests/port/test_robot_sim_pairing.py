@@ -110,4 +110,4 @@ def test_the_dynamic_nao_is_driven_through_lola_by_its_joints_and_stays_up() -> 
         # 3-5 s): never down otherwise, and no fall the fall detector saw
         blocked = body is not None and body.active in BLOCKS
         assert (up > 0.9 and height > 0.25) or blocked, (up, height, body, joints.state)
-        assert joints.protections == 0, (up, height, body, joints.state)
+        assert joints.protections == 0 and out["fall_protections"] == 0, (up, height, body)

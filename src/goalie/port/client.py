@@ -98,6 +98,10 @@ class RuntimeParams:
     layer advance by the cycles since the last answer, at most this many; past it the body held
     its last targets meanwhile and its motions go on from where they stopped."""
 
+    def __post_init__(self) -> None:
+        if self.catch_up_cycles < 1:
+            raise ValueError(f"catch_up_cycles must be >= 1, got {self.catch_up_cycles}")
+
 
 @dataclass(frozen=True)
 class MotionSample:
@@ -131,6 +135,8 @@ class RunStats:
     latencies_ms: list[float] = field(default_factory=list)
     cognition_missed: int = 0
     stood_stale: int = 0
+    fall_protections: int = 0
+    """Falls the joint layer saw outside a motion that falls (it started fall protection)."""
     rejected: Counter[str] = field(default_factory=Counter)
     events: Counter[str] = field(default_factory=Counter)
     t_start: float = 0.0
@@ -437,9 +443,11 @@ class MotionSide:
                 cmd.torso_pitch_rad,
             )
         else:
+            protections = self.joints.protections
             targets, stiff = self.joints.tick(
                 cmd, dt, np.asarray(s.position), imu_reading(s), foot_pressure(s), CYCLE_S
             )
+            st.fall_protections += self.joints.protections - protections
             self._positions, self._stiffness = targets.tolist(), tuple(stiff.tolist())
             # the keeper sees what the joint layer plays and its odometry
             self.motion.follow(self.joints.status(), self.joints.odometry_step)
@@ -771,25 +779,33 @@ class KeeperRuntime:
 
     def run(self, duration_s: float | None, on_ready: Any = None) -> RunStats:
         ms = self.motion
+        ring = HistoryRing(self.ctx)
+        mine, theirs = self.ctx.Pipe()
+        cstop = self.ctx.Event()
         conn = ms.connect()
         ms.t0 = time.monotonic()
         if self.log_dir is not None:
             ms.mcap = McapLog(Path(self.log_dir), self.log_limits, prefix="motion")
             ms.mcap.channel("/lola/sensors", schema_of(LolaSensors))
-        ring = HistoryRing(self.ctx)
-        mine, theirs = self.ctx.Pipe()
-        cstop = self.ctx.Event()
+        # LoLA sends from the connection on: the motion thread answers from the first message
+        # (starting the cognition process first left LoLA's first 0.1-0.2 s unanswered).
+        motion = threading.Thread(
+            target=self._guard, args=(ms.motion_loop, conn, ring, mine), name="motion"
+        )
+        motion.start()
         cfg = CognitionConfig(
             self.settings, self.path, self.camera, self.p, self.log_dir, self.log_limits, ms.t0
         )
         proc = self.ctx.Process(
             target=cognition_main, args=(cfg, ring, theirs, cstop, None), daemon=True
         )
-        proc.start()
-        motion = threading.Thread(
-            target=self._guard, args=(ms.motion_loop, conn, ring, mine), name="motion"
-        )
-        motion.start()
+        try:
+            proc.start()
+        except BaseException:
+            self.stop.set()
+            motion.join(timeout=2.0)
+            conn.close()
+            raise
         try:
             # The motion thread answers LoLA (standing) while cognition starts; the run's
             # duration counts from cognition's first breath.
@@ -815,6 +831,7 @@ class KeeperRuntime:
             proc.join(timeout=10.0)
             self.stop.set()
             motion.join(timeout=2.0)
+            conn.close()  # at once: LoLA's cycles after the motion thread are not answered
             # Whatever the cognition process sent last (its stats) is still in the pipe.
             while mine.poll(0.2):
                 try:
@@ -827,7 +844,6 @@ class KeeperRuntime:
                     self.error = msg[1]
             if proc.is_alive():
                 proc.terminate()
-            conn.close()
             if ms.mcap is not None:
                 ms.mcap.close()
         self.cognition_stats = ms.cognition_stats
@@ -878,6 +894,7 @@ def summary(stats: RunStats, cognition: dict[str, Any]) -> dict[str, Any]:
         "decision_latency_s": cognition.get("decision_latency_s"),
         "cognition_missed": stats.cognition_missed,
         "stood_after_stale_request": stats.stood_stale,
+        "fall_protections": stats.fall_protections,
         "camera_timeouts": int(cognition.get("camera_timeouts", 0)),
         "shots": shots,
         "saves": saves,

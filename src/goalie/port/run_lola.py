@@ -96,7 +96,8 @@ def run_lola(args: argparse.Namespace) -> int:
         f"goalie run: {out['lola_cycles']} LoLA cycles, {out['lola_late']} late; motion jitter "
         f"p99 {out['motion_jitter_p99_ms']:.2f} ms; cognition {out['cognition_hz']:.1f} Hz "
         f"({out['cognition_missed']} deadlines missed); {out['shots']} shots, {out['saves']} "
-        f"saves, {out['goals']} goals; dropped {out['rejected'] or 'none'}; "
+        f"saves, {out['goals']} goals; {out['fall_protections']} falls seen; "
+        f"dropped {out['rejected'] or 'none'}; "
         f"events {out['events'] or 'none'}; camera {cam_stats}; motion thread "
         f"{out['motion_realtime']}",
         file=sys.stderr,
