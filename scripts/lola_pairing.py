@@ -37,8 +37,6 @@ from typing import Any
 from goalie.bench.metrics import KEPT_OUT, mcnemar_exact, wilson_interval
 
 GOALIE = [sys.executable, "-c", "import sys; from goalie.cli import main; sys.exit(main())"]
-PHYSICS_HZ = 300.0
-"""`sim.physics_dt_s`'s rate (src/goalie/config/sim.toml): `sim.cycle_steps` per camera frame."""
 
 
 def _sets(items: list[str]) -> list[str]:
@@ -79,16 +77,18 @@ def run_in_process(a: argparse.Namespace, out: Path, shots: int, timing: list[st
             raise SystemExit(f"the in-process run failed; see {out / 'sim.log'}")
 
 
-def in_process_timing(run: dict[str, Any], how: str) -> list[str]:
-    """The `--set`s that give the in-process keeper the LoLA keeper's decision rate and
-    latency (none for `default`)."""
+def in_process_timing(
+    run: dict[str, Any], how: str, physics_dt_s: float, motion_steps: int
+) -> list[str]:
+    """The `--set`s that give the in-process keeper the LoLA keeper's decision rate (physics
+    steps per cycle, a whole number of motion ticks) and latency (none for `default`)."""
     if how == "default":
         return []
     hz = float(run["cognition_hz"])
     lat = (run.get("decision_latency_s") or {}).get("p50")
     if hz <= 0 or lat is None:
         raise SystemExit("the LoLA run measured no cognition rate or latency: --timing default?")
-    steps = max(1, round(PHYSICS_HZ / hz))
+    steps = max(1, round(1.0 / (hz * physics_dt_s * motion_steps))) * motion_steps
     return [f"sim.cycle_steps={steps}", f"sim.decision_latency_s={lat:.3f}"]
 
 
@@ -137,10 +137,6 @@ def main() -> None:
     if not episodes:
         raise SystemExit("robot-sim finished no shot")
     n = len(episodes)
-    timing = in_process_timing(run, a.timing)
-    if not a.skip_sim:
-        run_in_process(a, out, n, timing)
-    sim_eps = json.loads((out / "sim" / "episodes.json").read_text())[:n]
     from goalie.config import Settings
     from goalie.sim.session import baseline_outcomes, load_world
     from goalie.sim.shots import random_shots
@@ -149,6 +145,11 @@ def main() -> None:
     for kv in a.set:
         settings.add_override(kv)
     world = load_world(settings)
+    p = world.sim_params
+    timing = in_process_timing(run, a.timing, p.physics_dt_s, p.motion_steps)
+    if not a.skip_sim:
+        run_in_process(a, out, n, timing)
+    sim_eps = json.loads((out / "sim" / "episodes.json").read_text())[:n]
     shots = random_shots(world.field, n, a.seed)
     if [s.seed for s in shots] != [e["seed"] for e in episodes]:
         raise SystemExit("robot-sim's shots are not goalie sim's (another --seed or version?)")

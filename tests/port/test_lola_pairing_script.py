@@ -25,13 +25,15 @@ def pairing() -> ModuleType:
 
 def test_the_in_process_run_takes_the_lola_runs_rate_and_latency(pairing: ModuleType) -> None:
     run = {"cognition_hz": 10.7, "decision_latency_s": {"p10": 0.12, "p50": 0.153, "p90": 0.2}}
-    assert pairing.in_process_timing(run, "lola") == [
+    assert pairing.in_process_timing(run, "lola", 1 / 300, 1) == [
         "sim.cycle_steps=28",  # 300 Hz physics / 10.7 Hz
         "sim.decision_latency_s=0.153",
     ]
-    assert pairing.in_process_timing(run, "default") == []
+    # a whole number of motion ticks (the simulator's rule): 28.04 steps -> 9 ticks of 3
+    assert pairing.in_process_timing(run, "lola", 1 / 300, 3)[0] == "sim.cycle_steps=27"
+    assert pairing.in_process_timing({"cognition_hz": 6.18}, "default", 1 / 300, 3) == []
     with pytest.raises(SystemExit):
-        pairing.in_process_timing({"cognition_hz": 0.0, "decision_latency_s": None}, "lola")
+        pairing.in_process_timing({"cognition_hz": 0.0}, "lola", 1 / 300, 1)
 
 
 def test_saves_are_the_benchmarks_and_the_pairing_counts_each_side(pairing: ModuleType) -> None:

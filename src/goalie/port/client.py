@@ -3,7 +3,8 @@
 Two processes, no lock held across a cycle:
 - **motion** (a thread of the main process, at the LoLA rate): blocks on the next sensor
   message (never on cognition), takes the newest motion request cognition sent (a pipe, polled
-  without waiting), ticks the motion engine by 12 ms, answers with the actuator message, and
+  without waiting), ticks the motion engine by 12 ms (by the cycles it did not answer too, when
+  it came late: `RuntimeParams.catch_up_cycles`), answers with the actuator message, and
   writes the joint and IMU readings into a shared-memory ring (`HistoryRing`, a sequence-locked
   slot per cycle). When cognition's request is older than `deadline_s` a missed deadline is
   counted and the last request kept; older than `stale_s`, the body stands.

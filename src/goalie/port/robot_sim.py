@@ -3,7 +3,8 @@
 - LoLA (FACTS-NAO §2): a Unix stream socket (default /tmp/robocup). Every 12 ms the server
   advances the physics to the cycle's time, sends one 896-byte sensor message and waits for the
   actuator answer until the cycle ends; a late or missing answer is counted and the body holds
-  the last command (what LoLA does then is not documented; holding is the benign choice).
+  the last command (what LoLA does then is not documented; holding is the benign choice); one
+  that comes after the wait is applied before the next message.
 - Cameras (FACTS-NAO §3): upper 640x480 and lower 320x240, YUYV, 30 Hz, rendered on their own
   thread from a copy of the physics state and served on `camera_socket_path` (goalie.port.
   camera_wire). A frame that is still being rendered when the next is due is skipped, counted.
