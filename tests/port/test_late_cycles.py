@@ -6,6 +6,7 @@ are late in every run."""
 from __future__ import annotations
 
 import math
+import multiprocessing as mp
 import os
 import socket
 import tempfile
@@ -71,7 +72,7 @@ def _walk_answering_every(
     rs = _robot_sim()
     side = MotionSide(Settings(), "unused", RuntimeParams(catch_up_cycles=catch_up_cycles))
     pipe = _Pipe()
-    ring = HistoryRing(__import__("multiprocessing").get_context("spawn"), slots=8)
+    ring = HistoryRing(mp.get_context("spawn"), slots=8)
     answer: LolaActuators | None = None
     waiting: list[LolaSensors] = []
     out = []
