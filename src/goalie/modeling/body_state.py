@@ -62,13 +62,12 @@ class TiltEstimator:
 
     def update(self, imu: ImuReading, dt_s: float) -> tuple[float, float]:
         f = self.p.accel_lowpass
-        self.accel_lp = (
-            self.accel_lp[0] + f * (imu.accel_mps2[0] - self.accel_lp[0]),
-            self.accel_lp[1] + f * (imu.accel_mps2[1] - self.accel_lp[1]),
-            self.accel_lp[2] + f * (imu.accel_mps2[2] - self.accel_lp[2]),
-        )
-        ar, ap = tilt_from_accel(imu.accel_mps2)
-        norm = math.sqrt(sum(a * a for a in imu.accel_mps2))
+        acc = imu.accel_mps2
+        ax, ay, az = acc
+        lx, ly, lz = self.accel_lp
+        self.accel_lp = (lx + f * (ax - lx), ly + f * (ay - ly), lz + f * (az - lz))
+        ar, ap = tilt_from_accel(acc)
+        norm = math.sqrt(ax * ax + ay * ay + az * az)
         resting = abs(norm - GRAVITY_MPS2) < 2.0  # else the accelerometer sees more than g
         if not self._started:
             if resting:
@@ -92,20 +91,21 @@ def body_state(
 ) -> BodyState:
     """What the IMU says about the body (HULKs' fall state rules, FACTS-NAO §4), from the
     low-passed specific force and the estimated tilt."""
-    ax, ay, az = accel_mps2
-    g = GRAVITY_MPS2
-    lim2 = params.fallen_accel_mps2**2
-    tilted = max(abs(roll), abs(pitch)) > params.fallen_tilt_rad
+    if max(abs(roll), abs(pitch)) > params.fallen_tilt_rad:  # else none of these holds
+        ax, ay, az = accel_mps2
+        g = GRAVITY_MPS2
+        lim2 = params.fallen_accel_mps2**2
+        zz = az * az
 
-    def near(x: float, y: float) -> bool:  # the specific force within the limit of (x, y, 0)
-        return tilted and (ax - x) ** 2 + (ay - y) ** 2 + az * az < lim2
+        def near(x: float, y: float) -> bool:  # the specific force within the limit of (x, y, 0)
+            return (ax - x) ** 2 + (ay - y) ** 2 + zz < lim2
 
-    if near(g, 0.0):
-        return "fallen_back"  # the ground pushes along +x: lying on the back
-    if near(-g, 0.0):
-        return "fallen_front"
-    if near(0.0, g) or near(0.0, -g):
-        return "fallen_side"
+        if near(g, 0.0):
+            return "fallen_back"  # the ground pushes along +x: lying on the back
+        if near(-g, 0.0):
+            return "fallen_front"
+        if near(0.0, g) or near(0.0, -g):
+            return "fallen_side"
     lo, hi = params.falling_pitch_rad
     if not lo <= pitch <= hi or abs(roll) > params.falling_roll_rad:
         return "falling"

@@ -81,6 +81,27 @@ _LSP, _RSP, _LSR, _RSR = (
 _ARM_PITCH = math.radians(90.0)
 
 
+_STANDING: dict[tuple[WalkParams, float], tuple[NDArray[np.intp], NDArray[np.float64]]] = {}
+
+
+def _standing_targets(p: WalkParams, foot_h: float) -> tuple[NDArray[np.intp], NDArray[np.float64]]:
+    """The joints `Walk.tick` writes while the walk stands and their values: what its general
+    path gives with both feet at the hips, no lift, sway, turn, arm swing or gyro feedback
+    (computed once per shape: the standing keeper ticks the walk 150 times a second)."""
+    key = (p, foot_h)
+    if key not in _STANDING:
+        zh = -(p.hip_height_m - foot_h)
+        idx: list[int] = []
+        vals: list[float] = []
+        for joints in _LEG_JOINTS:
+            idx += joints
+            vals += leg_ik(0.0, 0.0, zh, p.torso_lean_rad)
+        idx += [_LHYP, _LSP, _RSP, _LSR, _RSR]
+        vals += [0.0, _ARM_PITCH, _ARM_PITCH, 0.15, -0.15]
+        _STANDING[key] = (np.array(idx, dtype=np.intp), np.array(vals))
+    return _STANDING[key]
+
+
 def _smooth(s: float) -> float:
     s = min(1.0, max(0.0, s))
     return s * s * (3.0 - 2.0 * s)
@@ -179,6 +200,11 @@ class Walk:
         if imu is not None:
             self._gyro[0] = 0.6 * self._gyro[0] + 0.4 * imu.gyro_radps[0]
             self._gyro[1] = 0.6 * self._gyro[1] + 0.4 * imu.gyro_radps[1]
+        if not self.active and math.isfinite(self._gyro[0]) and math.isfinite(self._gyro[1]):
+            # standing: the targets below do not change (no feedback, the feet at the hips)
+            idx, vals = _standing_targets(self.p, self.foot_h)
+            out[idx] = vals
+            return out, (0.0 * dt_s, 0.0 * dt_s, 0.0 * dt_s)
         # feedback while stepping only: standing, the stiff ankles hold better without it
         # (with it the standing body rocks, measured)
         on = 1.0 if self.active else 0.0

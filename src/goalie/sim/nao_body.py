@@ -349,12 +349,15 @@ class NaoBody:
         self._fsr_adr = np.array(
             [self._sens[f"{s}Fsr{n}"] for s in "LR" for n in FSR_NAMES], dtype=np.intp
         )
+        self._fsr_list = self._fsr_adr.tolist()
         # the data's arrays read or written every motion tick, held once (an attribute access
         # of MuJoCo's bindings builds a new view each time)
         d = mj_data
         self._qpos: NDArray[np.float64] = d.qpos  # type: ignore[attr-defined]
         self._sensordata: NDArray[np.float64] = d.sensordata  # type: ignore[attr-defined]
         self._site_xmat: NDArray[np.float64] = d.site_xmat  # type: ignore[attr-defined]
+        self._imu_up: NDArray[np.float64] = self._site_xmat[self.imu_site, 6:9]
+        """A view of the IMU site's rotation's third row (world z in the torso frame)."""
         self._ctrl_arr: NDArray[np.float64] = d.ctrl  # type: ignore[attr-defined]
         self.target = np.zeros(len(LOLA_JOINTS))
         self.stiffness = np.ones(len(LOLA_JOINTS))
@@ -475,23 +478,23 @@ class NaoBody:
         `normals` draws from (41 normals a reading, in the same order), for less per call."""
         w = normals.take(_READ_NORMALS)
         q = self._qpos[self.qadr] + noise.encoder_rad * w[:25]
-        sd = self._sensordata
+        # the rest as Python floats from one list each (a numpy call per value group cost more
+        # than the arithmetic); the same operations in the same order as numpy's
+        z = w[25:].tolist()
+        sd = self._sensordata.tolist()
         g0, a0 = self._gyro_adr, self._acc_adr
-        gx, gy, gz = sd[g0 : g0 + 3].tolist()
-        ax, ay, az = sd[a0 : a0 + 3].tolist()
         # world z in the torso frame: the rotation's third row
-        ux, uy, uz = self._site_xmat[self.imu_site][6:9].tolist()
-        z = w[25:33].tolist()
+        ux, uy, uz = self._imu_up.tolist()
         sg, sa, sn = noise.gyro_radps, noise.accel_mps2, noise.angle_rad
         roll = math.atan2(uy, uz) + sn * z[6]
         pitch = math.atan2(-ux, math.hypot(uy, uz)) + sn * z[7]
         imu = ImuReading(
-            (gx + sg * z[0], gy + sg * z[1], gz + sg * z[2]),
-            (ax + sa * z[3], ay + sa * z[4], az + sa * z[5]),
+            (sd[g0] + sg * z[0], sd[g0 + 1] + sg * z[1], sd[g0 + 2] + sg * z[2]),
+            (sd[a0] + sa * z[3], sd[a0 + 1] + sa * z[4], sd[a0 + 2] + sa * z[5]),
             (roll, pitch),
         )
-        v = sd[self._fsr_adr] / GRAVITY_MPS2 + noise.fsr_kg * w[33:41]
-        f = np.maximum(0.0, v).tolist()
+        sf = noise.fsr_kg
+        f = [max(0.0, sd[a] / GRAVITY_MPS2 + sf * z[8 + i]) for i, a in enumerate(self._fsr_list)]
         return q, imu, FootPressure((f[0], f[1], f[2], f[3]), (f[4], f[5], f[6], f[7]))
 
     def fsr(self, rng: np.random.Generator | None, noise: SensorNoise) -> FootPressure:
