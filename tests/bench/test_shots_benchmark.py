@@ -2,6 +2,8 @@
 
 import json
 import shutil
+import sys
+import threading
 
 import pytest
 
@@ -179,3 +181,30 @@ def test_sim_summary_is_the_benchmarks_definition(small_run):
     for k in ("shots", "on_target", "threats", "saves", "goals", "own_goals", "timeouts"):
         assert s[k] == m[k], k
     assert s["save_rate"] == m["save_rate"]
+
+
+def test_spawned_workers_give_the_same_results(small_run, monkeypatch):
+    # the fallback where forking is not safe (pixels, another thread in the parent)
+    from goalie.bench import runner
+
+    monkeypatch.setattr(runner, "_can_fork", lambda tasks: False)
+    two = run_benchmark(SettingsSpec(), "standard", 6, 5, "features", ["ours", "stand"], workers=2)
+    assert _key(two) == _key(small_run)
+
+
+def test_messages_hold_every_task_once_no_keeper_last():
+    from goalie.bench.runner import EpisodeTask, _can_fork, _chunks
+    from goalie.sim.shots import ShotSpec
+
+    shot = ShotSpec.__new__(ShotSpec)  # the chunks never look at the shot
+    tasks = [EpisodeTask(SettingsSpec(), None, "features", shot, i) for i in range(300)]
+    tasks += [EpisodeTask(SettingsSpec(), "ours", "features", shot, i) for i in range(300)]
+    msgs = _chunks(tasks, 2)
+    flat = [i for m in msgs for i, _ in m]
+    assert sorted(flat) == list(range(600))
+    assert [tasks[i].policy for i in flat[:300]] == ["ours"] * 300  # keepers first
+    assert max(len(m) for m in msgs) == 4  # 600 tasks on 2 workers: 4 a message
+    assert [len(m) for m in msgs[-4:]] == [1, 1, 1, 1]  # the end one by one
+    assert _can_fork(tasks[:2]) == (sys.platform == "linux" and threading.active_count() == 1)
+    pixels = [EpisodeTask(SettingsSpec(), "ours", "pixels", shot, 0)]
+    assert not _can_fork(pixels)

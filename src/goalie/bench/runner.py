@@ -4,9 +4,12 @@ determined by its task (settings, policy, tier, shot), so every backend gives th
 from __future__ import annotations
 
 import atexit
+import ctypes
 import gc
 import multiprocessing as mp
 import os
+import sys
+import threading
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -122,14 +125,77 @@ def _run_indexed(item: tuple[int, EpisodeTask]) -> tuple[int, EpisodeRecord]:
     return item[0], run_task(item[1])
 
 
+def _run_chunk(items: list[tuple[int, EpisodeTask]]) -> list[tuple[int, EpisodeRecord]]:
+    return [_run_indexed(it) for it in items]
+
+
 def _init_worker() -> None:
     os.environ.setdefault("MUJOCO_GL", "osmesa")
+
+
+_INHERITED: list[dict[tuple[Any, ...], Any]] = []
+"""A forked worker's copy of the parent's sessions, kept alive and never used: its sockets
+(the built-in GameController's) are the parent's, and freeing it would close a renderer that
+belongs to the parent."""
+
+
+def _init_forked_worker() -> None:
+    """A worker forked from the parent: own sessions, one BLAS thread (the parent's thread
+    count came with the fork; `_ONE_THREAD` is read only when numpy is imported)."""
+    _init_worker()
+    if _SESSIONS:
+        _INHERITED.append(dict(_SESSIONS))
+        _SESSIONS.clear()
+    _one_blas_thread()
+
+
+def _one_blas_thread() -> None:
+    """OpenBLAS in this process to one thread, if numpy's is found (else nothing)."""
+    try:
+        with open("/proc/self/maps") as f:
+            libs = {line.split()[-1] for line in f if "openblas" in line.lower()}
+    except OSError:
+        return
+    for path in libs:
+        try:
+            lib = ctypes.CDLL(path)
+        except OSError:
+            continue
+        for name in ("scipy_openblas_set_num_threads64_", "openblas_set_num_threads64_"):
+            fn = getattr(lib, name, None)
+            if fn is not None:
+                fn(1)
+                return
 
 
 _ONE_THREAD = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 """One BLAS thread per worker: the workers already fill the cores, and idle BLAS threads spin.
 Set in the environment the workers start with (BLAS reads it when numpy is imported, before
 any initializer runs)."""
+
+
+def _can_fork(tasks: Sequence[EpisodeTask]) -> bool:
+    """Workers may be forked from this process (Linux, nothing rendered, no other thread that
+    could hold a lock the child needs): they then start without importing the package again
+    (about 1 s of each worker's start here, spawned)."""
+    return (
+        sys.platform == "linux"
+        and threading.active_count() == 1
+        and all(t.tier != "pixels" for t in tasks)
+    )
+
+
+def _chunks(tasks: Sequence[EpisodeTask], workers: int) -> list[list[tuple[int, EpisodeTask]]]:
+    """The tasks as the messages to the workers: the keeper episodes first, a few per message
+    in long runs (the parent's pickling then costs a third), the cheap no-keeper episodes
+    (a tenth of a keeper's) last, so that the cores finish within a short episode of each
+    other; the last few one by one."""
+    items = sorted(enumerate(tasks), key=lambda it: it[1].policy is None)
+    size = max(1, min(4, len(tasks) // (workers * 50)))
+    tail = min(len(items), 2 * workers)
+    head = items[: len(items) - tail]
+    out = [head[i : i + size] for i in range(0, len(head), size)]
+    return out + [[it] for it in items[len(items) - tail :]]
 
 
 def iter_results(
@@ -143,7 +209,16 @@ def iter_results(
         for i, t in enumerate(tasks):
             yield i, run_task(t)
         return
-    ctx = mp.get_context("spawn")
+    if _can_fork(tasks):
+        pool = mp.get_context("fork").Pool(workers, initializer=_init_forked_worker)
+    else:
+        pool = _spawn_pool(tasks, workers)
+    with pool:
+        for done in pool.imap_unordered(_run_chunk, _chunks(tasks, workers)):
+            yield from done
+
+
+def _spawn_pool(tasks: Sequence[EpisodeTask], workers: int) -> Any:
     env = dict(_ONE_THREAD)
     if all(t.tier != "pixels" for t in tasks):
         # Nothing to render: MuJoCo then starts without its GL back end (PyOpenGL's import
@@ -152,18 +227,13 @@ def iter_results(
     saved = {k: os.environ.get(k) for k in env}
     os.environ.update(env)
     try:
-        pool = ctx.Pool(workers, initializer=_init_worker)
+        return mp.get_context("spawn").Pool(workers, initializer=_init_worker)
     finally:
         for k, v in saved.items():
             if v is None:
                 os.environ.pop(k, None)
             else:
                 os.environ[k] = v
-    # A few episodes per message in long runs: the parent's pickling then costs a third; short
-    # runs (and the end of a long one) keep the cores evenly loaded with single episodes.
-    chunk = max(1, min(4, len(tasks) // (workers * 50)))
-    with pool:
-        yield from pool.imap_unordered(_run_indexed, list(enumerate(tasks)), chunksize=chunk)
 
 
 def _iter_ray(tasks: Sequence[EpisodeTask], address: str) -> Iterator[tuple[int, EpisodeRecord]]:
