@@ -1,8 +1,9 @@
 """`shots_per_s_features`: keeper episodes per wall-clock second at the features tier on all
 cores (the `ours` policy, suite `standard`), for a run of 300 shots, the size the save-rate
-targets ask for (n >= 300), so the worker start (about 0.8 s: imports, compiled kernels, the
-sessions) weighs as much as in a real run; `shots_per_s_features_60`: the same for a 60-shot
-run. The wall time includes the no-keeper baseline episodes every run needs.
+targets ask for (n >= 300), so the worker start (compiled kernels, the sessions; the imports
+too where workers are spawned rather than forked, `bench/runner.py`) weighs as much as in a
+real run; `shots_per_s_features_60`: the same for a 60-shot run. The wall time includes the
+no-keeper baseline episodes every run needs.
 `shots_per_s_features_dynamic` (or `_kinematic` when `sim.body` is "dynamic"): the 300-shot
 figure with the other keeper body.
 `realtime_factor_pixels`: simulated seconds per wall-clock second at the pixels tier
