@@ -81,25 +81,18 @@ _LSP, _RSP, _LSR, _RSR = (
 _ARM_PITCH = math.radians(90.0)
 
 
-_STANDING: dict[tuple[WalkParams, float], tuple[NDArray[np.intp], NDArray[np.float64]]] = {}
-
-
 def _standing_targets(p: WalkParams, foot_h: float) -> tuple[NDArray[np.intp], NDArray[np.float64]]:
     """The joints `Walk.tick` writes while the walk stands and their values: what its general
-    path gives with both feet at the hips, no lift, sway, turn, arm swing or gyro feedback
-    (computed once per shape: the standing keeper ticks the walk 150 times a second)."""
-    key = (p, foot_h)
-    if key not in _STANDING:
-        zh = -(p.hip_height_m - foot_h)
-        idx: list[int] = []
-        vals: list[float] = []
-        for joints in _LEG_JOINTS:
-            idx += joints
-            vals += leg_ik(0.0, 0.0, zh, p.torso_lean_rad)
-        idx += [_LHYP, _LSP, _RSP, _LSR, _RSR]
-        vals += [0.0, _ARM_PITCH, _ARM_PITCH, 0.15, -0.15]
-        _STANDING[key] = (np.array(idx, dtype=np.intp), np.array(vals))
-    return _STANDING[key]
+    path gives with both feet at the hips, no lift, sway, turn, arm swing or gyro feedback."""
+    zh = -(p.hip_height_m - foot_h)
+    idx: list[int] = []
+    vals: list[float] = []
+    for joints in _LEG_JOINTS:
+        idx += joints
+        vals += leg_ik(0.0, 0.0, zh, p.torso_lean_rad)
+    idx += [_LHYP, _LSP, _RSP, _LSR, _RSR]
+    vals += [0.0, _ARM_PITCH, _ARM_PITCH, 0.15, -0.15]
+    return np.array(idx, dtype=np.intp), np.array(vals)
 
 
 def _smooth(s: float) -> float:
@@ -126,6 +119,8 @@ class Walk:
         self._step_to = ([0.0, 0.0], [0.0, 0.0], 0.0)
         self._gyro = [0.0, 0.0]
         self.steps = 0
+        self._standing: tuple[NDArray[np.intp], NDArray[np.float64]] | None = None
+        """`_standing_targets` once (the standing keeper ticks the walk 150 times a second)."""
 
     def request(self, vx: float, vy: float, vtheta: float) -> None:
         """Walk at (vx, vy) m/s and vtheta rad/s (clipped); all zero: stop after the step."""
@@ -202,7 +197,9 @@ class Walk:
             self._gyro[1] = 0.6 * self._gyro[1] + 0.4 * imu.gyro_radps[1]
         if not self.active and math.isfinite(self._gyro[0]) and math.isfinite(self._gyro[1]):
             # standing: the targets below do not change (no feedback, the feet at the hips)
-            idx, vals = _standing_targets(self.p, self.foot_h)
+            if self._standing is None:
+                self._standing = _standing_targets(self.p, self.foot_h)
+            idx, vals = self._standing
             out[idx] = vals
             return out, (0.0 * dt_s, 0.0 * dt_s, 0.0 * dt_s)
         # feedback while stepping only: standing, the stiff ankles hold better without it
