@@ -292,6 +292,7 @@ REFERENCE = {
     "start_latency_s": 0.02,
     "min_gain": 0.05,
     "deadline_max_time_std_s": math.inf,
+    "penalty_deadline_max_time_std_s": math.inf,
     "deadline_min_value": 0.0,
     "time_nodes": 3.0,
 }
@@ -543,6 +544,8 @@ def test_ours_penalty_parameters_leave_other_shots_alone(settings, field):
         penalty_info_shrink=0.1,
         penalty_early_inflation=5.0,
         penalty_time_nodes=15.0,
+        penalty_prior_truncate=1.0,
+        penalty_deadline_max_time_std_s=0.01,
     )
     assert [a.decide(c) for c in cases] == [b.decide(c) for c in cases]
 
@@ -776,3 +779,85 @@ def test_ours_shipped_deadline_allows_for_a_long_first_time(settings, field):
     assert d.action == "dive_left" and "deadline" in d.reason, d.reason
     old = type(pol)(dataclasses.replace(pol.params, deadline_z=1.0, min_time_std_s=0.02), field)
     assert old.decide(i).action == "none"
+
+
+@pytest.mark.parametrize(
+    ("mu", "s", "lo", "hi"),
+    [(0.0, 1.0, -1.0, 1.0), (1.32, 0.61, -0.85, 0.85), (-0.2, 0.1, -0.85, 0.85)],
+)
+def test_truncated_normal_matches_a_numerical_integral(mu, s, lo, hi):
+    import numpy as np
+
+    from goalie.behavior.policies.ours import truncated_normal
+
+    y = np.linspace(lo, hi, 200_001)
+    w = np.exp(-0.5 * ((y - mu) / s) ** 2)
+    m = float(np.sum(w * y) / np.sum(w))
+    sd = float(np.sqrt(np.sum(w * (y - m) ** 2) / np.sum(w)))
+    got = truncated_normal(mu, s, lo, hi)
+    assert got[0] == pytest.approx(m, abs=1e-5)
+    assert got[1] == pytest.approx(sd, abs=1e-5)
+
+
+def test_truncated_normal_far_outside_the_window_is_its_edge():
+    from goalie.behavior.policies.ours import truncated_normal
+
+    assert truncated_normal(9.0, 0.1, -0.85, 0.85) == (0.85, 0.0)
+    assert truncated_normal(-9.0, 0.1, -0.85, 0.85) == (-0.85, 0.0)
+
+
+def test_ours_penalty_prior_truncate_narrows_a_wide_first_estimate(settings, field):
+    # A penalty kick's first estimate beyond the post and uncertain (1.3 +- 0.6 m): clamped,
+    # the policy keeps the 0.6 m std about the window's edge (0.85 m), beyond the dive's reach;
+    # conditioned on the goal mouth, it is 0.50 +- 0.29 m, and the left dive covers more of it.
+    mark = field.penalty_mark(own=True)
+    x0, y0 = mark.x - KEEPER.x, mark.y - KEEPER.y
+    values = {}
+    for k in (0.0, 1.0):
+        pol = _ours(settings, field, penalty_prior_truncate=k)
+        rest = make_inputs(settings, field, x0, y0, 0.0, 0.0, time_s=10.0)
+        pol.decide(dataclasses.replace(rest, ball=dataclasses.replace(rest.ball, resting=True)))
+        roll = make_inputs(settings, field, x0 - 0.07, y0 + 0.02, -2.0, 0.5, time_s=10.0 + 1 / 30)
+        wide = dataclasses.replace(roll.shot, keeper_crossing_y_m=1.3, keeper_crossing_std_m=0.6)
+        pol.decide(dataclasses.replace(roll, shot=wide))
+        assert pol.penalty_kick
+        values[k] = pol.candidates["dive_left"]
+    assert values[1.0] > values[0.0] + 0.05, values
+
+
+def test_ours_penalty_deadline_cap_applies_to_a_penalty_kick_only(settings, field):
+    i = _uncertain_time(make_inputs(settings, field, 1.0, 0.45, -1.9, 0.0, sigma_m=0.05), 0.6)
+    d = _ours(settings, field, deadline_z=1.0, penalty_deadline_max_time_std_s=0.05).decide(i)
+    assert "deadline" in d.reason, d.reason
+
+
+def _penalty_roll(pol, settings, field, time_s, **shot):
+    """`pol` sees a ball rest on the penalty mark, then rolling at `time_s` with the shot
+    prediction's fields replaced by `shot`; the decision."""
+    mark = field.penalty_mark(own=True)
+    x0, y0 = mark.x - KEEPER.x, mark.y - KEEPER.y
+    rest = make_inputs(settings, field, x0, y0, 0.0, 0.0, time_s=10.0)
+    pol.decide(dataclasses.replace(rest, ball=dataclasses.replace(rest.ball, resting=True)))
+    roll = make_inputs(settings, field, x0 - 0.07, y0 + 0.02, -2.0, 0.5, time_s=time_s)
+    return pol.decide(dataclasses.replace(roll, shot=dataclasses.replace(roll.shot, **shot)))
+
+
+def test_ours_penalty_goal_probability_floors_the_first_estimates_only(settings, field):
+    # The first rolling cycle of a penalty kick says p_goal 0.15: without the floor no threat;
+    # with it the kick is a threat. Once the track is older than the floor's time, 0.15 holds.
+    low = {"goal_probability": 0.15}
+    d = _penalty_roll(_ours(settings, field), settings, field, 10.0 + 1 / 30, **low)
+    assert "no threat" in d.reason, d.reason
+    kw = {"penalty_goal_probability": 1.0, "penalty_goal_probability_s": 0.1}
+    pol = _ours(settings, field, **kw)
+    d = _penalty_roll(pol, settings, field, 10.0 + 1 / 30, **low)
+    assert pol.penalty_kick and "no threat" not in d.reason, d.reason
+    later = pol.decide(
+        dataclasses.replace(
+            make_inputs(settings, field, 0.5, 0.1, -2.0, 0.5, time_s=10.0 + 1 / 30 + 0.2),
+            shot=dataclasses.replace(
+                make_inputs(settings, field, 0.5, 0.1, -2.0, 0.5).shot, goal_probability=0.15
+            ),
+        )
+    )
+    assert pol.penalty_kick and "no threat" in later.reason, later.reason

@@ -28,8 +28,11 @@ The coverage is averaged over the arrival time at `time_nodes` Gauss-Hermite nod
 (`penalty_time_nodes` on a penalty kick).
 
 Penalty kicks (the ball starts from rest on the penalty mark, the keeper on its line): the same
-rule, with the crossing's mean clamped to the goal mouth widened by `penalty_prior_margin_m`
-(a penalty is aimed at the goal, so an estimate beyond the posts is noise), its own
+rule, with the crossing's estimate conditioned on the goal mouth widened by
+`penalty_prior_margin_m` (a penalty is aimed at the goal, so an estimate beyond the posts is
+noise: with `penalty_prior_truncate` the truncated normal's mean and std, else the mean clamped),
+the goal probability at least `penalty_goal_probability` for the first
+`penalty_goal_probability_s` of the track (keeper-analysis.md section 13), its own
 `penalty_defer_margin`, and its own ground cost (after a penalty kick nothing follows that a
 keeper on the ground would miss, so a plant or dive is not worse than a squat that reaches less),
 and its own look-ahead depth, variance shrink and early inflation (`penalty_*`).
@@ -86,10 +89,18 @@ PARAM_BOUNDS: Mapping[str, tuple[float, float]] = MappingProxyType(
         "penalty_early_inflation": (0.0, 10.0),
         "time_nodes": (1.0, 15.0),
         "penalty_time_nodes": (1.0, 15.0),
+        "penalty_prior_truncate": (0.0, 1.0),
+        "penalty_deadline_max_time_std_s": (0.0, 10.0),
+        "penalty_goal_probability": (0.0, 1.0),
+        "penalty_goal_probability_s": (0.0, 10.0),
     }
 )
 """Valid range of every parameter (inclusive); config/policy_ours.toml and `goalie tune`'s
 search ranges must stay inside."""
+
+
+_WHOLE = ("lookahead_steps", "time_nodes", "prior_truncate")
+"""Parameters (by the end of their name) that must be whole numbers."""
 
 
 def gauss_nodes(n: int) -> tuple[tuple[float, ...], tuple[float, ...]]:
@@ -177,6 +188,19 @@ class OursParams:
     waiting looks free until it suddenly costs two thirds of the dive's cover."""
     penalty_time_nodes: float = 3.0
     """`time_nodes` for a penalty kick."""
+    penalty_prior_truncate: float = 0.0
+    """On a penalty kick, 1: the crossing's estimate N(mu, sigma^2) is conditioned on the goal
+    mouth widened by `penalty_prior_margin_m` (the truncated normal's mean and std); 0: only its
+    mean is clamped to that window (a whole number)."""
+    penalty_deadline_max_time_std_s: float = math.inf
+    """`deadline_max_time_std_s` for a penalty kick (inf: as it comes)."""
+    penalty_goal_probability: float = 0.0
+    """On a penalty kick the goal probability is taken as at least this (the kick is aimed at
+    the goal; the prediction's first estimates, uncertain in speed and direction, say 0.1-0.5
+    for shots that score, and a low value forbids the dive and makes standing look as good)."""
+    penalty_goal_probability_s: float = 0.0
+    """... for this long after the ball is first seen rolling, seconds (later estimates' goal
+    probability is right, and a floor then dives for penalties that miss)."""
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -186,7 +210,7 @@ class OursParams:
                 continue  # inf: the rule is off
             if not lo <= v <= hi:  # NaN fails too
                 raise ConfigError(f"policy_ours: key '{f.name}' = {v} outside [{lo}, {hi}]")
-            if f.name.endswith(("lookahead_steps", "time_nodes")) and v != round(v):
+            if f.name.endswith(_WHOLE) and v != round(v):
                 raise ConfigError(f"policy_ours: key '{f.name}' = {v} is not a whole number")
 
 
@@ -207,6 +231,29 @@ def _covered(
         t = max(tk + ts * z, 0.0) - delay
         p += w * coverage_probability(m, mu, s, max(t, 0.0), r)
     return p
+
+
+def _norm_cdf(z: float) -> float:
+    return 0.5 * math.erfc(-z / math.sqrt(2.0))
+
+
+def _norm_pdf(z: float) -> float:
+    return math.exp(-0.5 * z * z) / math.sqrt(2.0 * math.pi)
+
+
+def truncated_normal(mu: float, s: float, lo: float, hi: float) -> tuple[float, float]:
+    """Mean and standard deviation of N(mu, s^2) conditioned on [lo, hi] (lo < hi). Where the
+    window holds almost none of its mass, the nearer edge with no spread."""
+    if s <= 0.0:
+        return min(max(mu, lo), hi), 0.0
+    a, b = (lo - mu) / s, (hi - mu) / s
+    mass = _norm_cdf(b) - _norm_cdf(a)
+    if mass < 1e-9:
+        return (lo if mu < lo else hi), 0.0
+    pa, pb = _norm_pdf(a), _norm_pdf(b)
+    d = (pa - pb) / mass
+    var = 1.0 + (a * pa - b * pb) / mass - d * d
+    return mu + s * d, s * math.sqrt(max(var, 0.0))
 
 
 def time_to_reach(m: MotionReach, y_abs_m: float, ball_radius_m: float) -> float:
@@ -278,12 +325,16 @@ class OursPolicy:
         age = self._track(inputs, crossing)
         if not fresh:
             return DefenceDecision("none", reason="ours: no ball")
+        penalty = self._penalty and self.field is not None
         g = shot.goal_probability
+        if penalty and age <= p.penalty_goal_probability_s:
+            # a penalty kick is aimed at the goal; its first estimates' speed and direction are
+            # so uncertain that the prediction says 0.1-0.5 for shots that score
+            g = max(g, p.penalty_goal_probability)
         if g < p.min_goal_probability or not crossing:
             return DefenceDecision("none", reason=f"ours: no threat (p_goal {g:.2f})")
         if t_k > p.max_time_s:
             return DefenceDecision("none", reason=f"ours: ball {t_k:.2f} s away")
-        penalty = self._penalty and self.field is not None
         infl = 1.0
         if p.early_s > 0.0:
             early = p.penalty_early_inflation if penalty else p.early_inflation
@@ -291,7 +342,7 @@ class OursPolicy:
         sigma = max(shot.keeper_crossing_std_m * infl, p.min_std_m)
         t_std = shot.time_to_keeper_std_s if math.isfinite(shot.time_to_keeper_std_s) else 0.0
         margin, ground_cost, t_floor = p.defer_margin, p.ground_cost_per_s, p.min_time_std_s
-        deadline_z = p.deadline_z
+        deadline_z, t_cap = p.deadline_z, p.deadline_max_time_std_s
         steps, shrink = round(p.lookahead_steps), p.info_shrink
         t_nodes = self._t_nodes
         if penalty and self.field is not None:
@@ -301,7 +352,12 @@ class OursPolicy:
             steps, shrink = round(p.penalty_lookahead_steps), p.penalty_info_shrink
             t_floor = p.penalty_min_time_std_s
             lim = self.field.dims.goal_inner_width_m / 2.0 + p.penalty_prior_margin_m
-            mu = min(max(mu, -lim), lim)
+            if p.penalty_prior_truncate:
+                mu, sigma = truncated_normal(mu, sigma, -lim, lim)
+                sigma = max(sigma, p.min_std_m)
+            else:
+                mu = min(max(mu, -lim), lim)
+            t_cap = p.penalty_deadline_max_time_std_s
         t_std = max(t_std * infl, t_floor)
         # The robot's own delay (frame delivery, computation, pick-up) comes before the motion's.
         r, lat = p.ball_radius_m, p.start_latency_s + inputs.decision_latency_s
@@ -333,7 +389,7 @@ class OursPolicy:
         # Out of time: a later start would leave the best motion too little time to get there
         # (the arrival's lower bound), so what waiting would tell comes too late to use.
         if math.isfinite(deadline_z) and now[best.name] >= p.deadline_min_value:
-            left = t_k - deadline_z * min(t_std, p.deadline_max_time_std_s) - lat - wait
+            left = t_k - deadline_z * min(t_std, t_cap) - lat - wait
             if left < time_to_reach(best, abs(mu), r):
                 return DefenceDecision(action, target_y_m=mu, reason=f"{why}, deadline")
         # The value of deciding k look-aheads later, on better data (k = 1 .. steps): wait
