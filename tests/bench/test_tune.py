@@ -161,3 +161,19 @@ def test_lookahead_steps_are_searched_as_whole_numbers(tmp_path):
     files = T.write_toml(res, tmp_path / "tuned.toml")
     p = parse_dataclass(OursParams, tomllib.loads(files[0].read_text()), "tuned.toml")
     assert p.penalty_lookahead_steps == round(p.penalty_lookahead_steps)
+
+
+def test_every_whole_number_parameter_is_searched_as_one(tmp_path):
+    # The penalty space's switches and counts (the truncated prior, the time nodes) come out
+    # of the search as whole numbers, which OursParams requires.
+    space = {
+        "penalty_prior_truncate": (0.0, 1.0),
+        "penalty_time_nodes": (3.0, 11.0),
+        "early_s": (0.0, 0.1),
+        "min_gain": (0.0, 0.2),
+    }
+    res = T.tune(SettingsSpec(), "penalty", 6, 3, space=space, evaluate=_fake)
+    for t in res.report["trials"]:
+        for k in ("penalty_prior_truncate", "penalty_time_nodes"):
+            assert t["params"][k] == round(t["params"][k]), t
+    assert {t["params"]["penalty_prior_truncate"] for t in res.report["trials"]} <= {0.0, 1.0}

@@ -59,9 +59,16 @@ PENALTY_SPACE: dict[str, tuple[float, float]] = {
     "penalty_lookahead_steps": (1.0, 5.0),
     "penalty_info_shrink": (0.2, 0.9),
     "penalty_early_inflation": (0.0, 2.0),
+    "penalty_time_nodes": (3.0, 11.0),
+    "penalty_prior_truncate": (0.0, 1.0),
+    "penalty_deadline_max_time_std_s": (0.05, 0.5),
 }
 """Only the parameters a penalty kick uses (`--space penalty`): tuning them cannot change the
-keeper on any other shot."""
+keeper on any other shot. Not `penalty_goal_probability`: the penalty suite has no kick that
+misses, so its score cannot see the dives such a floor makes for one."""
+
+WHOLE_NUMBER_PARAMS = ("lookahead_steps", "time_nodes", "prior_truncate")
+"""Parameters (by the end of their name) searched as whole numbers, as `OursParams` requires."""
 
 SPACES = {"default": SEARCH_SPACE, "penalty": PENALTY_SPACE}
 
@@ -220,6 +227,28 @@ def _map(
     yield from _POOL.get(workers).imap_unordered(fn, tasks)
 
 
+def _connect_ray(address: str | None, workers: int) -> bool:
+    """Connect to Ray once for a whole search (`ray_map` otherwise starts and stops a cluster per
+    batch of trials, and its workers' keeper sessions with it: about 3 s and a world load per
+    batch); True when this call connected, so the caller shuts it down."""
+    if address is None:
+        return False
+    try:
+        import ray
+    except ImportError as e:
+        raise TuneError("--ray needs the 'ray' package: pip install 'goalie[ray]'") from e
+    if ray.is_initialized():
+        return False
+    from goalie.bench.ray_local import init_local_ray
+
+    env = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
+    if address == "local":
+        init_local_ray(max(workers, 1), env)
+    else:
+        ray.init(address=address, log_to_driver=False, runtime_env={"env_vars": env})
+    return True
+
+
 class _Pools:
     """One spawn pool for a whole search (worker sessions live across trials)."""
 
@@ -335,7 +364,7 @@ def tune(
     study.enqueue_trial({k: min(max(base[k], lo), hi) for k, (lo, hi) in space.items()})
     dists: dict[str, optuna.distributions.BaseDistribution] = {
         k: optuna.distributions.FloatDistribution(
-            lo, hi, step=1.0 if k.endswith(("lookahead_steps", "time_nodes")) else None
+            lo, hi, step=1.0 if k.endswith(WHOLE_NUMBER_PARAMS) else None
         )
         for k, (lo, hi) in space.items()
     }
@@ -343,6 +372,7 @@ def tune(
     batch = max(1, workers)
     t0 = time.perf_counter()
     done = 0
+    ray_started = _connect_ray(ray_address, workers)
     try:
         while done < budget:
             k = min(batch, budget - done)
@@ -370,6 +400,10 @@ def tune(
                     progress(done, r)
     finally:
         _POOL.close()
+        if ray_started:
+            import ray
+
+            ray.shutdown()
     wall = time.perf_counter() - t0
     complete = [t for t in trials if t["state"] == "complete"]
     if not complete:
