@@ -177,3 +177,27 @@ def test_every_whole_number_parameter_is_searched_as_one(tmp_path):
         for k in ("penalty_prior_truncate", "penalty_time_nodes"):
             assert t["params"][k] == round(t["params"][k]), t
     assert {t["params"]["penalty_prior_truncate"] for t in res.report["trials"]} <= {0.0, 1.0}
+
+
+def test_a_search_connects_to_ray_once_and_shuts_it_down(monkeypatch):
+    # Two batches of two trials on one local cluster (each batch used to start and stop its
+    # own, with its workers' keeper sessions); none is left running after the search.
+    ray = pytest.importorskip("ray")
+    import sys
+
+    from goalie.bench import ray_local
+
+    ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])
+    started = []
+    real = ray_local.init_local_ray
+
+    def counting(num_cpus, env_vars=None):
+        started.append(num_cpus)
+        return real(num_cpus, env_vars)
+
+    monkeypatch.setattr(ray_local, "init_local_ray", counting)
+    assert not ray.is_initialized()
+    res = T.tune(SettingsSpec(), "penalty", 4, 3, workers=2, ray_address="local", evaluate=_fake)
+    assert len(res.report["trials"]) == 4
+    assert started == [2]
+    assert not ray.is_initialized()
