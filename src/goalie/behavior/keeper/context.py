@@ -344,9 +344,3 @@ def clear_of_goal(field: FieldGeometry, ball: FieldXY, preferred_rad: float) -> 
         if abs(h) <= math.pi / 2 and clear(h):
             return h
     return preferred_rad
-    side = 1.0 if ball.y >= 0.0 else -1.0  # never across the goal's front
-    for k in range(1, 37):
-        h = preferred_rad + side * math.radians(5.0 * k)
-        if abs(h) <= math.pi / 2 and clear(h):
-            return h
-    return preferred_rad
