@@ -12,7 +12,13 @@ import time
 import numpy as np
 import pytest
 
-from goalie.port.camera import CameraUnavailable, SocketCameras, V4l2Camera
+from goalie.port.camera import (
+    CameraUnavailable,
+    CapturedFrame,
+    SocketCameras,
+    V4l2Camera,
+    _Latest,
+)
 from goalie.port.camera_wire import (
     HEADER,
     SUBSCRIBE,
@@ -144,3 +150,20 @@ def test_subscription_round_trip_and_refusals() -> None:
     for bad in (pack_subscription(False, False), b"GSUB", b"XSUB\x01"):
         with pytest.raises(WireError):
             unpack_subscription(bad)
+
+
+def test_overwritten_counts_only_frames_no_reader_saw() -> None:
+    cam = _Latest("lower")
+    img = np.zeros((2, 4, 2), np.uint8)
+    for seq in range(3):
+        cam.put(CapturedFrame("lower", img, float(seq), seq))
+        got = cam.latest()  # a cycle takes each frame as it comes
+        assert got is not None and got.sequence == seq
+    assert cam.stats["overwritten"] == 0
+    cam.put(CapturedFrame("lower", img, 3.0, 3))
+    cam.put(CapturedFrame("lower", img, 4.0, 4))  # frame 3 was never seen
+    assert cam.stats["overwritten"] == 1 and cam.stats["frames"] == 5
+    got = cam.latest()
+    assert got is not None and got.sequence == 4
+    assert cam.read(0.01) is None  # latest() took frame 4: nothing new to read
+    assert cam.stats["timeouts"] == 1

@@ -100,7 +100,12 @@ class _Latest:
             return self._frame
 
     def latest(self) -> CapturedFrame | None:
-        return self._frame
+        """The newest frame at once, read or not (marked read: `overwritten` counts only frames
+        no one saw; the lower camera is taken this way, beside the upper one's frame)."""
+        with self._cv:
+            if self._frame is not None:
+                self._taken = self._frame.sequence
+            return self._frame
 
     def close(self) -> None:
         with self._cv:
