@@ -11,19 +11,44 @@ import warnings
 import cv2
 import numpy as np
 import pytest
+from numpy.typing import NDArray
 
 from goalie.config import Settings
 from goalie.geometry.camera import CameraModel
 from goalie.geometry.transforms import Transform3
+from goalie.perception.cvtypes import U8
 from goalie.perception.field_boundary import extract_field
 from goalie.perception.params import VisionParams
-from goalie.perception.posts import _box_means, _box_means_numpy, detect_posts, seen_median
+from goalie.perception.posts import _box_means, detect_posts, seen_median
 from tests.cameras import camera_looking_at
 
 W, H = 640, 480
 R = 0.05  # post radius, m
 CROSSBAR_Z = 0.75
 GOAL_WIDTH = 1.6
+
+
+def _box_means_numpy(
+    image: U8,
+    x0: NDArray[np.float64],
+    x1: NDArray[np.float64],
+    y0: NDArray[np.float64],
+    y1: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    """`_box_means` in numpy: the reference its compiled sums are checked against."""
+    h, w = image.shape[:2]
+    a = np.clip(np.floor(x0), 0, w).astype(np.int64)
+    b = np.clip(np.ceil(x1), 0, w).astype(np.int64)
+    c = np.clip(np.floor(y0), 0, h).astype(np.int64)
+    d = np.clip(np.ceil(y1), 0, h).astype(np.int64)
+    area = (b - a) * (d - c)
+    if area.size == 0 or not (area > 0).any():
+        return np.zeros((*area.shape, 3)), area > 0
+    ca, cc = int(a.min()), int(c.min())
+    ii = np.asarray(cv2.integral(image[cc : int(d.max()), ca : int(b.max())]), np.float64)
+    a, b, c, d = a - ca, b - ca, c - cc, d - cc
+    s = ii[d, b] - ii[c, b] - ii[d, a] + ii[c, a]
+    return s / np.maximum(area, 1)[..., None], area > 0
 
 
 @pytest.fixture(scope="module")

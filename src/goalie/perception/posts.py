@@ -77,32 +77,9 @@ def _box_means(
     )
     out = np.empty((len(a), 3))
     # Compiled passes over the boxes (a dozen passes and four gathers of (boxes, 3) arrays
-    # in numpy; `_box_means_numpy` is the reference).
+    # in numpy; the numpy reference is in tests/perception/test_posts.py).
     kernels.box_means(ii, a - ca, b - ca, c - cc, d - cc, out)
     return out.reshape(*shape, 3), ((b - a) * (d - c) > 0).reshape(shape)
-
-
-def _box_means_numpy(
-    image: U8,
-    x0: NDArray[np.float64],
-    x1: NDArray[np.float64],
-    y0: NDArray[np.float64],
-    y1: NDArray[np.float64],
-) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-    """`_box_means` in numpy (the reference of its compiled sums)."""
-    h, w = image.shape[:2]
-    a = np.clip(np.floor(x0), 0, w).astype(np.int64)
-    b = np.clip(np.ceil(x1), 0, w).astype(np.int64)
-    c = np.clip(np.floor(y0), 0, h).astype(np.int64)
-    d = np.clip(np.ceil(y1), 0, h).astype(np.int64)
-    area = (b - a) * (d - c)
-    if area.size == 0 or not (area > 0).any():
-        return np.zeros((*area.shape, 3)), area > 0
-    ca, cc = int(a.min()), int(c.min())
-    ii = np.asarray(cv2.integral(image[cc : int(d.max()), ca : int(b.max())]), np.float64)
-    a, b, c, d = a - ca, b - ca, c - cc, d - cc
-    s = ii[d, b] - ii[c, b] - ii[d, a] + ii[c, a]
-    return s / np.maximum(area, 1)[..., None], area > 0
 
 
 @dataclass(frozen=True)
