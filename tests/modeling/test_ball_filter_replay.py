@@ -3,25 +3,17 @@ runs the simulator and is exercised by hand, docs/keeper-analysis.md §10)."""
 
 from __future__ import annotations
 
-import importlib.util
 import math
-import sys
-from pathlib import Path
 from types import SimpleNamespace
 
 import pytest
 
-SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "ball_filter_replay.py"
+from tests.scripts import load_script
 
 
 @pytest.fixture(scope="module")
 def bfr():
-    spec = importlib.util.spec_from_file_location("ball_filter_replay", SCRIPT)
-    assert spec is not None and spec.loader is not None
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules["ball_filter_replay"] = mod
-    spec.loader.exec_module(mod)
-    return mod
+    return load_script("ball_filter_replay")
 
 
 def test_goal_line_crossing_of_a_rolling_ball(bfr):

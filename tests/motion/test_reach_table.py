@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
 
@@ -11,16 +10,11 @@ import pytest
 import goalie.motion.reach as kf
 from goalie.motion.keyframes import MotionDataError
 from goalie.motion.reach import load_reach_table
-
-SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "reach_tables.py"
+from tests.scripts import load_script
 
 
 def _script():  # type: ignore[no-untyped-def]
-    spec = importlib.util.spec_from_file_location("reach_tables", SCRIPT)
-    assert spec is not None and spec.loader is not None
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_script("reach_tables")
 
 
 BENCH = {

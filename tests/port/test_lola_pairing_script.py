@@ -3,24 +3,16 @@ robot-sim, the keeper and the simulator for minutes and is run by hand, docs/nao
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
 from types import ModuleType
 
 import pytest
 
-SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "lola_pairing.py"
+from tests.scripts import load_script
 
 
 @pytest.fixture(scope="module")
 def pairing() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("lola_pairing", SCRIPT)
-    assert spec is not None and spec.loader is not None
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules["lola_pairing"] = mod
-    spec.loader.exec_module(mod)
-    return mod
+    return load_script("lola_pairing")
 
 
 def test_the_in_process_run_takes_the_lola_runs_rate_and_latency(pairing: ModuleType) -> None:
