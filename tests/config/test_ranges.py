@@ -109,3 +109,15 @@ def test_the_layer_that_sets_a_bad_value_is_named():
     s.add_override("localization.num_particles=0")
     with pytest.raises(ConfigError, match=r"^--set localization\.\*: key 'num_particles'"):
         s.load(_cls(MODULES["localization"]), "localization")
+
+
+def test_ours_takes_its_range_from_the_tuners_bounds():
+    # One range per parameter: a negative defer margin (dive a little more eagerly) is inside
+    # the bounds `goalie tune` searches, so it loads; past the bound it is refused.
+    s = Settings()
+    s.add_override("policy_ours.defer_margin=-0.1")
+    assert s.load(_cls(MODULES["policy_ours"]), "policy_ours").defer_margin == -0.1
+    s = Settings()
+    s.add_override("policy_ours.defer_margin=0.6")
+    with pytest.raises(ConfigError, match="defer_margin"):
+        s.load(_cls(MODULES["policy_ours"]), "policy_ours")

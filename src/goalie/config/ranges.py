@@ -462,18 +462,7 @@ RANGES: dict[str, dict[str, Range]] = {
         "min_margin_m": NON_NEG,
         "lead_s": NON_NEG,
     },
-    "goalie.behavior.policies.ours.OursParams": {
-        "min_goal_probability": PROB,
-        "min_goal_probability_fall": PROB,
-        "ground_cost_per_s": NON_NEG,
-        "wait_s": NON_NEG,
-        "defer_margin": NON_NEG,
-        "min_std_m": NON_NEG,
-        "max_time_s": NON_NEG,
-        "min_gain": NON_NEG,
-        "ball_radius_m": NON_NEG,
-        "max_ball_age_s": NON_NEG,
-    },
+    # ours.OursParams: its own PARAM_BOUNDS (the search ranges of `goalie tune`), checked on load.
     "goalie.behavior.policies.runswift.RunswiftParams": {
         "dive_max_line_distance_m": NON_NEG,
         "dive_max_heading_rad": NON_NEG,
