@@ -6,7 +6,14 @@ import math
 
 import numpy as np
 
-from goalie.bench.motions import MotionWorld, draw_disturbance, get_up_once, run_motion_bench
+from goalie.bench.motions import (
+    GET_UP_STARTS,
+    MotionWorld,
+    draw_disturbance,
+    get_up_once,
+    get_up_starts,
+    run_motion_bench,
+)
 from goalie.config import Settings
 
 
@@ -104,3 +111,11 @@ def test_a_dive_from_a_walk_starts_where_the_walk_took_the_body(settings: Settin
     assert a.reach[-1][1] > 0.5  # lying, arms over the head
     out = run_motion_bench(settings, 1, 0, ("dive_left",), from_walk=True)
     assert out["start"] == "walk"
+
+
+def test_only_picks_get_up_starts() -> None:
+    assert get_up_starts(()) == GET_UP_STARTS
+    assert get_up_starts(("get_up", "plant")) == GET_UP_STARTS
+    assert get_up_starts(("get_up.plant",)) == ("plant",)
+    assert get_up_starts(("get_up.push_back", "get_up.plant")) == ("plant", "push_back")
+    assert get_up_starts(("plant", "walk")) == ()

@@ -629,8 +629,9 @@ def run_motion_bench(
         result["walk"] = run_walk_bench(world, runs, seed, progress, walk_m)
     if not only or "walk_start" in only:
         result["walk_start"] = run_walk_start_bench(world, max(2, runs // 4), seed)
-    if (not only or "get_up" in only) and any(n.startswith("get_up_") for n in world.motions):
-        result["get_up"] = run_get_up_bench(world, runs, seed, progress)
+    starts = get_up_starts(only)
+    if starts and any(n.startswith("get_up_") for n in world.motions):
+        result["get_up"] = run_get_up_bench(world, runs, seed, progress, starts)
     return result
 
 
@@ -759,16 +760,29 @@ def get_up_once(world: MotionWorld, start: str, rng: np.random.Generator) -> Get
     return GetUpRun(since[0], ctl.get_up_tries, lay_on)
 
 
+def get_up_starts(only: tuple[str, ...]) -> tuple[str, ...]:
+    """The get-up section's starts that `--only` asks for: all of `GET_UP_STARTS` for none or
+    'get_up', the one START for 'get_up.START' (e.g. 'get_up.plant')."""
+    if not only or "get_up" in only:
+        return GET_UP_STARTS
+    return tuple(s for s in GET_UP_STARTS if f"get_up.{s}" in only)
+
+
 def run_get_up_bench(
     world: MotionWorld,
     runs: int,
     seed: int,
     progress: Callable[[str], None] | None = None,
+    starts: tuple[str, ...] = GET_UP_STARTS,
 ) -> dict[str, object]:
-    """`runs` get-ups from each of `GET_UP_STARTS`: success (up within the tries), success
-    within `GET_UP_LIMIT_S` of the request, time to get up, tries, where the IMU said it lay."""
+    """`runs` get-ups from each of `starts` (of `GET_UP_STARTS`): success (up within the
+    tries), success within `GET_UP_LIMIT_S` of the request, time to get up, tries, where the
+    IMU said it lay. Each start's runs are seeded by its place in `GET_UP_STARTS`, so one start
+    alone measures what it does among all."""
     out: dict[str, object] = {}
     for k, start in enumerate(GET_UP_STARTS):
+        if start not in starts:
+            continue
         rng = np.random.default_rng([seed, 500 + k])
         res = []
         for _ in range(runs):

@@ -241,12 +241,15 @@ def mirror_motion(m: JointMotion, name: str) -> JointMotion:
     return replace(m, name=name, side=side, keyframes=kfs)
 
 
-def joint_motion_toml(name: str, keyframes: Sequence[Mapping[str, Any]], note: str = "") -> str:
+def joint_motion_toml(
+    name: str, keyframes: Sequence[Mapping[str, Any]], note: str = "", falls: bool = False
+) -> str:
     """A motion data file's text (the format `parse_joint_motion` reads): `keyframes` are
     mappings with `t_s` and optionally `interpolation`, `stiffness` (joint -> 0..1) and `deg`
-    (joint -> degrees); `note` becomes the leading comment. The search scripts write with it."""
+    (joint -> degrees); `note` becomes the leading comment; a symmetric motion (side "both")
+    that ends on the ground if `falls`. The search scripts write with it."""
     lines = [f"# {line}".rstrip() for line in note.splitlines()]
-    lines += [f'name = "{name}"', 'side = "both"', "falls = false", ""]
+    lines += [f'name = "{name}"', 'side = "both"', f"falls = {str(falls).lower()}", ""]
     for kf in keyframes:
         lines += ["[[keyframes]]", f"t_s = {kf['t_s']}"]
         if "interpolation" in kf:

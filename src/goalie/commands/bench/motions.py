@@ -13,7 +13,7 @@ def run(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.table import Table
 
-    from goalie.bench.motions import run_motion_bench
+    from goalie.bench.motions import GET_UP_STARTS, get_up_starts, run_motion_bench
     from goalie.commands.common import CliError, settings_from_args
     from goalie.motion.joint_motion import load_joint_motions
     from goalie.output import progress_bar, write_json
@@ -23,18 +23,20 @@ def run(args: argparse.Namespace) -> int:
     if not 0.0 <= args.walk_m <= 10_000.0:
         raise CliError("--walk-m must be in 0..10000 m")
     names = load_joint_motions()
+    sections = ("walk", "walk_start", "get_up", *(f"get_up.{s}" for s in GET_UP_STARTS))
     for n in args.only or ():
-        if n not in names and n not in ("walk", "walk_start", "get_up"):
+        if n not in names and n not in sections:
             raise CliError(f"--only: unknown motion {n!r} (known: {', '.join(sorted(names))})")
     settings = settings_from_args(args)
     console = Console(stderr=True)
-    skip = ("walk", "walk_start", "fall_protect", "get_up")
+    skip = ("fall_protect", *sections)
     count = len([n for n in args.only or names if n not in skip])
     walks = 0
     if not args.only or "walk" in args.only:  # a round of three covers about 1.5 m
         walks = 3 * max(max(1, args.runs // 4), math.ceil(args.walk_m / 1.5))
-    if (not args.only or "get_up" in args.only) and any(n.startswith("get_up_") for n in names):
-        walks += 4 * args.runs  # the get-ups from dives and pushes
+    starts = get_up_starts(tuple(args.only or ()))
+    if starts and any(n.startswith("get_up_") for n in names):
+        walks += len(starts) * args.runs  # the get-ups from dives, the plant and pushes
     with progress_bar("motions", console) as prog:
         task = prog.add_task("runs", total=args.runs * count + walks)
         result = run_motion_bench(
@@ -108,7 +110,7 @@ def register(sub: Any, common: argparse.ArgumentParser) -> None:
         "--only",
         nargs="+",
         help="only these motions ('walk', 'walk_start': sideways from the stand, "
-        "'get_up': from dives and pushes)",
+        "'get_up': from dives, the plant and pushes, 'get_up.START': from one of them)",
     )
     p.add_argument(
         "--walk-m",
