@@ -1,12 +1,13 @@
 """Design the blocks (the plant and the squat) by search: a seeded cross-entropy search over
 their joint keyframes, each candidate played under physics on the dynamic NAO (the motion
-bench's world, `goalie.bench.motions.MotionWorld`) from the stand with the bench's seeded small
-disturbances, scored by the probe balls the bench rolls at the body (`goalie.bench.blocking`:
-what it blocks per ball-centre offset and crossing time, on both sides); the best is written as
-the motion file.
+bench's world, `goalie.bench.motions.MotionWorld`) from the stand (`--mix-walk`: every other
+run from a walk, as the bench's `--from-walk`) with the bench's seeded small disturbances,
+scored by the probe balls the bench rolls at the body (`goalie.bench.blocking`: what it blocks
+per ball-centre offset and crossing time, on both sides); the best is written as the motion
+file.
 
-    nice -n 19 python scripts/block_search.py plant --generations 8 --seed 1000000
-    nice -n 19 python scripts/block_search.py squat --generations 8 --seed 1000000
+    nice -n 19 python scripts/block_search.py plant --generations 12 --population 10 --runs 3
+    nice -n 19 python scripts/block_search.py squat --generations 10 --population 10 --runs 3
     python scripts/block_search.py plant --generations 0      # the start design, measured
 
 writes src/goalie/motion/data/joint/plant.toml (or squat.toml; and the parameters beside
@@ -205,9 +206,15 @@ class Score:
 
 
 def block_runs(
-    world: MotionWorld, name: str, motion: JointMotion, runs: int, seed: int
+    world: MotionWorld,
+    name: str,
+    motion: JointMotion,
+    runs: int,
+    seed: int,
+    mix_walk: bool = False,
 ) -> tuple[list[NDArray[np.bool_]], list[bool], list[float]]:
-    """`runs` seeded runs of `motion` from the stand with probe balls: the probes' grids,
+    """`runs` seeded runs of `motion` with probe balls from the stand (`mix_walk`: every other
+    one from a walk, `MotionWorld.walk_first`, as the bench's `--from-walk`): the probes' grids,
     whether each tipped over (or, a squat, did not stand again), and how far behind the start
     the torso's centre went (metres, >= 0)."""
     rng = np.random.default_rng(seed)
@@ -215,8 +222,10 @@ def block_runs(
     tipped: list[bool] = []
     back: list[float] = []
     stand = Walk(world.nao, WalkParams()).tick(0.0, None, None, world.stand)[0]
-    for _ in range(runs):
+    for k in range(runs):
         world.reset(draw_disturbance(rng))
+        if mix_walk and k % 2 == 1:  # from a walk, as the keeper's blocks often start
+            world.walk_first(rng)
         run = _BlockRun(world, world.robot_frame())
         world.play(motion, max(motion.duration_s, PROBE_HORIZON_S), run.tick)
         up_again = True
@@ -253,10 +262,15 @@ class _BlockRun:
 
 
 def score(
-    world: MotionWorld, name: str, p: dict[str, float], runs: int, seed: int
+    world: MotionWorld,
+    name: str,
+    p: dict[str, float],
+    runs: int,
+    seed: int,
+    mix_walk: bool = False,
 ) -> tuple[Score, JointMotion]:
     m = parse_joint_motion(motion_data(name, p), f"{name} candidate")
-    grids, tipped, back = block_runs(world, name, m, runs, seed)
+    grids, tipped, back = block_runs(world, name, m, runs, seed, mix_walk)
     in_goal = [b > GOAL_LINE_M for b in back]
     reach, inner = block_reach(grids, world.ball_d / 2)
     r = np.array(reach)
@@ -341,7 +355,8 @@ def search(
             for _ in range(args.population - 1)
         ]
         scored = [
-            (score(world, name, params(c), args.runs, args.seed + 1000 * g)[0], c) for c in cands
+            (score(world, name, params(c), args.runs, args.seed + 1000 * g, args.mix_walk)[0], c)
+            for c in cands
         ]
         scored.sort(key=lambda x: -x[0].fitness)
         elite = np.array([c for _, c in scored[: args.elite]])
@@ -361,7 +376,8 @@ def search(
     tops.sort(key=lambda x: -x[0])
     finalists = [c for _, c in tops[:3]] + [mean]
     again = [
-        score(world, name, params(c), 2 * args.runs, args.seed + 500_000)[0] for c in finalists
+        score(world, name, params(c), 2 * args.runs, args.seed + 500_000, args.mix_walk)[0]
+        for c in finalists
     ]
     return params(finalists[int(np.argmax([a.fitness for a in again]))])
 
@@ -383,6 +399,7 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--init", type=Path, help="start from these parameters (--out's .json)")
     ap.add_argument("--sigma-scale", type=float, default=1.0)
     ap.add_argument("--dry", action="store_true", help="measure, write nothing")
+    ap.add_argument("--mix-walk", action="store_true", help="every other run starts from a walk")
     args = ap.parse_args(argv)
     name = args.motion
     world = MotionWorld(Settings())
@@ -391,7 +408,7 @@ def main(argv: list[str]) -> int:
         print(s, flush=True)
 
     best = search(world, name, args, log)
-    check, motion = score(world, name, best, args.check_runs, args.seed + 600_000)
+    check, motion = score(world, name, best, args.check_runs, args.seed + 600_000, args.mix_walk)
     summary = (
         f"on {args.check_runs} fresh runs: blocked at 0.3 / 0.5 / 1.0 / 1.5 s "
         + " / ".join(f"{_at(check.reach_m, t):.3f}" for t in (0.3, 0.5, 1.0, 1.5))
@@ -410,6 +427,7 @@ def main(argv: list[str]) -> int:
         f"scripts/block_search.py {name} --generations {args.generations} --population"
         f" {args.population} --elite {args.elite} --runs {args.runs} --seed {args.seed}"
         + (f" --init {args.init.name} --sigma-scale {args.sigma_scale}" if args.init else "")
+        + (" --mix-walk" if args.mix_walk else "")
     )
     what = {
         "plant": "Plant: a symmetric wide knee-down block (B-Human's genuflect, FACTS-NAO §5.2,\n"

@@ -2,7 +2,7 @@
 
     goalie bench motions --runs 100 --seed 0 --json out/motions.json
     python scripts/reach_tables.py out/motions.json [more.json ...] [--name dynamic]
-        [--times-from OLD.json] [--base OLD.json]
+        [--times-from OLD.json] [--base OLD.json] [--min-with FROM_WALK.json]
 
 writes src/goalie/motion/data/reach/NAME.json, which `--set motion.reach_table="NAME"` makes the
 keeper and every peer policy use (goalie.motion.reach.load_reach_table; the default "auto"
@@ -100,6 +100,28 @@ def table(bench: dict[str, object]) -> dict[str, object]:
     }
 
 
+def lower_blocks(motions: dict[str, object], other: dict[str, object]) -> list[str]:
+    """Where `other` (a bench file's motions, e.g. the same motions started from a walk) has a
+    motion's probe-ball block too, keep per crossing time the smaller reach of the two and the
+    larger inner edge (a block counts where it holds from either start); the names changed."""
+    changed = []
+    for name, m in motions.items():
+        o = other.get(name)
+        if not (isinstance(m, dict) and isinstance(o, dict)):
+            continue
+        if "block_reach_m" not in m or "block_reach_m" not in o:
+            continue
+        theirs = {float(t): float(r) for t, r in o["block_reach_m"]}
+        m["block_reach_m"] = [
+            [t, min(float(r), theirs.get(float(t), float(r)))] for t, r in m["block_reach_m"]
+        ]
+        m["block_min_lateral_m"] = max(
+            float(m.get("block_min_lateral_m", 0.0)), float(o.get("block_min_lateral_m", 0.0))
+        )
+        changed.append(name)
+    return changed
+
+
 def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("bench_json", type=Path, nargs="+")
@@ -115,6 +137,12 @@ def main(argv: list[str]) -> int:
         type=Path,
         help="a reach table whose motions the bench files do not measure are kept as they are "
         "(e.g. the dives measured again from a walk, the rest as before)",
+    )
+    ap.add_argument(
+        "--min-with",
+        type=Path,
+        help="a bench file of the same motions started otherwise (`--from-walk`): each motion "
+        "it has blocks, per crossing time, only what both starts block",
     )
     args = ap.parse_args(argv)
     bench: dict[str, object] = {"motions": {}}
@@ -140,7 +168,21 @@ def main(argv: list[str]) -> int:
         seeds.append(f"{b.get('seed')}")
     bench["runs"] = "/".join(runs)
     bench["seed"] = "/".join(seeds)
+    lowered: list[str] = []
+    if args.min_with is not None:
+        try:
+            other = json.loads(args.min_with.read_text())["motions"]
+        except (OSError, ValueError, KeyError, TypeError) as e:
+            print(
+                f"error: {args.min_with}: not the JSON of goalie bench motions ({e})",
+                file=sys.stderr,
+            )
+            return 2
+        lowered = lower_blocks(bench["motions"], other)  # type: ignore[arg-type]
     out = table(bench)
+    if lowered:
+        what = f"{', '.join(lowered)}: the smaller block of these and {args.min_with.name}"
+        out["source"] = f"{out['source']}; {what}"
     if args.times_from is not None:
         try:
             old = json.loads(args.times_from.read_text())

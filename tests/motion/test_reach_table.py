@@ -165,3 +165,15 @@ def test_the_dynamic_walks_measured_start_slows_the_sidestep() -> None:
     kin_settings.add_override('sim.body="kinematic"')
     kin = {r.name: r for r in load_motion_reaches(kin_settings)}["sidestep"]
     assert kin.reach_at(0.5) - kin.reach_at(0.0) > 0.04
+
+
+def test_min_with_keeps_what_both_starts_block() -> None:
+    motions = {
+        "plant": {"block_reach_m": [[0.0, 0.075], [0.5, 0.25]], "block_min_lateral_m": 0.0},
+        "stand": {"block_reach_m": [[0.0, 0.075]]},
+    }
+    walk = {"plant": {"block_reach_m": [[0.0, 0.1], [0.5, 0.15]], "block_min_lateral_m": 0.05}}
+    assert _script().lower_blocks(motions, walk) == ["plant"]
+    assert motions["plant"]["block_reach_m"] == [[0.0, 0.075], [0.5, 0.15]]
+    assert motions["plant"]["block_min_lateral_m"] == 0.05
+    assert motions["stand"]["block_reach_m"] == [[0.0, 0.075]]  # not in the walk file

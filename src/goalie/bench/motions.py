@@ -245,6 +245,17 @@ class MotionWorld:
             self.body.command(q, ones, tick)
             mujoco.mj_step(self.m, self.d, self.steps_per_tick)
 
+    def walk_first(self, rng: np.random.Generator) -> None:
+        """Walk with a seeded request (`FROM_WALK_REQUEST`) for a seeded time (`FROM_WALK_S`):
+        where a defence motion started from a walk begins."""
+        (x0, x1), (y0, y1), (t0, t1) = FROM_WALK_REQUEST
+        req = (
+            float(rng.uniform(x0, x1)),
+            float(rng.uniform(y0, y1) * rng.choice((-1.0, 1.0))),
+            float(rng.uniform(t0, t1)),
+        )
+        self.walk_for(req, float(rng.uniform(*FROM_WALK_S)))
+
     def run(
         self,
         name: str,
@@ -266,13 +277,7 @@ class MotionWorld:
         else:
             self.reset(dist, lying)
             if from_walk and name in BLOCK_MOTIONS:
-                (x0, x1), (y0, y1), (t0, t1) = FROM_WALK_REQUEST
-                req = (
-                    float(rng.uniform(x0, x1)),
-                    float(rng.uniform(y0, y1) * rng.choice((-1.0, 1.0))),
-                    float(rng.uniform(t0, t1)),
-                )
-                self.walk_for(req, float(rng.uniform(*FROM_WALK_S)))
+                self.walk_first(rng)
         frame = self.robot_frame()
         kick = name == "kick"
         if kick:
