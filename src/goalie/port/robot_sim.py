@@ -303,7 +303,9 @@ def _render_worker(world: World, path: str, lower_every: int, jobs: Any) -> None
             done[idx] += 1
         for c in clients:
             # one job's frames go together (a slot holds one message)
-            mine = b"".join(m for i, m in msgs.items() if c.mask >> i & 1)
+            # the lower frame first: a reader woken by the upper one finds the lower one of the
+            # same instant in already (sent after it, the cycle took the previous lower frame)
+            mine = b"".join(msgs[i] for i in sorted(msgs, reverse=True) if c.mask >> i & 1)
             if mine:
                 c.offer(mine)
         for c in [c for c in clients if not c.alive]:
@@ -589,6 +591,9 @@ class RobotSim:
     def _dynamic_sensors(self) -> LolaSensors:
         """The dynamic NAO's own sensors, with their noise: encoders, IMU, foot sensors."""
         sim: Any = self.sim
+        # The robot frame where the feet are now (the servos are driven here, not by
+        # `sim.apply`, which tracks it): the truth, the trace and the oracle's percepts read it.
+        sim.update_base()
         enc, imu, fsr = sim.read_sensors()
         a = imu.accel_mps2  # LoLA's raw sign is the negative (FACTS-NAO §2.2)
         base = default_sensors(self.robot_config)

@@ -106,7 +106,7 @@ class DynamicSimulator(Simulator):
                 if n in _KEEPER_TO_LOLA:
                     q[LOLA_JOINT_INDEX[_KEEPER_TO_LOLA[n]]] = v
             self.body.place(q, (keeper.x, keeper.y, keeper.theta))
-            self._update_base()
+            self.update_base()
         mujoco.mj_forward(self.model, self.data)
 
     def read_sensors(self) -> tuple[NDArray[np.float64], ImuReading, FootPressure]:
@@ -123,7 +123,7 @@ class DynamicSimulator(Simulator):
         q, s = self.controller.tick(cmd, self._motion_dt, joints, imu, fsr)
         self.body.command(q, s, self._motion_dt)
         self.last_command = cmd
-        self._update_base()
+        self.update_base()
 
     def body_state(self) -> tuple[object, ...]:
         """Besides the base's: the joint-space motion layer (walk phase, motion player, fall
@@ -144,7 +144,9 @@ class DynamicSimulator(Simulator):
         self.sensor_rng = self._normals.rng
         self._sensors = None
 
-    def _update_base(self) -> None:
+    def update_base(self) -> None:
+        """`base_pose` from where the feet are now (`apply` does it each tick; a caller driving
+        the servos itself, robot-sim's LoLA body, calls it)."""
         xpos = self._xpos
         lx, ly, _ = xpos[self._lfoot].tolist()
         rx, ry, _ = xpos[self._rfoot].tolist()
