@@ -19,6 +19,7 @@ from goalie.geometry.camera import CameraIntrinsics
 from goalie.geometry.frames import Pose2D
 from goalie.geometry.kinematics import NaoDimensions, camera_model
 from goalie.geometry.nao_joints import LOLA_JOINT_INDEX
+from goalie.motion.engine import MotionEngine, MotionParams
 from goalie.port import puppet
 from goalie.port.client import (
     HistoryRing,
@@ -31,7 +32,7 @@ from goalie.port.client import (
     summary,
 )
 from goalie.port.lola import LolaStream, decode_actuators, default_sensors, encode_sensors
-from goalie.representations.behavior import HeadRequest, MotionRequest
+from goalie.representations.behavior import HeadRequest, MotionRequest, WalkRequest
 from goalie.representations.motion import MotionStatus
 
 
@@ -283,3 +284,29 @@ def test_camera_at_from_the_joints_is_the_forward_kinematics_with_the_sampled_he
     assert 0.4 < got.translation[2] < 0.6
     with pytest.raises(ValueError, match="body model"):
         camera_at(dims, s, True, k)
+
+
+def test_the_motion_thread_walks_with_the_limits_of_the_body_lola_names() -> None:
+    """`motion.walk_limits = "auto"` is the joint walk's on a NAO (as the in-process keeper of the
+    dynamic body has it) and the puppet's own on the puppet: a request of 0.5 m/s ahead and
+    0.1 m/s aside keeps its direction on a NAO (the joint walk scales the translation as a
+    whole), and is clipped speed by speed on the puppet (0.25 ahead, 0.1 aside)."""
+    from goalie.port.robot_sim import SIM_DYNAMIC_ROBOT_CONFIG, SIM_ROBOT_CONFIG
+
+    req = (
+        "request",
+        time.monotonic(),
+        MotionRequest("walk", WalkRequest(0.5, 0.1)),
+        HeadRequest(0.0, 0.3),
+    )
+    ratios = {}
+    for name, config in (("nao", SIM_DYNAMIC_ROBOT_CONFIG), ("puppet", SIM_ROBOT_CONFIG)):
+        side = MotionSide(Settings(), "unused", RuntimeParams(stale_s=60.0))
+        assert side.motion.params.walk_limits == "auto"
+        _answers(side, encode_sensors(default_sensors(config)), 3, pipe=_NoPipe([req]))
+        tx, ty, _ = side.motion._walk_goal
+        ratios[name] = (side.motion.params.walk_limits, ty / tx)
+    assert ratios["nao"][0] == "joint_walk" and ratios["nao"][1] == pytest.approx(0.2)
+    p = Settings().load(MotionParams, MotionEngine.NAME)
+    assert ratios["puppet"][0] == "own"
+    assert ratios["puppet"][1] == pytest.approx(0.1 / p.max_vx_m_s)

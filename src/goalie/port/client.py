@@ -26,7 +26,8 @@ import socket
 import threading
 import time
 from collections import Counter
-from dataclasses import dataclass, field
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -94,6 +95,10 @@ class RuntimeParams:
     """Cognition (a new process: imports, compiled kernels, cameras) must be up by then."""
     motion_rt_priority: int = 10
     """SCHED_FIFO priority of the motion thread (goalie.port.realtime; 0: normal scheduling)."""
+    lower_match_s: float = 0.02
+    """The lower camera's newest frame joins an upper frame's cycle when exposed within this of
+    it (robot-sim renders both at one instant; a NAO's two free-running 30 Hz cameras are at
+    most half a period apart), s."""
     catch_up_cycles: int = 4
     """After LoLA cycles left unanswered (a late motion thread), the motion engine and the joint
     layer advance by the cycles since the last answer, at most this many; past it the body held
@@ -102,6 +107,8 @@ class RuntimeParams:
     def __post_init__(self) -> None:
         if self.catch_up_cycles < 1:
             raise ValueError(f"catch_up_cycles must be >= 1, got {self.catch_up_cycles}")
+        if not 0.0 <= self.lower_match_s < 0.1:
+            raise ValueError(f"lower_match_s must be in [0, 0.1), got {self.lower_match_s}")
 
 
 @dataclass(frozen=True)
@@ -427,6 +434,7 @@ class MotionSide:
             for m in msgs[:-1]:
                 self.joints.observe(imu_reading(m), CYCLE_S)
         dt = min(len(msgs), self.p.catch_up_cycles) * CYCLE_S
+        self._resolve_walk_limits(s)
         cmd = self.motion.tick(dt)
         body = None
         episode = None
@@ -459,6 +467,15 @@ class MotionSide:
         return LolaActuators(
             tuple(self._positions), self._stiffness, sim_body=body, sim_episode=episode
         )
+
+    def _resolve_walk_limits(self, s: LolaSensors) -> None:
+        """`motion.walk_limits` 'auto' by the body LoLA names: a NAO's (the joint-space walk's
+        limits, as the in-process keeper of the dynamic body has them), else the puppet's own.
+        Left 'auto', the engine clipped each speed alone to the puppet's limits: behind LoLA the
+        dynamic NAO walked and turned otherwise than in process."""
+        mp = self.motion.params
+        if mp.walk_limits == "auto":
+            self.motion.params = replace(mp, walk_limits="own" if s.is_puppet else "joint_walk")
 
     def _take_cognition(self, pipe: Any, t: float) -> None:
         """Cognition's messages (requests, placements: the motion engine starts over), then
@@ -556,7 +573,16 @@ class CognitionConfig:
 class CognitionSide:
     """The cognition process: cameras, the agent, the cycle's log."""
 
-    def __init__(self, cfg: CognitionConfig, ring: HistoryRing, pipe: Any) -> None:
+    def __init__(
+        self,
+        cfg: CognitionConfig,
+        ring: HistoryRing,
+        pipe: Any,
+        cameras: tuple[Any, Any, Any] | None = None,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
+        """`cameras` (upper, lower, owner to close): else opened from `cfg`; `clock`: the
+        CLOCK_MONOTONIC reading (the lockstep pairing's simulated time instead)."""
         from goalie.perception.pipeline import VisionPerception
         from goalie.port.camera import open_cameras
 
@@ -589,7 +615,12 @@ class CognitionSide:
             self.mcap = McapLog(Path(cfg.log_dir), cfg.log_limits, prefix="cognition")
             declare_keeper_channels(self.mcap)
         reads_lower = bool(getattr(vision, "reads_lower_camera", True))
-        self.upper, self.lower, self.cams = open_cameras(cfg.socket_path, cfg.camera, reads_lower)
+        if cameras is None:
+            cameras = open_cameras(cfg.socket_path, cfg.camera, reads_lower)
+        self.upper, self.lower, self.cams = cameras
+        self.clock = clock
+        self.frames = 0
+        self.t_first: float | None = None
         self.tally_first: tuple[int, int, int] | None = None
         self.tally: tuple[int, int, int] | None = None
         self.timing = DecisionTiming(CYCLE_S)
@@ -613,9 +644,7 @@ class CognitionSide:
         self.stats["placements"] += 1
 
     def loop(self, stop: Any, deadline: float | None) -> None:
-        frames = 0
         st = self.stats
-        t_first: float | None = None
         while not stop.is_set() and (deadline is None or time.monotonic() < deadline):
             f = self.upper.read(0.5)
             if f is None:
@@ -624,48 +653,56 @@ class CognitionSide:
                     st["camera_closed"] += 1
                     stop.wait(0.5)
                 continue
-            if f.tally is not None:
-                self.tally_first = self.tally_first or f.tally
-                self.tally = f.tally
-            if f.episode >= 0 and f.episode != self.episode:
-                self._placement(f)
-            hist = self.ring.read()
-            if f.episode >= 0:
-                hist = [h for h in hist if h[0].episode == f.episode]
-                if not hist:
-                    # The motion thread resets within a cycle; this frame is from before.
-                    end = time.monotonic() + 0.1
-                    while not hist and time.monotonic() < end:
-                        time.sleep(0.003)
-                        hist = [h for h in self.ring.read(8) if h[0].episode == f.episode]
-                    if not hist:
-                        st["reset_not_acknowledged"] += 1
-                        continue
+            # The motion thread resets within a cycle of a placement; until then the frame
+            # has no history of its episode.
+            end = time.monotonic() + 0.1
+            while not self.handle(f):
+                if time.monotonic() >= end:
+                    st["reset_not_acknowledged"] += 1
+                    break
+                time.sleep(0.003)
+        if self.t_first is not None:
+            st["active_ms"] = int((time.monotonic() - self.t_first) * 1000)
+
+    def handle(self, f: CapturedFrame) -> bool:
+        """One upper-camera frame: a placement it names, the camera pose at its exposure, the
+        agent's cycle, the request to the motion thread. False: the motion thread has not yet
+        written a sample of the frame's episode (nothing done but the placement; try again)."""
+        st = self.stats
+        if f.tally is not None:
+            self.tally_first = self.tally_first or f.tally
+            self.tally = f.tally
+        if f.episode >= 0 and f.episode != self.episode:
+            self._placement(f)
+        hist = self.ring.read()
+        if f.episode >= 0:
+            hist = [h for h in hist if h[0].episode == f.episode]
             if not hist:
-                st["no_motion_history"] += 1
-                continue
-            samples = [h[0] for h in hist]
-            ms, inside = sample_at(samples, f.exposure_s)
-            if not inside:
-                st["pose_outside_history"] += 1
-            # The status of the newest cycle (what the motion engine is doing now).
-            self.status = hist[-1][1]
-            started = time.monotonic()
-            frame = self._sensor_frame(f, ms, started)
-            self.latencies_s.append(frame.decision_latency_s)
-            rec = self.agent.cycle(frame, motion=self.status)
-            done = time.monotonic()
-            self.pipe.send(("request", done, rec.behavior.motion, rec.behavior.head))
-            self.timing.cycle_done(f.exposure_s, started, done)
-            st["cognition_cycles"] += 1
-            if t_first is None:
-                t_first = time.monotonic()
-                st["startup_ms"] = int((t_first - self.t0) * 1000)
-            if self.mcap is not None:
-                self._log_cycle(f, frame, rec, frames % self.p.image_every == 0)
-            frames += 1
-        if t_first is not None:
-            st["active_ms"] = int((time.monotonic() - t_first) * 1000)
+                return False
+        if not hist:
+            st["no_motion_history"] += 1
+            return True
+        samples = [h[0] for h in hist]
+        ms, inside = sample_at(samples, f.exposure_s)
+        if not inside:
+            st["pose_outside_history"] += 1
+        # The status of the newest cycle (what the motion engine is doing now).
+        self.status = hist[-1][1]
+        started = self.clock()
+        frame = self._sensor_frame(f, ms, started, samples)
+        self.latencies_s.append(frame.decision_latency_s)
+        rec = self.agent.cycle(frame, motion=self.status)
+        done = self.clock()
+        self.pipe.send(("request", done, rec.behavior.motion, rec.behavior.head))
+        self.timing.cycle_done(f.exposure_s, started, done)
+        st["cognition_cycles"] += 1
+        if self.t_first is None:
+            self.t_first = self.clock()
+            st["startup_ms"] = int((self.t_first - self.t0) * 1000)
+        if self.mcap is not None:
+            self._log_cycle(f, frame, rec, self.frames % self.p.image_every == 0)
+        self.frames += 1
+        return True
 
     def close(self) -> dict[str, Any]:
         self.cams.close()
@@ -686,16 +723,29 @@ class CognitionSide:
             }
         return out
 
-    def _sensor_frame(self, f: CapturedFrame, ms: MotionSample, now: float) -> SensorFrame:
+    def _sensor_frame(
+        self, f: CapturedFrame, ms: MotionSample, now: float, history: list[MotionSample]
+    ) -> SensorFrame:
         t = f.exposure_s - self.t0
         cam = camera_at(self.robot, ms, True, self.k_upper, self.body_model)
         low = camera_at(self.robot, ms, False, self.k_lower, self.body_model)
         lf = self.lower.latest()
         lower = None
         self._lower_used = None
-        if lf is not None and abs(lf.exposure_s - f.exposure_s) < 0.1:
-            lower = CameraFrame(yuyv_to_rgb(lf.image), low, lf.exposure_s - self.t0, "rgb", "lower")
+        # The lower frame of the same moment only, posed at its own exposure. Any lower frame
+        # of the last 0.1 s was taken before, with the upper one's camera pose: the previous
+        # one (robot-sim's lower frame came after the upper one it was rendered with), a ball
+        # 0.1 m behind where it was, as seen now.
+        if lf is not None and abs(lf.exposure_s - f.exposure_s) <= self.p.lower_match_s:
+            lcam = low
+            if lf.exposure_s != f.exposure_s:
+                ml = sample_at(history, lf.exposure_s)[0]
+                lcam = camera_at(self.robot, ml, False, self.k_lower, self.body_model)
+            tl = lf.exposure_s - self.t0
+            lower = CameraFrame(yuyv_to_rgb(lf.image), lcam, tl, "rgb", "lower")
             self._lower_used = lf
+        elif lf is not None:
+            self.stats["lower_frame_not_matched"] += 1
         s: Any = ms.sensors
         fsr = s.fsr
         return SensorFrame(
