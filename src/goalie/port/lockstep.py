@@ -167,6 +167,7 @@ def run_lockstep(
     params: RuntimeParams | None = None,
     jitter: Callable[[int], tuple[float, bool]] | None = None,
     lower_lag: int = 0,
+    render_copy: bool = False,
 ) -> list[ShotTrace]:
     """`shots` of robot-sim's shots (`goalie sim --shots N --seed S`'s) played by the keeper's
     LoLA side in lockstep: a frame every `frame_cycles` LoLA cycles, handled `latency_s` after
@@ -174,7 +175,9 @@ def run_lockstep(
     `jitter(frame)`: that frame's latency instead and whether it is dropped (a real-time run's
     spread, drawn by the caller); a frame is never handled before an earlier one. `lower_lag`:
     the lower camera's frame beside an upper one is from this many frames before (a camera
-    reader that took the lower frame before the one of the same instant had come in)."""
+    reader that took the lower frame before the one of the same instant had come in).
+    `render_copy`: the frames rendered as robot-sim's camera process renders them, on a
+    simulator of its own posed from each frame's physics state."""
     if frame_cycles < 1 or latency_s < 0.0:
         raise ValueError("frame_cycles must be >= 1 and latency_s >= 0")
     settings: Settings = world.settings
@@ -187,13 +190,22 @@ def run_lockstep(
     now = [0.0]
     cfg = CognitionConfig(settings, "unused", "none", p, None, None, 0.0)
     cams: Any = None
+    cam_sim: Any = None
     if pixels:
         from goalie.sim.episode import begin_scene_episode, camera_rng
         from goalie.sim.nao_camera import NaoCameras
 
         if rs.sim.scene is None:
             raise ValueError("the pixels tier needs the realistic world (sim.world)")
-        cams = NaoCameras(rs.sim, rs.sim.scene.params)
+        cam_sim = rs.sim
+        if render_copy:
+            from goalie.sim.bodies import make_simulator
+
+            cam_sim = make_simulator(
+                world.field, world.robot, world.sim_params, realism=world.world_params
+            )
+        assert cam_sim.scene is not None
+        cams = NaoCameras(cam_sim, cam_sim.scene.params)
     lower = _LowerCamera()
     cog = _Cognition(cfg, ring, pipe, (None, lower, lower), clock=lambda: now[0])
     cog.oracle = None
@@ -237,7 +249,7 @@ def run_lockstep(
                 cog.seeds[episode] = rs.shot.seed
                 out.append(ShotTrace(rs.shot.seed))
                 if pixels:
-                    w_ep = begin_scene_episode(rs.sim, rs.shot, True)
+                    w_ep = begin_scene_episode(cam_sim, rs.shot, True)
                     assert w_ep is not None
                     cams.begin_episode(w_ep, camera_rng(rs.shot))
             tr = out[-1]
@@ -250,6 +262,14 @@ def run_lockstep(
                 ks = rs.shot.keeper_start
                 start = (ks.x, ks.y, ks.theta)
                 if pixels:
+                    if cam_sim is not rs.sim:  # as robot-sim's camera process: the state copied
+                        import mujoco
+
+                        cam_sim.data.qpos[:] = rs.sim.data.qpos
+                        cam_sim.data.time = rs.sim.time
+                        assert cam_sim.scene is not None
+                        cam_sim.scene.update(cam_sim.data, rs.sim.time)
+                        mujoco.mj_forward(cam_sim.model, cam_sim.data)
                     up, low = cams.capture_both(reads_lower)
                     img = up.image
                     if low is not None:
@@ -293,6 +313,8 @@ def run_lockstep(
         # the placement after the last shot opened a trace of its own
         return out[:shots]
     finally:
+        if cam_sim is not None and cam_sim is not rs.sim:
+            cam_sim.close()
         rs.close()
 
 
