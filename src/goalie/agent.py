@@ -305,17 +305,28 @@ class Agent:
         thread), else this agent's own engine's."""
         if self._truth is not None:  # the oracle policy's own line; no other policy has one
             self._truth.put(frame.truth)
-        r = run(
-            self.stages,
-            {
-                "sensor_frame": frame,
-                "controller_game": game,
-                "motion_status": self.motion.status() if motion is None else motion,
-                "motion_reaches": self.reaches,
-            },
-            self,
-        )
+        r: Representations = {
+            "sensor_frame": frame,
+            "controller_game": game,
+            "motion_status": self.motion.status() if motion is None else motion,
+            "motion_reaches": self.reaches,
+        }
+        # Filled in place: a stage that raises leaves the earlier ones' results here
+        # (`resume_cycle`).
         self.representations = r
+        run(self.stages, r, self)
+        return self._record(frame, r)
+
+    def resume_cycle(self, frame: SensorFrame, stage: str = "keeper") -> CycleRecord:
+        """Finish a cycle interrupted in `stage` (an exception out of it): run that stage and
+        the ones after it over the representations the earlier ones left, as `cycle` would
+        have (the benchmark's shared runner, `goalie.bench.shared`)."""
+        names = [st.name for st in self.stages]
+        r = self.representations
+        run(self.stages[names.index(stage) :], r, self)
+        return self._record(frame, r)
+
+    def _record(self, frame: SensorFrame, r: Representations) -> CycleRecord:
         self.last = CycleRecord(
             frame.time_s,
             r["percepts"],

@@ -43,6 +43,9 @@ class EpisodeTask:
     """'features' (oracle percepts) or 'pixels' (rendered images through the vision)."""
     shot: ShotSpec
     index: int
+    shared: tuple[str, ...] = ()
+    """Several policies' episodes of the shot through one shared trunk (`bench/shared.py`):
+    then `policy` is the first of them and the task gives one record per policy."""
 
 
 @dataclass
@@ -79,7 +82,7 @@ def _session(task: EpisodeTask) -> Any:
     from goalie.sim.session import KeeperSession, load_world
     from goalie.sim.simulator import Simulator
 
-    key = (task.settings, task.policy, task.tier)
+    key = (task.settings, task.policy, task.tier, task.shared)
     if key not in _SESSIONS:
         # hindsight re-simulates a standing keeper's episode (bench/hindsight.py)
         policy = "stand" if task.policy in HINDSIGHT_POLICIES else task.policy
@@ -102,6 +105,7 @@ def run_task(task: EpisodeTask) -> EpisodeRecord:
     """Run one episode in this process (sessions are cached per process)."""
     from goalie.sim.episode import run_episode
 
+    assert not task.shared, "a shared task gives several records: run_task_records"
     s = _session(task)
     if task.policy is None:
         _, sim = s
@@ -117,18 +121,40 @@ def run_task(task: EpisodeTask) -> EpisodeRecord:
         name = task.policy
     errors = getattr(s, "agent", None) and getattr(s.agent.policy, "episode_errors", None)
     error = f"{errors[0]} ({len(errors)} cycles)" if errors else ""
-    summ = EpisodeSummary(
-        task.index, name, r.outcome, r.touched, r.kick_time_s, tuple(r.motions), error
-    )
+    return _record(task.index, name, r, error)
+
+
+def _record(index: int, name: str, r: Any, error: str = "") -> EpisodeRecord:
+    summ = EpisodeSummary(index, name, r.outcome, r.touched, r.kick_time_s, tuple(r.motions), error)
     end = r.ball_track[-1][0] if r.ball_track else 0.0
     return EpisodeRecord(summ, r.ball_track, r.keeper_track, r.predicted_crossing, end)
 
 
-def _run_indexed(item: tuple[int, EpisodeTask]) -> tuple[int, EpisodeRecord]:
-    return item[0], run_task(item[1])
+_SHARED_POLICIES: dict[tuple[Any, ...], list[tuple[str, Any]]] = {}
 
 
-def _run_chunk(items: list[tuple[int, EpisodeTask]]) -> list[tuple[int, EpisodeRecord]]:
+def run_task_records(task: EpisodeTask) -> list[EpisodeRecord]:
+    """A task's records: one, or one per policy of a shared task (in `task.shared`'s order)."""
+    if not task.shared:
+        return [run_task(task)]
+    from goalie.behavior.policies import make_policy
+    from goalie.bench.shared import run_shared
+
+    s = _session(task)
+    key = (task.settings, task.shared)
+    if key not in _SHARED_POLICIES:
+        # One object per policy, reused across shots like a session's policy (reset per shot).
+        w = s.world
+        _SHARED_POLICIES[key] = [(p, make_policy(p, w.settings, w.field)) for p in task.shared]
+    out = run_shared(s, _SHARED_POLICIES[key], task.shot)
+    return [_record(task.index, p, out[p]) for p in task.shared]
+
+
+def _run_indexed(item: tuple[int, EpisodeTask]) -> tuple[int, list[EpisodeRecord]]:
+    return item[0], run_task_records(item[1])
+
+
+def _run_chunk(items: list[tuple[int, EpisodeTask]]) -> list[tuple[int, list[EpisodeRecord]]]:
     return [_run_indexed(it) for it in items]
 
 
@@ -195,6 +221,8 @@ def _chunks(tasks: Sequence[EpisodeTask], workers: int) -> list[list[tuple[int, 
     other; the last few one by one."""
     items = sorted(enumerate(tasks), key=lambda it: it[1].policy is None)
     size = max(1, min(4, len(tasks) // (workers * 50)))
+    if any(t.shared for t in tasks):
+        size = 1  # a shared task is already several episodes
     tail = min(len(items), 2 * workers)
     head = items[: len(items) - tail]
     out = [head[i : i + size] for i in range(0, len(head), size)]
@@ -203,14 +231,14 @@ def _chunks(tasks: Sequence[EpisodeTask], workers: int) -> list[list[tuple[int, 
 
 def iter_results(
     tasks: Sequence[EpisodeTask], workers: int = 1, ray_address: str | None = None
-) -> Iterator[tuple[int, EpisodeRecord]]:
-    """Yield (task position, record) as episodes finish, in any order."""
+) -> Iterator[tuple[int, list[EpisodeRecord]]]:
+    """Yield (task position, its records) as tasks finish, in any order."""
     if ray_address is not None:
         yield from _iter_ray(tasks, ray_address)
         return
     if workers <= 1:
         for i, t in enumerate(tasks):
-            yield i, run_task(t)
+            yield i, run_task_records(t)
         return
     if _can_fork(tasks):
         pool = mp.get_context("fork").Pool(workers, initializer=_init_forked_worker)
@@ -239,7 +267,9 @@ def _spawn_pool(tasks: Sequence[EpisodeTask], workers: int) -> Any:
                 os.environ[k] = v
 
 
-def _iter_ray(tasks: Sequence[EpisodeTask], address: str) -> Iterator[tuple[int, EpisodeRecord]]:
+def _iter_ray(
+    tasks: Sequence[EpisodeTask], address: str
+) -> Iterator[tuple[int, list[EpisodeRecord]]]:
     try:
         import ray  # noqa: F401
     except ImportError as e:
@@ -256,11 +286,11 @@ def run_all(
     ray_address: str | None = None,
     progress: Callable[[EpisodeRecord], None] | None = None,
 ) -> list[EpisodeRecord]:
-    """Every task's record, in task order."""
-    out: list[EpisodeRecord | None] = [None] * len(tasks)
-    for i, rec in iter_results(tasks, workers, ray_address):
-        out[i] = rec
+    """Every task's records, in task order (a shared task's one per policy, in its order)."""
+    out: list[list[EpisodeRecord] | None] = [None] * len(tasks)
+    for i, recs in iter_results(tasks, workers, ray_address):
+        out[i] = recs
         if progress is not None:
-            progress(rec)
-    assert all(r is not None for r in out)
-    return [r for r in out if r is not None]
+            for rec in recs:
+                progress(rec)
+    return [r for rs in out if rs is not None for r in rs]

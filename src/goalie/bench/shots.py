@@ -57,19 +57,36 @@ def run_benchmark(
     workers: int = 1,
     ray_address: str | None = None,
     progress: Callable[[EpisodeRecord], None] | None = None,
+    shared: bool = True,
 ) -> BenchmarkRun:
+    """`shared`: the built-in policies' episodes of a shot run as one shared trunk that forks
+    where their decisions part (`bench/shared.py`; the same records as run apart)."""
     import time
+
+    from goalie.bench.shared import plan
 
     world = load_world(spec.build())
     shots = make_suite(suite, world.field, n, seed, world.sim_params.ball_deceleration_m_s2)
     tasks = [EpisodeTask(spec, None, "features", s, i) for i, s in enumerate(shots)]
-    for p in policies:
+    pl = plan(policies, tier, world.sim_params.world, shared)
+    if pl.shared:
+        first = pl.shared[0]
+        tasks += [EpisodeTask(spec, first, tier, s, i, pl.shared) for i, s in enumerate(shots)]
+    for p in pl.alone:
         tasks += [EpisodeTask(spec, p, tier, s, i) for i, s in enumerate(shots)]
     t0 = time.perf_counter()
     recs = run_all(tasks, workers, ray_address, progress)
     wall = time.perf_counter() - t0
     baseline = recs[:n]
-    by_policy = {p: recs[n * (k + 1) : n * (k + 2)] for k, p in enumerate(policies)}
+    got: dict[str, list[EpisodeRecord]] = {p: [] for p in policies}
+    k = len(pl.shared)
+    for j in range(n if k else 0):
+        for p, r in zip(pl.shared, recs[n + j * k : n + (j + 1) * k], strict=True):
+            got[p].append(r)
+    rest = recs[n + n * k :]
+    for m, p in enumerate(pl.alone):
+        got[p] = rest[n * m : n * (m + 1)]
+    by_policy = {p: got[p] for p in policies}
     result = score_run(suite, tier, n, seed, baseline, by_policy)
     result["world"] = world.sim_params.world
     result["body"] = world.sim_params.body

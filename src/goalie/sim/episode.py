@@ -273,48 +273,88 @@ def run_episode(
     """Run `shot` to its outcome. `agent=None` runs the shot with no keeper on the field (the
     simulator must then be built without one). `link` (the built-in GameController over
     loopback, or a real one) gives each cycle's game state."""
-    p = sim.params
-    rng = np.random.default_rng(shot.seed)
-    port = SimPort(sim, np.random.default_rng(rng.integers(2**63)))
-    port.render_lower = agent is None or getattr(agent.perception, "reads_lower_camera", True)
-    if agent is not None:
-        agent.reset(shot.keeper_start)
-        sim.reset(shot.origin, shot.keeper_start, agent.initial_posture())
-    else:
-        sim.reset(shot.origin, None, None)
-    place_obstacle(sim.model, sim.data, shot.obstacle)
-    port.begin_episode(shot, agent is not None)
-    ref = Referee(
-        sim.field, p.ball_deceleration_m_s2, p.rest_speed_m_s, p.rest_time_s, attacking=shot.ours
-    )
-    dt = p.physics_dt_s
-    kick_step = round(shot.rest_s / dt)
-    end_step = kick_step + round(p.time_after_kick_s / dt)
-    motion_steps = p.motion_steps
-    ticks_per_cycle = p.cycle_steps // motion_steps
-    motion_dt = motion_steps * dt
-    capture_tick = -1
-    if render and port.cameras is not None:
-        lat = port.cameras.params.image_latency_ticks
-        if lat > ticks_per_cycle:
-            raise ValueError(
-                f"world.image_latency_ticks = {lat} exceeds the {ticks_per_cycle} motion ticks "
-                "of a cycle"
-            )
-        capture_tick = ticks_per_cycle - lat - 1
-    res = EpisodeResult(shot, "timeout", False, kick_step * dt, math.nan)
-    # A robot's decision latency: each cycle's request reaches the motion this much later.
-    pending: deque[tuple[float, MotionRequest, HeadRequest]] = deque()
-    if agent is not None:
-        agent.port_applies_requests = p.decision_latency_s > 0.0
-    step = 0
-    last_motion = ""
-    last_game = ""
-    if link is not None:
-        link.begin_episode()
-    while step < end_step and ref.outcome is None:
+    ep = Episode(sim, agent, shot, render, on_cycle, link)
+    while ep.cycle():
+        pass
+    return ep.finish()
+
+
+class Episode:
+    """`run_episode` one cycle at a time: every quantity of the episode loop is an attribute,
+    so that the benchmark's shared runner (`goalie.bench.shared`) can copy an episode in the
+    middle and go on with each copy (`cycle`, or `resume_cycle` after the agent's cycle was
+    interrupted)."""
+
+    def __init__(
+        self,
+        sim: Simulator,
+        agent: Agent | None,
+        shot: ShotSpec,
+        render: bool,
+        on_cycle: FrameHook | None = None,
+        link: NetLink | None = None,
+    ) -> None:
+        self.sim, self.agent, self.shot, self.render = sim, agent, shot, render
+        self.on_cycle, self.link = on_cycle, link
+        p = self.p = sim.params
+        rng = np.random.default_rng(shot.seed)
+        port = self.port = SimPort(sim, np.random.default_rng(rng.integers(2**63)))
+        port.render_lower = agent is None or getattr(agent.perception, "reads_lower_camera", True)
+        if agent is not None:
+            agent.reset(shot.keeper_start)
+            sim.reset(shot.origin, shot.keeper_start, agent.initial_posture())
+        else:
+            sim.reset(shot.origin, None, None)
+        place_obstacle(sim.model, sim.data, shot.obstacle)
+        port.begin_episode(shot, agent is not None)
+        self.ref = Referee(
+            sim.field,
+            p.ball_deceleration_m_s2,
+            p.rest_speed_m_s,
+            p.rest_time_s,
+            attacking=shot.ours,
+        )
+        self.dt = dt = p.physics_dt_s
+        self.kick_step = kick_step = round(shot.rest_s / dt)
+        self.end_step = kick_step + round(p.time_after_kick_s / dt)
+        self.motion_steps = p.motion_steps
+        self.ticks_per_cycle = p.cycle_steps // self.motion_steps
+        self.motion_dt = self.motion_steps * dt
+        self.capture_tick = -1
+        if render and port.cameras is not None:
+            lat = port.cameras.params.image_latency_ticks
+            if lat > self.ticks_per_cycle:
+                raise ValueError(
+                    f"world.image_latency_ticks = {lat} exceeds the {self.ticks_per_cycle} motion"
+                    " ticks of a cycle"
+                )
+            self.capture_tick = self.ticks_per_cycle - lat - 1
+        self.res = EpisodeResult(shot, "timeout", False, kick_step * dt, math.nan)
+        # A robot's decision latency: each cycle's request reaches the motion this much later.
+        self.pending: deque[tuple[float, MotionRequest, HeadRequest]] = deque()
+        if agent is not None:
+            agent.port_applies_requests = p.decision_latency_s > 0.0
+        self.step = 0
+        self.last_motion = ""
+        self.last_game = ""
+        self.frame: SensorFrame | None = None
+        """The sensor frame of the cycle under way (the agent's cycle reads it)."""
+        if link is not None:
+            link.begin_episode()
+
+    @property
+    def done(self) -> bool:
+        return self.step >= self.end_step or self.ref.outcome is not None
+
+    def cycle(self) -> bool:
+        """Run one cycle (the agent's, then the motion ticks and physics until the next); False
+        once the episode is decided or over (nothing was run)."""
+        if self.done:
+            return False
+        agent, shot, sim = self.agent, self.shot, self.sim
         rec: CycleRecord | None = None
         if agent is not None:
+            link = self.link
             game, mates = link.begin_cycle(sim.time) if link is not None else (None, ())
             if shot.penalty_shootout:
                 # The rules' shoot-out with us keeping: named goalkeeper, the other team kicks.
@@ -325,27 +365,47 @@ def run_episode(
                     kicking_team=(now.team_number + 1) % 256,
                     goalkeeper_number=now.player_number,
                 )
-            frame = port.sensor_frame(render, game_state=game, teammates=mates)
-            res.frames_rendered += int(render)
+            frame = self.frame = self.port.sensor_frame(
+                self.render, game_state=game, teammates=mates
+            )
+            self.res.frames_rendered += int(self.render)
             rec = agent.cycle(frame)
+        self._after_agent(rec)
+        return True
+
+    def resume_cycle(self) -> bool:
+        """Finish the cycle whose agent cycle was interrupted in its keeper stage
+        (`Agent.resume_cycle`), then its motion ticks; as `cycle`."""
+        assert self.agent is not None and self.frame is not None
+        self._after_agent(self.agent.resume_cycle(self.frame))
+        return True
+
+    def _after_agent(self, rec: CycleRecord | None) -> None:
+        agent, shot, sim, p, res, ref = self.agent, self.shot, self.sim, self.p, self.res, self.ref
+        if agent is not None:
+            assert rec is not None and self.frame is not None
+            frame = self.frame
             if agent.port_applies_requests:
                 b = rec.behavior
-                pending.append((frame.time_s + p.decision_latency_s, b.motion, b.head))
-            if link is not None:
-                link.end_cycle(frame, rec)
+                self.pending.append((frame.time_s + p.decision_latency_s, b.motion, b.head))
+            if self.link is not None:
+                self.link.end_cycle(frame, rec)
             g = "penalized" if rec.game.penalized else rec.game.state
-            if g != last_game:
+            if g != self.last_game:
                 res.game_states.append((frame.time_s, g))
-                last_game = g
-            if on_cycle is not None:
-                on_cycle(frame, rec)
+                self.last_game = g
+            if self.on_cycle is not None:
+                self.on_cycle(frame, rec)
             if rec.shot.crosses_line:
                 res.predicted_crossing.append((frame.time_s, rec.shot.crossing_y_m))
         bp = sim.ball_position()
         res.ball_track.append((sim.time, float(bp[0]), float(bp[1])))
         kb = sim.base_pose
         res.keeper_track.append((sim.time, kb.x, kb.y))
-        for tick in range(ticks_per_cycle):
+        dt, kick_step, motion_steps = self.dt, self.kick_step, self.motion_steps
+        pending, port = self.pending, self.port
+        for tick in range(self.ticks_per_cycle):
+            step = self.step
             for t_push, vx, vy in shot.pushes:  # a dribble's small kicks
                 if step <= round(t_push / dt) < step + motion_steps:
                     sim.kick(vx, vy)
@@ -360,27 +420,31 @@ def run_episode(
                 while pending and pending[0][0] <= sim.time + 0.5 * dt:
                     _, mreq, hreq = pending.popleft()
                     agent.motion.set_request(mreq, hreq)
-                port.apply(agent.motion_tick(motion_dt), agent.motion)
+                port.apply(agent.motion_tick(self.motion_dt), agent.motion)
                 name = agent.motion.active
-                if name != last_motion:
+                if name != self.last_motion:
                     res.motions.append((sim.time, name))
-                    last_motion = name
+                    self.last_motion = name
             touched = sim.step(motion_steps).keeper_touched_ball
-            step += motion_steps
-            if tick == capture_tick:
+            self.step = step + motion_steps
+            if tick == self.capture_tick:
                 port.capture()
             pos, vel = sim.ball_state()
             ref.update(sim.time, pos, vel, touched)
             if ref.outcome is not None:
                 break
-    ref.timeout(sim.time)
-    assert ref.outcome is not None
-    res.outcome = ref.outcome
-    res.touched = ref.touched
-    res.decided_time_s = ref.time_decided_s
-    if agent is not None:
-        res.rejected = dict(agent.rejected)
-    return res
+
+    def finish(self) -> EpisodeResult:
+        """The episode's result (after the last `cycle`)."""
+        ref, res = self.ref, self.res
+        ref.timeout(self.sim.time)
+        assert ref.outcome is not None
+        res.outcome = ref.outcome
+        res.touched = ref.touched
+        res.decided_time_s = ref.time_decided_s
+        if self.agent is not None:
+            res.rejected = dict(self.agent.rejected)
+        return res
 
 
 def render_keeper_view(sim: Simulator) -> NDArray[np.uint8]:

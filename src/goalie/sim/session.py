@@ -89,6 +89,11 @@ class KeeperSession:
         self.vision: VisionPerception | None = None
 
     def run(self, shot: ShotSpec, render: bool, on_cycle: FrameHook | None = None) -> EpisodeResult:
+        self.prepare(shot, render)
+        return run_episode(self.sim, self.agent, shot, render, on_cycle, self.link)
+
+    def prepare(self, shot: ShotSpec, render: bool = False) -> None:
+        """Set the session up for `shot` (its random streams, the perception provider)."""
         # Every random draw of an episode derives from its seed (determinism).
         self.oracle.rng = np.random.default_rng([shot.seed, 1])
         self.agent.localization.rng = np.random.default_rng([shot.seed, 2])
@@ -97,7 +102,6 @@ class KeeperSession:
         choice = self.agent.params.perception
         vision = choice == "vision" or (choice == "auto" and render)
         self.agent.perception = self._vision() if vision else self.oracle
-        return run_episode(self.sim, self.agent, shot, render, on_cycle, self.link)
 
     def _vision(self) -> VisionPerception:
         if self.vision is None:

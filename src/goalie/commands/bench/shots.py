@@ -60,6 +60,7 @@ def run(args: argparse.Namespace) -> int:
             workers=workers,
             ray_address=args.ray,
             progress=lambda r: prog.update(task, advance=1),
+            shared=not args.no_shared_trunk,
         )
     table = Table(title=f"suite {args.suite}, tier {args.tier}, n {args.n}, seed {args.seed}")
     pol = result.result["policies"]
@@ -183,6 +184,12 @@ def register(sub: Any, common: argparse.ArgumentParser) -> None:
     p.add_argument("--workers", type=int, default=0, help="worker processes (default: all cores)")
     p.add_argument(
         "--ray", metavar="ADDRESS", help="run episodes as Ray tasks ('local' starts one)"
+    )
+    p.add_argument(
+        "--no-shared-trunk",
+        action="store_true",
+        help="run every policy's episode apart (default: the built-in policies share each "
+        "shot's episode until their decisions part; the same results, faster)",
     )
     p.add_argument("--json", help="write {suite, tier, n, seed, policies} here")
     p.add_argument("--out", help="folder for report.md, plots and episode pictures")
