@@ -220,6 +220,8 @@ def _run_branch(b: _Branch, todo: list[_Branch], session: Any, stats: SharedStat
             b.bundle.replay = decision
             b.resume = True
             continue
+        # The cycle re-run in a branch asks for its decision exactly once, as it did before.
+        assert b.bundle.replay is None, "a branch's replayed decision was not asked for"
         b.resume = False
         if not going:
             return
