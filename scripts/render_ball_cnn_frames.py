@@ -1,7 +1,7 @@
 """Render the realistic-world frames the ball network is trained on, once, into a cache.
 
     python scripts/render_ball_cnn_frames.py [--frames 1500] [--lower-every 3] [--seed 100]
-        [--out runs/ball_cnn/frames]
+        [--world realistic|clean] [--out runs/ball_cnn/frames]
 
 Each frame is a `render_random_view` of the realistic world (robots, the SPL ball's print,
 hall light, NAO camera noise, blur, rolling shutter, YUYV), upper camera, or the lower one
@@ -10,9 +10,11 @@ the robot's YUYV decodes) and NNNNN.json (the truth ball's pixel, radius and dis
 boxes (the shooter included, with the arms' and toes' margin), the radius a ball would have
 per image row from the robot's *estimated* camera pose, as the keeper's path computes it, and
 the keeper path's dark-blob candidates of the upper camera, the spots the network is asked
-about besides the proposals). Frames already in --out are skipped, so an
-interrupted run resumes. Seeded; the benchmark's seeds (0..10) are not used. runs/ is
-gitignored; regenerate with the same command."""
+about besides the proposals). `--world clean` renders the clean world instead (no camera
+effects and its own ball print: the noise-free frames the network must also know; its own
+folder and seed). Frames already in --out are skipped, so an interrupted run resumes. Seeded;
+the benchmark's seeds (0..10) are not used. runs/ is gitignored; regenerate with the same
+command."""
 
 from __future__ import annotations
 
@@ -47,12 +49,13 @@ def main() -> int:
     ap.add_argument("--frames", type=int, default=1500)
     ap.add_argument("--lower-every", type=int, default=3)
     ap.add_argument("--seed", type=int, default=100)
+    ap.add_argument("--world", choices=("realistic", "clean"), default="realistic")
     ap.add_argument("--out", default=str(ROOT / "runs" / "ball_cnn" / "frames"))
     a = ap.parse_args()
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     st = Settings()
-    st.add_override('sim.world="realistic"')
+    st.add_override(f'sim.world="{a.world}"')
     world = camera_rig_world(st)
     session = KeeperSession(world)
     sim = session.sim

@@ -1,16 +1,20 @@
 """Train the learned patch detector (goalie.perception.ball_cnn) and export it to ONNX.
 
     python scripts/render_ball_cnn_frames.py --frames 2400            # once: the frame cache
+    python scripts/render_ball_cnn_frames.py --frames 900 --world clean --seed 101 \
+        --out runs/ball_cnn/frames_clean                              # and the clean world's
     python scripts/train_ball_cnn.py data  [--frames runs/ball_cnn/frames] [--seed 0]
+        [--clean-frames runs/ball_cnn/frames_clean | none]
         [--real /work/shared/data/real-dev] [--cache runs/ball_cnn/patches.npz]
         [--mine MODEL.onnx | none] [--hard-copies 3]
     python scripts/train_ball_cnn.py train [--epochs 20] [--seed 0] [--threads 1]
         [--input-side 24|32] [--widths 8,16,32] [--hidden 96] [--max-samples N]
         [--cache runs/ball_cnn/patches.npz] [--out src/goalie/perception/models/ball_cnn.onnx]
 
-The shipped model: `data` with the defaults (mining with the model shipped before it), then
-`train --epochs 12 --max-samples 120000 --threads 1 --input-side 24 --widths 8,16,32
---hidden 96` (docs/benchmark.md, "The learned ball detector").
+The shipped model: the two renders above, `data` with the defaults (mining with the model
+shipped before it, that of commit 58f8c2b), then `train --epochs 12 --max-samples 130000
+--threads 1 --input-side 24 --widths 8,16,32 --hidden 96` (docs/benchmark.md, "The learned
+ball detector").
 
 `data` (numpy/OpenCV only) builds the patch set; `train` needs PyTorch (`pip install
 .[train]`), one or two threads. Both are seeded; the same arguments give the same weights.
@@ -21,8 +25,9 @@ robot's estimated camera pose gives, plus jittered spots around each true ball, 
 robot parts at ball-like scales):
 - realistic-world frames (`scripts/render_ball_cnn_frames.py`: robots, the SPL ball's print,
   hall light, camera noise, blur, rolling shutter, YUYV; two thirds upper camera, one third
-  lower camera with the ball near the feet). Frames whose number is a multiple of 10 are the
-  fixed validation split, never trained on;
+  lower camera with the ball near the feet), and clean-world frames (`--world clean`: no
+  camera effects, the clean world's own ball print; the same split of cameras). Frames whose
+  number is a multiple of 10 are the fixed validation split, never trained on;
 - the labelled NimbRo frames of split half A (`split_half`); half B is validation. The NaoTH
   and TORSO-21 sets are never trained on (held-out test sets);
 - augmentation on every training frame but the first copy: colour gain per channel,
@@ -36,7 +41,9 @@ lies in a robot box); else not used. A rendered ball hidden behind a robot is ne
 Besides the detector's own candidates: the keeper path's dark-blob spots (stored with each
 rendered frame) and spots on each robot's feet at the size a ball would have there. Hard
 negatives: each non-ball training sample the `--mine` model takes for a ball (p > HARD_P) is
-added `--hard-copies` more times, jittered; they are never thinned away by `--max-samples`."""
+added `--hard-copies` more times, jittered; they are never thinned away, neither by the random
+thinning of background spots per frame (the model is asked about every spot first) nor by
+`--max-samples`."""
 
 from __future__ import annotations
 
@@ -76,7 +83,13 @@ REAL_SETS = (("nimbro-train-subset", "voc"),)
 """Real sets trained on (half A); NaoTH and TORSO-21 are held out entirely."""
 VAL = 10
 """Added to a sample's source code when it belongs to the validation split."""
-SOURCES = ("upper", "lower", "nimbro")
+SOURCES = ("upper", "lower", "nimbro", "clean_upper", "clean_lower")
+"""Sample sources (`src % VAL`): realistic-world upper / lower camera, NimbRo, clean-world
+upper / lower camera."""
+CLEAN = 3
+"""Added to a rendered frame's source code when it comes from the clean world."""
+THRESHOLDS = (0.5, 0.7, 0.8, 0.9, 0.95, 0.98, 0.99, 0.995, 0.999)
+"""p(ball) thresholds the validation figures are given at (the detector's are chosen there)."""
 HARD_P = 0.3
 """A non-ball sample the mining model gives p(ball) above this is a hard negative."""
 Rng = np.random.Generator
@@ -293,6 +306,19 @@ class Samples:
         self.src.append(src)
         self.hard.append(False)
 
+    def hard_p(self, img: Arr, spots: list[tuple[float, float, float]]) -> Arr:
+        """p(ball) the mining model gives each spot (0 without a model or for a spot that
+        cannot be cut)."""
+        out = np.zeros(len(spots))
+        if self.miner is None or self.hard_copies <= 0 or not spots:
+            return out
+        patches = [crop_patch(img, u, v, r) for u, v, r in spots]
+        ok = [i for i, q in enumerate(patches) if q is not None]
+        if ok:
+            pr = self.miner.predict(np.stack([patches[i] for i in ok]))  # type: ignore[attr-defined]
+            out[ok] = pr.p_ball
+        return out
+
     def mine(self, img: Arr, start: int, spots: list[tuple[float, float, float]], rng: Rng) -> None:
         """Hard negatives: the samples from `start` on that are no ball but that the current
         model takes for one (p(ball) > HARD_P) are added again `hard_copies` times, each
@@ -347,7 +373,10 @@ def label_spots(
                 re = rng.uniform(0.04, 0.12) * (b[3] - b[1])
             r = max(2.0, re * math.exp(rng.normal(0, 0.2)))
             spots = [*spots, (rng.uniform(b[0], b[2]), v, r)]
-    for u, v, r in spots:
+    # The mining model's p(ball) of every spot, so that no hard negative is thinned away by
+    # `neg_keep` before it is mined (training frames only).
+    p_mine = s.hard_p(img, spots) if src < VAL else np.zeros(len(spots))
+    for (u, v, r), pm in zip(spots, p_mine, strict=True):
         lab = None
         for cx, cy, rr in truths:
             if rr > 1.0 and math.hypot(u - cx, v - cy) < 0.5 * rr and 0.55 < r / rr < 1.8:
@@ -358,7 +387,7 @@ def label_spots(
             if any(iou(box, b) > 0.1 for b in balls + hidden):
                 continue
             in_robot = any(b[0] <= u <= b[2] and b[1] <= v <= b[3] for b in robots)
-            if not in_robot and rng.random() > neg_keep:
+            if not in_robot and pm <= HARD_P and rng.random() > neg_keep:
                 continue
             lab = (2 if in_robot else 0, (0.0, 0.0, 0.0))
         n0 = len(s.y)
@@ -398,9 +427,12 @@ def spots_of(
     return spots, rows
 
 
-def rendered(s: Samples, frames_dir: Path, seed: int, vp: VisionParams, copies: int) -> int:
-    """Samples from the cached realistic frames; the number of frames read."""
-    rng = np.random.default_rng(seed)
+def rendered(
+    s: Samples, frames_dir: Path, seed: int, vp: VisionParams, copies: int, clean: bool = False
+) -> int:
+    """Samples from the cached rendered frames (`clean`: of the clean world); the number of
+    frames read."""
+    rng = np.random.default_rng([seed, 1] if clean else seed)
     n = 0
     t0 = time.time()
     for meta_path in sorted(frames_dir.glob("*.json")):
@@ -414,7 +446,7 @@ def rendered(s: Samples, frames_dir: Path, seed: int, vp: VisionParams, copies: 
             [np.nan if x is None else float(x) for x in meta["expected_rows"]], np.float64
         )
         val = idx % 10 == 0
-        src = (1 if meta["lower"] else 0) + (VAL if val else 0)
+        src = (1 if meta["lower"] else 0) + (CLEAN if clean else 0) + (VAL if val else 0)
         balls: list[Box] = []
         hidden: list[Box] = []
         tb = meta["ball"]
@@ -521,6 +553,9 @@ def cmd_data(a: argparse.Namespace) -> None:
     )
     nf = rendered(s, Path(a.frames), a.seed, vp, a.copies)
     print(f"rendered: {nf} frames, {len(s.y)} samples in all, {time.time() - t0:.0f}s")
+    if a.clean_frames != "none":
+        nc = rendered(s, Path(a.clean_frames), a.seed, vp, a.copies, clean=True)
+        print(f"clean world: {nc} frames, {len(s.y)} samples in all, {time.time() - t0:.0f}s")
     print(f"hard negatives: {s.n_hard} spots, {int(np.sum(s.hard))} samples with their copies")
     y = np.array(s.y, np.int64)
     print(
@@ -650,10 +685,10 @@ def cmd_train(a: argparse.Namespace) -> None:
         "val_logscale_err": float(np.median(np.abs(ov[pos, 5] - reg[val][pos, 2]))),
     }
     # Per threshold on p(ball): recall of the balls, false balls per 1000 non-ball samples
-    # (upper camera, lower camera, NimbRo half B): where the detector's thresholds come from.
+    # (each source of the validation split): where the detector's thresholds come from.
     for k, name in enumerate(SOURCES):
         m = src[val] == k
-        for t in (0.5, 0.9, 0.98, 0.995, 0.999):
+        for t in THRESHOLDS:
             mp, mn = m & pos, m & ~pos
             if mp.any() and mn.any():
                 stats[f"val_{name}@{t}"] = (
@@ -708,6 +743,11 @@ def main() -> None:
     cache = str(ROOT / "runs" / "ball_cnn" / "patches.npz")
     d = sub.add_parser("data")
     d.add_argument("--frames", default=str(ROOT / "runs" / "ball_cnn" / "frames"))
+    d.add_argument(
+        "--clean-frames",
+        default=str(ROOT / "runs" / "ball_cnn" / "frames_clean"),
+        help="clean-world frames (render_ball_cnn_frames.py --world clean); 'none': without",
+    )
     d.add_argument("--copies", type=int, default=2, help="copies of each rendered frame")
     d.add_argument("--seed", type=int, default=0)
     d.add_argument("--real", default="/work/shared/data/real-dev")
