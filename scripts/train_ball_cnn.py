@@ -54,6 +54,7 @@ import math
 import sys
 import time
 from pathlib import Path
+from types import SimpleNamespace
 
 import cv2
 import numpy as np
@@ -273,6 +274,20 @@ def paste_objects(
 
 
 # ---------------------------------------------------------------- samples
+
+
+class MaxMiner:
+    """Several mining models as one: a spot is as hard as the model it fools most (a model
+    trained on its predecessor's false balls may have forgotten others, so the rounds'
+    models are asked together)."""
+
+    def __init__(self, models: list[object]) -> None:
+        self.models = models
+
+    def predict(self, patches: Arr) -> object:
+        outs = [m.predict(patches) for m in self.models]  # type: ignore[attr-defined]
+        p = np.max(np.stack([o.p_ball for o in outs]), axis=0)
+        return SimpleNamespace(p_ball=p)
 
 
 class Samples:
@@ -544,7 +559,8 @@ def cmd_data(a: argparse.Namespace) -> None:
     if a.mine != "none":
         from goalie.perception.ball_cnn import BallCnn
 
-        miner = BallCnn(Path(a.mine))
+        models: list[object] = [BallCnn(Path(m)) for m in a.mine.split(",")]
+        miner = models[0] if len(models) == 1 else MaxMiner(models)
     s = Samples(miner, a.hard_copies)
     t0 = time.time()
     trained = real(s, Path(a.real), a.seed, vp, a.real_copies)
@@ -756,7 +772,8 @@ def main() -> None:
     d.add_argument(
         "--mine",
         default=str(MODEL_PATH),
-        help="model whose false balls are added again as hard negatives ('none': no mining)",
+        help="model(s), comma-separated, whose false balls are added again as hard negatives"
+        " ('none': no mining)",
     )
     d.add_argument("--hard-copies", type=int, default=3)
     t = sub.add_parser("train")

@@ -315,6 +315,21 @@ def test_the_ball_at_the_feet_is_seen_by_the_lower_camera(feet_view, cnn_vision)
     assert len(at_feet(py)) == 1 and math.dist(at_feet(py)[0].pixel, b.pixel) < 2.0
 
 
+def test_the_lower_camera_has_its_own_threshold(feet_view, params, field):
+    # The lower camera's threshold (vision.ball.cnn_min_confidence_lower) is the one its
+    # balls must pass: set above any p(ball), the ball at the feet is not reported.
+    up, ucam, low, lcam, _ut, lt = feet_view
+    assert params.ball.cnn_min_confidence_lower >= params.ball.cnn_min_confidence
+    strict = dataclasses.replace(
+        params,
+        ball_detector="cnn",
+        ball=dataclasses.replace(params.ball, cnn_min_confidence_lower=math.nextafter(1.0, 2.0)),
+    )
+    v = VisionPerception(strict, field)
+    p = v.step(_frame(up, ucam, CameraFrame(low, lcam, 1.0, name="lower")))
+    assert all(math.dist((b.position.x, b.position.y), lt.ball.robot_xy) > 0.15 for b in p.balls)
+
+
 def test_bad_lower_frames_are_counted_not_fatal(feet_view, cnn_vision):
     up, ucam, _low, lcam, _ut, _lt = feet_view
     cnn_vision.reset()

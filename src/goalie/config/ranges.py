@@ -225,6 +225,7 @@ RANGES: dict[str, dict[str, Range]] = {
         "cnn_min_confidence": PROB,
         "cnn_max_candidates": POS_INT,
         "cnn_max_candidates_lower": POS_INT,
+        "cnn_min_confidence_lower": PROB,
         "max_balls": POS_INT,
     },
     "goalie.perception.params.BallSearchParams": {

@@ -280,13 +280,14 @@ def detect_balls_cnn(
     fp: FieldParams | None = None,
     half_rgb: NDArray[np.uint8] | None = None,
     max_candidates: int | None = None,
+    min_confidence: float | None = None,
 ) -> tuple[list[BallCandidate], CnnDetections]:
     """Balls in an RGB image taken by `camera` (pose known), best first, and what the network
     said of the candidates: the centre-surround proposals at the radius each row expects, and
     `extra_spots` (N, 3: u, v, r; the dark-blob candidates, `dark_blob_spots`). With `fp` a
     ball's circle is the silhouette's where that agrees with the network's. `half_rgb`: the
     image at half size when the caller has it; `max_candidates` overrides
-    `p.cnn_max_candidates`."""
+    `p.cnn_max_candidates`, `min_confidence` `p.cnn_min_confidence`."""
     expected = expected_radius_rows(camera, radius_m)
     props = ball_proposals(
         image,
@@ -306,7 +307,8 @@ def detect_balls_cnn(
         spots = np.concatenate([np.asarray(extra_spots, np.float64).reshape(-1, 3), spots])
     if len(spots) == 0:
         return [], CnnDetections((), ())
-    found = classify_spots(image, spots, cnn, p.cnn_min_confidence, 2 * p.max_balls, half_rgb)
+    conf = p.cnn_min_confidence if min_confidence is None else min_confidence
+    found = classify_spots(image, spots, cnn, conf, 2 * p.max_balls, half_rgb)
     out: list[BallCandidate] = []
     for c, u0, v0, r0 in found.balls:
         u, v, r = u0, v0, r0

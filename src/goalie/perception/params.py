@@ -163,6 +163,8 @@ class BallParams:
     """`ball_detector = "cnn"`: pose-guided proposals given to the network per image."""
     cnn_max_candidates_lower: int
     """The same for the lower camera (a ball there is large and stands out: fewer)."""
+    cnn_min_confidence_lower: float
+    """p(ball) needed in the lower camera's image, which shows the keeper's own white feet."""
     max_balls: int
     """Balls reported per image (the MLP path: its best one only)."""
 

@@ -313,6 +313,7 @@ class VisionPerception:
             p.field,
             half,
             p.ball.cnn_max_candidates_lower,
+            p.ball.cnn_min_confidence_lower,
         )
         if st is not None:
             st.mark("lower_balls")
