@@ -71,3 +71,12 @@ def test_a_spot_on_a_ball_is_a_ball_not_a_hard_negative(tb):
 def test_sources_of_the_validation_split(tb):
     assert tb.SOURCES[tb.CLEAN] == "clean_upper" and tb.SOURCES[tb.CLEAN + 1] == "clean_lower"
     assert len(tb.SOURCES) < tb.VAL
+
+
+def test_several_mining_models_count_the_most_fooled(tb):
+    both = tb.MaxMiner([ConstantMiner(0.1), ConstantMiner(0.8)])
+    patches = np.zeros((3, 32, 32, 3), np.uint8)
+    assert both.predict(patches).p_ball == pytest.approx([0.8, 0.8, 0.8])
+    # Hard for one of them is hard: kept and copied.
+    s = _label(tb, both, 0, 0.0)
+    assert len(s.y) == len(SPOTS) * (1 + 3)
