@@ -11,10 +11,12 @@
         [--input-side 24|32] [--widths 8,16,32] [--hidden 96] [--max-samples N]
         [--cache runs/ball_cnn/patches.npz] [--out src/goalie/perception/models/ball_cnn.onnx]
 
-The shipped model: the two renders above, `data` with the defaults (mining with the model
-shipped before it, that of commit 58f8c2b), then `train --epochs 12 --max-samples 130000
---threads 1 --input-side 24 --widths 8,16,32 --hidden 96` (docs/benchmark.md, "The learned
-ball detector").
+The shipped model: the realistic render, `data --clean-frames none` as it was then (mining with
+the model before it; background spots thinned before mining), `train --epochs 12
+--max-samples 120000 --threads 1 --input-side 24 --widths 8,16,32 --hidden 96`. The retrained
+model of commit 1b41f02 (not shipped: fewer pixels-tier saves, docs/benchmark.md, "NimbRo's
+false balls"): both renders above, `data` with the defaults (mining with the shipped model),
+the same `train` with `--max-samples 130000`.
 
 `data` (numpy/OpenCV only) builds the patch set; `train` needs PyTorch (`pip install
 .[train]`), one or two threads. Both are seeded; the same arguments give the same weights.
