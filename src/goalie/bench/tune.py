@@ -62,12 +62,13 @@ PENALTY_SPACE: dict[str, tuple[float, float]] = {
     "penalty_time_nodes": (3.0, 11.0),
     "penalty_prior_truncate": (0.0, 1.0),
     "penalty_deadline_max_time_std_s": (0.05, 0.5),
+    "penalty_closed_loop": (0.0, 1.0),
 }
 """Only the parameters a penalty kick uses (`--space penalty`): tuning them cannot change the
-keeper on any other shot. Not `penalty_goal_probability`: the penalty suite has no kick that
-misses, so its score cannot see the dives such a floor makes for one."""
+keeper on any other shot. Not `penalty_goal_probability` nor `penalty_on_target_odds`: the
+penalty suite has no kick that misses, so its score cannot see the dives they make for one."""
 
-WHOLE_NUMBER_PARAMS = ("lookahead_steps", "time_nodes", "prior_truncate")
+WHOLE_NUMBER_PARAMS = ("lookahead_steps", "time_nodes", "prior_truncate", "closed_loop")
 """Parameters (by the end of their name) searched as whole numbers, as `OursParams` requires."""
 
 SPACES = {"default": SEARCH_SPACE, "penalty": PENALTY_SPACE}
@@ -145,6 +146,7 @@ def run_trial(task: TrialTask) -> TrialResult:
     t0 = time.perf_counter()
     try:
         from goalie.behavior.policies.ours import OursParams, OursPolicy
+        from goalie.behavior.policies.penalty_cover import load_penalty_cover
         from goalie.sim.session import KeeperSession, load_world
 
         if task.settings not in _SESSION:
@@ -153,7 +155,11 @@ def run_trial(task: TrialTask) -> TrialResult:
             )
         session = _SESSION[task.settings]
         settings = task.settings.build(_policy_overrides(task.params))
-        policy = OursPolicy(settings.load(OursParams, "policy_ours"), session.world.field)
+        policy = OursPolicy(
+            settings.load(OursParams, "policy_ours"),
+            session.world.field,
+            load_penalty_cover(settings.keeper_body()),
+        )
         session.agent.policy = policy
         session.agent.behavior.policy = policy
         out = []

@@ -50,8 +50,13 @@ def make_policy(name: str, settings: Settings, field: FieldGeometry) -> DefenceP
 def _builtin(name: str, settings: Settings, field: FieldGeometry) -> DefencePolicy:
     if name == "ours":
         from goalie.behavior.policies.ours import OursParams, OursPolicy
+        from goalie.behavior.policies.penalty_cover import load_penalty_cover
 
-        return OursPolicy(settings.load(OursParams, "policy_ours"), field)
+        return OursPolicy(
+            settings.load(OursParams, "policy_ours"),
+            field,
+            load_penalty_cover(settings.keeper_body()),
+        )
     if name == "thesis":
         from goalie.behavior.policies.thesis import ThesisParams, ThesisPolicy
 

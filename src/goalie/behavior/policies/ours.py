@@ -52,6 +52,11 @@ import numpy as np
 
 from goalie.behavior.defence_policy import DefenceInputs
 from goalie.behavior.policies.common import ACTION_OF_MOTION, WALKING, coverage_probability
+from goalie.behavior.policies.penalty_cover import (
+    PenaltyCover,
+    cover_probability,
+    lead_to_cover,
+)
 from goalie.config.loader import ConfigError
 from goalie.geometry.field import FieldGeometry
 from goalie.representations.behavior import DefenceDecision
@@ -93,13 +98,15 @@ PARAM_BOUNDS: Mapping[str, tuple[float, float]] = MappingProxyType(
         "penalty_deadline_max_time_std_s": (0.0, 10.0),
         "penalty_goal_probability": (0.0, 1.0),
         "penalty_goal_probability_s": (0.0, 10.0),
+        "penalty_closed_loop": (0.0, 1.0),
+        "penalty_on_target_odds": (1.0, 1000.0),
     }
 )
 """Valid range of every parameter (inclusive); config/policy_ours.toml and `goalie tune`'s
 search ranges must stay inside."""
 
 
-_WHOLE = ("lookahead_steps", "time_nodes", "prior_truncate")
+_WHOLE = ("lookahead_steps", "time_nodes", "prior_truncate", "closed_loop")
 """Parameters (by the end of their name) that must be whole numbers."""
 
 
@@ -201,6 +208,15 @@ class OursParams:
     penalty_goal_probability_s: float = 0.0
     """... for this long after the ball is first seen rolling, seconds (later estimates' goal
     probability is right, and a floor then dives for penalties that miss)."""
+    penalty_on_target_odds: float = 1.0
+    """On a penalty kick, the prior odds that the kick is on target (1: none): the goal
+    probability p becomes k p / (k p + 1 - p). A first estimate pointing beyond a post with a
+    wide spread says p 0.1-0.2 for shots that score (keeper-analysis.md section 14); one that
+    misses by far stays low."""
+    penalty_closed_loop: float = 0.0
+    """On a penalty kick, 1: the block motions' cover is the body's closed-loop penalty table
+    (`penalty_cover`: the share kept out per lead and crossing, re-simulated) where the policy
+    has one, instead of the reach tables; 0: the reach tables (a whole number)."""
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -223,13 +239,21 @@ def _covered(
     delay: float,
     r: float,
     nodes: tuple[tuple[float, ...], tuple[float, ...]] = gauss_nodes(3),
+    table: PenaltyCover | None = None,
+    lead_shift: float = 0.0,
 ) -> float:
     """P(the motion started `delay` s from now covers y ~ N(mu, s^2) arriving at
-    T ~ N(tk, ts^2)), averaged over T at the Gauss-Hermite `nodes`."""
+    T ~ N(tk, ts^2)), averaged over T at the Gauss-Hermite `nodes`; from the closed-loop
+    `table` where it holds the motion (its lead counts from the request reaching the motion
+    engine: `lead_shift` s more than the motion's own time), else from the motion's reach."""
+    rows = table.rows_for(m.name) if table is not None else None
     p = 0.0
     for z, w in zip(*nodes, strict=True):
         t = max(tk + ts * z, 0.0) - delay
-        p += w * coverage_probability(m, mu, s, max(t, 0.0), r)
+        if rows is not None:
+            p += w * cover_probability(rows[0], rows[1] * mu, s, max(t, 0.0) + lead_shift)
+        else:
+            p += w * coverage_probability(m, mu, s, max(t, 0.0), r)
     return p
 
 
@@ -274,9 +298,16 @@ def time_to_reach(m: MotionReach, y_abs_m: float, ball_radius_m: float) -> float
 class OursPolicy:
     name = "ours"
 
-    def __init__(self, params: OursParams, field: FieldGeometry | None = None) -> None:
+    def __init__(
+        self,
+        params: OursParams,
+        field: FieldGeometry | None = None,
+        penalty_cover: PenaltyCover | None = None,
+    ) -> None:
         self.params = params
         self.field = field
+        self.penalty_cover = penalty_cover
+        """The body's closed-loop penalty cover (`penalty_closed_loop`); None: none."""
         self._t_nodes = gauss_nodes(round(params.time_nodes))
         self._penalty_t_nodes = gauss_nodes(round(params.penalty_time_nodes))
         self._rolling_since: float | None = None
@@ -327,6 +358,9 @@ class OursPolicy:
             return DefenceDecision("none", reason="ours: no ball")
         penalty = self._penalty and self.field is not None
         g = shot.goal_probability
+        if penalty and p.penalty_on_target_odds != 1.0:
+            k = p.penalty_on_target_odds
+            g = k * g / (k * g + 1.0 - g) if g > 0.0 else 0.0
         if penalty and age <= p.penalty_goal_probability_s:
             # a penalty kick is aimed at the goal; its first estimates' speed and direction are
             # so uncertain that the prediction says 0.1-0.5 for shots that score
@@ -345,7 +379,10 @@ class OursPolicy:
         deadline_z, t_cap = p.deadline_z, p.deadline_max_time_std_s
         steps, shrink = round(p.lookahead_steps), p.info_shrink
         t_nodes = self._t_nodes
+        table: PenaltyCover | None = None
         if penalty and self.field is not None:
+            if p.penalty_closed_loop:
+                table = self.penalty_cover
             t_nodes = self._penalty_t_nodes
             margin, ground_cost = p.penalty_defer_margin, p.penalty_ground_cost_per_s
             deadline_z = p.penalty_deadline_z
@@ -373,7 +410,9 @@ class OursPolicy:
         blocks = [m for m in allowed if m.name not in WALKING]
 
         def value(m: MotionReach, mu_: float, s_: float, delay: float) -> float:
-            cover = _covered(m, mu_, s_, t_k, t_std, delay + lat, r, t_nodes)
+            cover = _covered(
+                m, mu_, s_, t_k, t_std, delay + lat, r, t_nodes, table, p.start_latency_s
+            )
             return g * cover - ground_cost * m.ground_time_s
 
         now = {m.name: value(m, mu, sigma, 0.0) for m in allowed}
@@ -390,7 +429,13 @@ class OursPolicy:
         # (the arrival's lower bound), so what waiting would tell comes too late to use.
         if math.isfinite(deadline_z) and now[best.name] >= p.deadline_min_value:
             left = t_k - deadline_z * min(t_std, t_cap) - lat - wait
-            if left < time_to_reach(best, abs(mu), r):
+            rows = table.rows_for(best.name) if table is not None else None
+            need = (
+                time_to_reach(best, abs(mu), r)
+                if rows is None
+                else lead_to_cover(rows[0], rows[1] * mu) - p.start_latency_s
+            )
+            if left < need:
                 return DefenceDecision(action, target_y_m=mu, reason=f"{why}, deadline")
         # The value of deciding k look-aheads later, on better data (k = 1 .. steps): wait
         # while any of them is worth about as much as the best motion now.
