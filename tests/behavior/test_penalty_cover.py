@@ -137,7 +137,7 @@ def test_ours_on_target_odds_lift_a_penalty_kicks_wide_first_estimate(settings, 
     # with odds 9 it is 9 x 0.15 / (9 x 0.15 + 0.85) = 0.61, a threat; a kick from elsewhere
     # keeps 0.15.
     low = {"goal_probability": 0.15, "keeper_crossing_y_m": 0.4, "keeper_crossing_std_m": 0.2}
-    d = _penalty_then(_ours(settings, field), settings, field, **low)
+    d = _penalty_then(_ours(settings, field, penalty_on_target_odds=1.0), settings, field, **low)
     assert "no threat" in d.reason, d.reason
     d = _penalty_then(_ours(settings, field, penalty_on_target_odds=9.0), settings, field, **low)
     assert "no threat" not in d.reason, d.reason
@@ -153,7 +153,7 @@ def test_ours_closed_loop_cover_values_a_penalty_kick_only(settings, field):
     everything = CoverRows((0.0, 1.0), (0.0, 0.85), ((1.0,), (1.0,)), symmetric=True)
     pc = PenaltyCover({"plant": everything})
     shot = {"goal_probability": 0.9, "keeper_crossing_y_m": 0.5, "keeper_crossing_std_m": 0.05}
-    on = _ours(settings, field, pc, penalty_closed_loop=1.0)
+    on = _ours(settings, field, pc, penalty_closed_loop=1.0, penalty_on_target_odds=1.0)
     _penalty_then(on, settings, field, **shot)
     assert on.penalty_kick and on.candidates["plant"] == pytest.approx(0.9, abs=1e-3)
     off = _ours(settings, field, pc, penalty_closed_loop=0.0)

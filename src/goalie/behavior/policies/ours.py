@@ -35,7 +35,10 @@ the goal probability at least `penalty_goal_probability` for the first
 `penalty_goal_probability_s` of the track (keeper-analysis.md section 13), its own
 `penalty_defer_margin`, and its own ground cost (after a penalty kick nothing follows that a
 keeper on the ground would miss, so a plant or dive is not worse than a squat that reaches less),
-and its own look-ahead depth, variance shrink and early inflation (`penalty_*`).
+and its own look-ahead depth, variance shrink and early inflation (`penalty_*`). A penalty
+kick's goal probability is updated by the prior odds `penalty_on_target_odds` that it is on
+target; with `penalty_closed_loop` its block motions are valued by the body's closed-loop
+penalty cover (`penalty_cover`) instead of their reach tables (keeper-analysis.md section 14).
 
 Falling motions need a threatening shot (goal probability at least `min_goal_probability_fall`)
 and the keeper inside its penalty area (only there may it dive). Walking motions start at once
