@@ -295,6 +295,7 @@ REFERENCE = {
     "penalty_deadline_max_time_std_s": math.inf,
     "deadline_min_value": 0.0,
     "time_nodes": 3.0,
+    "penalty_on_target_odds": 1.0,
 }
 """The mechanism tests' parameters (the shipped ones are tuned and may move)."""
 
